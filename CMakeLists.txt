@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.20)
+project(clshade VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CLSHADE_BUILD_TESTS "Build the test suite" ON)
+option(CLSHADE_BUILD_BENCH "Build clshade-bench" ON)
+
+find_package(OpenCL REQUIRED)
+find_package(OpenCLHeadersCpp QUIET)
+find_package(glm REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
+
+set(CLSHADE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
+
+# --- kernels: OpenCL C sources embedded at build time (a real dependency on every .cl/.h) -----
+file(GLOB CLSHADE_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
+     ${CMAKE_SOURCE_DIR}/kernels/*.h)
+list(SORT CLSHADE_KERNEL_FILES)
+set(CLSHADE_EMBEDDED ${CMAKE_BINARY_DIR}/generated/kernels_embedded.cpp)
+add_custom_command(
+  OUTPUT ${CLSHADE_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CLSHADE_EMBEDDED} "-DFILES=${CLSHADE_KERNEL_FILES}"
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${CLSHADE_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels")
+
+# --- loaders: OBJ/MTL and scene JSON -> Scene ----------------------------------------------------
+file(GLOB CLSHADE_LOADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/loaders/*.cpp)
+add_library(clshade_loaders STATIC ${CLSHADE_LOADER_SOURCES})
+target_include_directories(clshade_loaders PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_loaders PUBLIC glm::glm tinyobjloader::tinyobjloader
+                      nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
+
+# --- reference: scalar double-precision shading, written from SPEC §3 alone ---------------------
+file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp)
+add_library(clshade_reference STATIC ${CLSHADE_REFERENCE_SOURCES})
+target_include_directories(clshade_reference PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm)
+target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
+
+# --- host: rasterizer, OpenCL runtime, dispatch, images, commands ------------------------------
+file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
+add_library(clshade_core STATIC ${CLSHADE_HOST_SOURCES} ${CLSHADE_EMBEDDED})
+target_include_directories(clshade_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(clshade_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+                           CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120
+                           CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(clshade_core PUBLIC clshade_loaders clshade_reference OpenCL::OpenCL
+                      glm::glm OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json embree
+                      Threads::Threads OpenMP::OpenMP_CXX)
+target_compile_options(clshade_core PRIVATE ${CLSHADE_WARNINGS})
+
+add_executable(clshade host/main.cpp)
+target_link_libraries(clshade PRIVATE clshade_core CLI11::CLI11)
+target_compile_options(clshade PRIVATE ${CLSHADE_WARNINGS})
+set_target_properties(clshade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(CLSHADE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CLSHADE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,34 @@
+// clshade — input errors.
+// Every problem with what a user hands us (scene JSON, OBJ/MTL, images, command-line values) is an
+// InputError: it names the file, the place in it and what is wrong. The CLI prints it as one line
+// and exits with status 2 (SPEC §5).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace clshade {
+
+class InputError : public std::runtime_error {
+public:
+    // file: the path as the user named it (or resolved); place: "line 12", "lights[2].range",
+    // "texel (3, 7)" — empty when the whole file is at fault.
+    InputError(std::string file, std::string place, const std::string& what)
+        : std::runtime_error(format(file, place, what)), file_(std::move(file)),
+          place_(std::move(place)) {}
+
+    const std::string& file() const { return file_; }
+    const std::string& place() const { return place_; }
+
+private:
+    static std::string format(const std::string& file, const std::string& place,
+                              const std::string& what) {
+        std::string s = file;
+        if (!place.empty()) s += (s.empty() ? "" : ": ") + place;
+        if (!s.empty()) s += ": ";
+        return s + what;
+    }
+    std::string file_, place_;
+};
+
+}  // namespace clshade

@@ -1,0 +1,106 @@
+// clshade — the in-memory scene, as the loaders produce it and everything downstream reads it.
+//
+// Data flow: loaders (OBJ/MTL, scene JSON) -> Scene (world space, float) -> host (raster ->
+// visibility buffer -> OpenCL dispatch) and, independently, reference/ (double precision).
+// Geometry is flattened into world space once, at load: every mesh's transform is applied here
+// so the rasterizer, the kernels and the reference all read the same float positions.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace clshade {
+
+// A Wavefront MTL material (SPEC §3.1 defaults when a face has none).
+struct Material {
+    std::string name = "(default)";
+    glm::vec3 Ka{0.0f};
+    glm::vec3 Kd{0.8f};
+    glm::vec3 Ks{0.0f};
+    glm::vec3 Ke{0.0f};
+    float Ns = 1.0f;
+    float d = 1.0f;  // dissolve (1 = opaque); Tr = 1 - d. Parsed and kept; not yet used in shading.
+    int illum = 2;
+    // Texture maps, resolved against the MTL file's folder (empty = none). Parsed and carried for
+    // the textured-materials work; not yet sampled.
+    std::string map_Kd, map_Ks, map_Ns, map_d, map_bump;
+};
+
+enum class LightType : int {
+    Point = 0,
+    Spot = 1,
+    Directional = 2,
+    Environment = 3,  // latitude-longitude image, SPEC §3.3
+};
+
+// One light as the scene file states it (SPEC §2 / §3.2). Fields a type does not use stay at
+// their defaults.
+struct Light {
+    LightType type = LightType::Point;
+    glm::vec3 position{0.0f};     // point, spot
+    glm::vec3 direction{0, -1, 0};// spot: where it points; directional: where the light travels
+    glm::vec3 intensity{0.0f};    // point, spot: I (W/sr); directional: radiance
+    float range = 0.0f;           // point, spot: > 0 enables the glTF range window; 0 = none
+    float total_width_deg = 30.0f;     // spot
+    float falloff_start_deg = 20.0f;   // spot
+    // environment
+    std::string image;            // resolved path
+    float scale = 1.0f;
+    float rotation_deg = 0.0f;
+    int env_width = 0, env_height = 0;  // optional "resolution"; 0 = full image
+    bool visible = false;
+    std::string method = "exact";
+};
+
+struct Camera {
+    glm::vec3 position{0, 1, 4};
+    glm::vec3 look_at{0, 0, 0};
+    glm::vec3 up{0, 1, 0};
+    float fov_y_deg = 40.0f;
+    int width = 640;
+    int height = 480;
+};
+
+enum class SpecularModel : int { BlinnPhong = 0, Phong = 1 };
+
+// A triangle of the flattened scene. Vertex and normal indices point into Scene::positions and
+// Scene::normals; a face without `vn` has normal[0] == kNoNormal and shades with its geometric
+// normal (SPEC §3.1).
+struct Triangle {
+    static constexpr std::uint32_t kNoNormal = 0xFFFFFFFFu;
+    std::uint32_t vertex[3];
+    std::uint32_t normal[3];
+    std::uint32_t material;  // index into Scene::materials
+};
+
+struct Bounds {
+    glm::vec3 min{0.0f};
+    glm::vec3 max{0.0f};
+    bool empty = true;
+    void extend(const glm::vec3& p) {
+        if (empty) { min = max = p; empty = false; return; }
+        min = glm::min(min, p);
+        max = glm::max(max, p);
+    }
+};
+
+struct Scene {
+    std::string path;  // the file it was loaded from
+    Camera camera;
+    std::vector<glm::vec3> positions;  // world space
+    std::vector<glm::vec3> normals;    // world space, normalised
+    std::vector<Triangle> triangles;
+    std::vector<Material> materials;   // materials[0] is always the default material
+    std::vector<Light> lights;
+    glm::vec3 ambient{0.0f};
+    glm::vec3 background{0.0f};
+    SpecularModel specular = SpecularModel::BlinnPhong;
+    int mesh_count = 0;
+    Bounds bounds;
+    std::vector<std::string> warnings;  // every warning met while loading, in order
+};
+
+}  // namespace clshade
