@@ -53,14 +53,21 @@ target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm)
 target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
 
 # --- host: rasterizer, OpenCL runtime, dispatch, images, commands ------------------------------
+# The rasterizer stands alone (host/raster*.cpp) so its tests and benchmarks need no OpenCL.
+file(GLOB CLSHADE_RASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/raster*.cpp)
+add_library(clshade_raster STATIC ${CLSHADE_RASTER_SOURCES})
+target_include_directories(clshade_raster PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_raster PUBLIC clshade_loaders glm::glm Threads::Threads)
+target_compile_options(clshade_raster PRIVATE ${CLSHADE_WARNINGS})
+
 file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
+list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp ${CLSHADE_RASTER_SOURCES})
 add_library(clshade_core STATIC ${CLSHADE_HOST_SOURCES} ${CLSHADE_EMBEDDED})
 target_include_directories(clshade_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(clshade_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120
                            CL_HPP_ENABLE_EXCEPTIONS)
-target_link_libraries(clshade_core PUBLIC clshade_loaders clshade_reference OpenCL::OpenCL
+target_link_libraries(clshade_core PUBLIC clshade_loaders clshade_reference clshade_raster OpenCL::OpenCL
                       glm::glm OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json embree
                       Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_options(clshade_core PRIVATE ${CLSHADE_WARNINGS})

@@ -1,0 +1,8 @@
+file(GLOB CLSHADE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(CLSHADE_BENCH_SOURCES)
+  find_package(benchmark REQUIRED)
+  add_executable(clshade-bench ${CLSHADE_BENCH_SOURCES})
+  target_link_libraries(clshade-bench PRIVATE clshade_core benchmark::benchmark embree)
+  target_compile_options(clshade-bench PRIVATE ${CLSHADE_WARNINGS})
+  set_target_properties(clshade-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()

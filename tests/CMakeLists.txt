@@ -1,0 +1,40 @@
+# Tests sit in tests/<area>_<what>_test.cpp; each file is its own GoogleTest executable, linked
+# against the narrowest library its area needs:
+#   loaders_*   -> clshade_loaders        reference_*  -> clshade_reference
+#   raster_*    -> clshade_raster + Embree (the cross-check)
+#   anything else -> clshade_core (OpenCL, kernels, commands)
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(CLSHADE_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(CLSHADE_TEST_POCL_CACHE ${CMAKE_BINARY_DIR}/pocl-cache)
+file(MAKE_DIRECTORY ${CLSHADE_TEST_POCL_CACHE})
+
+file(GLOB CLSHADE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB CLSHADE_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(clshade_test_support STATIC ${CLSHADE_TEST_SUPPORT} ${CMAKE_CURRENT_SOURCE_DIR}/support/empty.cpp)
+target_include_directories(clshade_test_support PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_test_support PUBLIC clshade_loaders GTest::gtest)
+
+foreach(src IN LISTS CLSHADE_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  if(name MATCHES "^loaders_")
+    target_link_libraries(${name} PRIVATE clshade_loaders)
+  elseif(name MATCHES "^reference_")
+    target_link_libraries(${name} PRIVATE clshade_reference)
+  elseif(name MATCHES "^raster_")
+    target_link_libraries(${name} PRIVATE clshade_raster embree)
+  else()
+    target_link_libraries(${name} PRIVATE clshade_core)
+  endif()
+  target_link_libraries(${name} PRIVATE clshade_test_support GTest::gtest GTest::gtest_main
+                        GTest::gmock)
+  target_compile_definitions(${name} PRIVATE CLSHADE_TEST_DATA="${CLSHADE_TEST_DATA}"
+                             CLSHADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             CLSHADE_BINARY="$<TARGET_FILE:clshade>")
+  target_compile_options(${name} PRIVATE ${CLSHADE_WARNINGS})
+  add_dependencies(${name} clshade)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CLSHADE_TEST_POCL_CACHE}")
+endforeach()

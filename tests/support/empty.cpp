@@ -1,0 +1,1 @@
+// Keeps clshade_test_support non-empty when tests/support/ holds nothing else.
