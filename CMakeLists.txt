@@ -49,15 +49,15 @@ target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
 file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp)
 add_library(clshade_reference STATIC ${CLSHADE_REFERENCE_SOURCES})
 target_include_directories(clshade_reference PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm)
+target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm Threads::Threads)
 target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
 
 # --- host: rasterizer, OpenCL runtime, dispatch, images, commands ------------------------------
-# The rasterizer stands alone (host/raster*.cpp) so its tests and benchmarks need no OpenCL.
+# The rasterizer and its Embree cross-check (host/raster*.cpp) stand alone: no OpenCL needed.
 file(GLOB CLSHADE_RASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/raster*.cpp)
 add_library(clshade_raster STATIC ${CLSHADE_RASTER_SOURCES})
 target_include_directories(clshade_raster PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(clshade_raster PUBLIC clshade_loaders glm::glm Threads::Threads)
+target_link_libraries(clshade_raster PUBLIC clshade_loaders glm::glm embree Threads::Threads)
 target_compile_options(clshade_raster PRIVATE ${CLSHADE_WARNINGS})
 
 file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
