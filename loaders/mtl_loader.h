@@ -1,0 +1,22 @@
+// clshade — Wavefront MTL material libraries.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "loaders/scene.h"
+
+namespace clshade {
+
+// Parses one MTL file into materials, in file order. Fields a material omits keep the SPEC §3.1
+// defaults (Ka 0, Kd 0.8, Ks 0, Ke 0, Ns 1, d 1, illum 2). Texture paths (map_Kd, map_Ks, map_Ns,
+// map_d, bump / map_bump) are resolved against the MTL file's folder and only stored.
+// A colour given as one number is grey (the MTL spec: "g and b are optional ... assumed equal to
+// r"). `Tr` is 1 - d; `d` wins where both are given.
+// Problems that still give a usable material (an illum other than 0/1/2, spectral colours, a
+// duplicated name, statements before the first newmtl) append to `warnings`; anything malformed
+// (bad or non-finite numbers, negative colours, d/Tr outside [0, 1], newmtl without a name, binary
+// content, an unreadable file) throws InputError(path, "line N", ...).
+std::vector<Material> load_mtl(const std::string& path, std::vector<std::string>& warnings);
+
+}  // namespace clshade

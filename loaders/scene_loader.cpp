@@ -1,0 +1,521 @@
+// clshade — scene files (SPEC §2) and bare OBJ files, loaded into a Scene.
+//
+// What a scene file must hold, and what it may leave out (SPEC §2 is silent on this; these are
+// the choices, made to match what a pbrt or Blender user expects):
+//   top level   "meshes" is required and holds at least one mesh. "camera", "lights", "ambient"
+//               (default 0), "background" (default 0) and "specular" (default "blinn-phong") are
+//               optional. Without "camera" the camera frames the meshes exactly as for a bare OBJ
+//               (and a warning says so); without "lights" only ambient and Ke light the scene
+//               (warned too).
+//   camera      "position" and "look_at" are required; "up" defaults to [0, 1, 0], "fov_y_deg" to
+//               40, "width" x "height" to 640 x 480. position must differ from look_at.
+//   meshes[i]   "obj" is required; "translate" defaults to [0, 0, 0], "rotate_deg" to [0, 0, 0],
+//               "scale" (a number or [x, y, z], none of them 0; negative mirrors) to 1.
+//   lights[i]   "type" is required. point: "position", "intensity" required, "range" optional.
+//               spot: "position", "direction", "intensity" required; "total_width_deg" defaults
+//               to 30 and "falloff_start_deg" to 20; "range" optional. directional: "direction",
+//               "radiance" required. environment: "image" required; "scale" 1, "rotation_deg" 0,
+//               "resolution" [W, H] (integers >= 1; default: the image's own), "visible" false,
+//               "method" "exact" (or "sh9").
+// Every key outside these is an error naming its path. Integers (width, height, resolution) may
+// be written 640 or 640.0 but not 640.5. Paths resolve against the scene file's folder; the
+// environment image must exist (decoding it is the image loader's job).
+// Duplicate keys in one object are an error too (a JSON parser would silently keep the last).
+#include "loaders/scene_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "loaders/errors.h"
+#include "loaders/obj_loader.h"
+#include "loaders/text_lines.h"
+
+namespace clshade {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kMaxImageSide = 16384;                        // SPEC §2
+constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;   // SPEC §2: at most 64 Mpixels
+constexpr int kDefaultWidth = 640, kDefaultHeight = 480;
+constexpr float kDefaultFovY = 40.0f;
+
+std::string fmt(double x) {
+    std::ostringstream ss;
+    ss.precision(4);
+    ss << x;
+    return ss.str();
+}
+std::string fmt(const glm::vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
+
+const char* type_name(const json& j) {
+    switch (j.type()) {
+        case json::value_t::null: return "null";
+        case json::value_t::boolean: return "a boolean";
+        case json::value_t::string: return "a string";
+        case json::value_t::array: return "an array";
+        case json::value_t::object: return "an object";
+        case json::value_t::binary: return "binary data";
+        case json::value_t::discarded: return "nothing";
+        default: return "a number";
+    }
+}
+
+std::string key_path(const std::string& parent, const std::string& key) {
+    return parent.empty() ? key : parent + "." + key;
+}
+std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
+
+// Reads typed, validated values out of the parsed document; every failure names its key path.
+class Reader {
+public:
+    explicit Reader(std::string file) : file_(std::move(file)) {}
+
+    [[noreturn]] void fail(const std::string& place, const std::string& what) const {
+        throw InputError(file_, place, what);
+    }
+
+    void expect_object(const json& j, const std::string& place) const {
+        if (!j.is_object()) fail(place, std::string("expected an object, got ") + type_name(j));
+    }
+    // Unknown keys are errors (SPEC §2): a typo never silently renders something else.
+    void only_keys(const json& j, const std::string& place, std::initializer_list<const char*> allowed) const {
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            bool known = false;
+            for (const char* a : allowed) known = known || it.key() == a;
+            if (!known) {
+                std::string list;
+                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+                fail(key_path(place, it.key()), "unknown key (expected one of: " + list + ")");
+            }
+        }
+    }
+    const json& required(const json& obj, const std::string& place, const char* key) const {
+        auto it = obj.find(key);
+        if (it == obj.end()) fail(key_path(place, key), "required key is missing");
+        return *it;
+    }
+    static const json* optional(const json& obj, const char* key) {
+        auto it = obj.find(key);
+        return it == obj.end() ? nullptr : &*it;
+    }
+
+    double number(const json& j, const std::string& place) const {
+        if (!j.is_number()) fail(place, std::string("expected a number, got ") + type_name(j));
+        const double v = j.get<double>();
+        if (!std::isfinite(v)) fail(place, "must be finite");
+        return v;
+    }
+    int integer(const json& j, const std::string& place, long long lo, long long hi) const {
+        const double v = number(j, place);
+        if (v != std::floor(v)) fail(place, "expected an integer, got " + fmt(v));
+        if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
+            fail(place, "must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " + fmt(v));
+        return static_cast<int>(v);
+    }
+    std::string string(const json& j, const std::string& place) const {
+        if (!j.is_string()) fail(place, std::string("expected a string, got ") + type_name(j));
+        return j.get<std::string>();
+    }
+    bool boolean(const json& j, const std::string& place) const {
+        if (!j.is_boolean()) fail(place, std::string("expected true or false, got ") + type_name(j));
+        return j.get<bool>();
+    }
+    glm::dvec3 vec3(const json& j, const std::string& place) const {
+        if (!j.is_array() || j.size() != 3)
+            fail(place, std::string("expected an array of 3 numbers, got ") +
+                            (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
+        return {number(j[0], index_path(place, 0)), number(j[1], index_path(place, 1)),
+                number(j[2], index_path(place, 2))};
+    }
+    glm::dvec3 direction(const json& j, const std::string& place) const {
+        const glm::dvec3 d = vec3(j, place);
+        if (d == glm::dvec3(0.0)) fail(place, "a direction must not be the zero vector");
+        return d;
+    }
+    // A number (grey) or an RGB triple, each >= 0 (SPEC §2).
+    glm::dvec3 colour(const json& j, const std::string& place) const {
+        if (j.is_number()) {
+            const double g = number(j, place);
+            if (g < 0.0) fail(place, "must be >= 0, got " + fmt(g));
+            return glm::dvec3(g);
+        }
+        if (!j.is_array())
+            fail(place, std::string("expected a number or an array of 3 numbers, got ") + type_name(j));
+        const glm::dvec3 c = vec3(j, place);
+        for (int i = 0; i < 3; ++i)
+            if (c[i] < 0.0) fail(index_path(place, static_cast<size_t>(i)), "must be >= 0, got " + fmt(c[i]));
+        return c;
+    }
+    double positive(const json& j, const std::string& place) const {
+        const double v = number(j, place);
+        if (!(v > 0.0)) fail(place, "must be > 0, got " + fmt(v));
+        return v;
+    }
+
+    // A file named by the scene: resolved against the scene's folder, and it must exist.
+    std::string existing_file(const json& j, const std::string& place) const {
+        const std::string name = string(j, place);
+        if (name.empty()) fail(place, "empty file name");
+        fs::path p(name);
+        if (!p.is_absolute()) p = fs::path(file_).parent_path() / p;
+        const std::string resolved = p.lexically_normal().string();
+        std::error_code ec;
+        if (!fs::exists(resolved, ec)) fail(place, "file not found: " + resolved);
+        if (!fs::is_regular_file(resolved, ec)) fail(place, "not a regular file: " + resolved);
+        return resolved;
+    }
+
+private:
+    std::string file_;
+};
+
+// JSON parse with positions: a parse error names its line and column, and a duplicate key its path.
+json parse_json(const std::string& path, const std::string& content) {
+    struct Frame {
+        explicit Frame(bool is_array) : array(is_array) {}
+        bool array;
+        long long index = -1;
+        std::string key;
+        std::set<std::string> keys;
+    };
+    std::vector<Frame> stack;
+    auto path_of = [&](size_t upto) {
+        std::string p;
+        for (size_t i = 0; i < upto; ++i) {
+            const Frame& f = stack[i];
+            if (f.array) p += "[" + std::to_string(f.index) + "]";
+            else p = key_path(p, f.key);
+        }
+        return p;
+    };
+    auto element_begins = [&]() {
+        if (!stack.empty() && stack.back().array) ++stack.back().index;
+    };
+    json::parser_callback_t cb = [&](int, json::parse_event_t event, json& parsed) -> bool {
+        switch (event) {
+            case json::parse_event_t::object_start:
+                element_begins();
+                stack.emplace_back(false);
+                break;
+            case json::parse_event_t::array_start:
+                element_begins();
+                stack.emplace_back(true);
+                break;
+            case json::parse_event_t::object_end:
+            case json::parse_event_t::array_end:
+                if (!stack.empty()) stack.pop_back();
+                break;
+            case json::parse_event_t::key: {
+                Frame& f = stack.back();
+                f.key = parsed.get<std::string>();
+                if (!f.keys.insert(f.key).second)
+                    throw InputError(path, path_of(stack.size()), "duplicate key");
+                break;
+            }
+            case json::parse_event_t::value:
+                element_begins();
+                break;
+        }
+        return true;
+    };
+    try {
+        return json::parse(content, cb);
+    } catch (const json::parse_error& e) {
+        // e.byte is the 1-based offset of the character that failed.
+        const size_t byte = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, content.size());
+        size_t line = 1, column = 1;
+        for (size_t i = 0; i < byte; ++i) {
+            if (content[i] == '\n') { line = line + 1; column = 1; }
+            else ++column;
+        }
+        std::string what = e.what();
+        // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
+        const size_t colon = what.find(": ");
+        if (colon != std::string::npos) what = what.substr(colon + 2);
+        throw InputError(path, "line " + std::to_string(line) + ", column " + std::to_string(column),
+                         "not valid JSON: " + what);
+    } catch (const json::exception& e) {  // e.g. a number too large for a double
+        throw InputError(path, "", std::string("not valid JSON: ") + e.what());
+    }
+}
+
+struct MeshSpec {
+    std::string obj;  // resolved
+    glm::dmat4 transform;
+};
+
+// SPEC §2: scale, then rotate about X, then Y, then Z (degrees), then translate.
+glm::dmat4 mesh_transform(const glm::dvec3& translate, const glm::dvec3& rotate_deg, const glm::dvec3& scale) {
+    glm::dmat4 m(1.0);
+    m = glm::translate(m, translate);
+    m = glm::rotate(m, glm::radians(rotate_deg.z), glm::dvec3(0, 0, 1));
+    m = glm::rotate(m, glm::radians(rotate_deg.y), glm::dvec3(0, 1, 0));
+    m = glm::rotate(m, glm::radians(rotate_deg.x), glm::dvec3(1, 0, 0));
+    m = glm::scale(m, scale);
+    return m;
+}
+
+Camera read_camera(const Reader& r, const json& j) {
+    const std::string at = "camera";
+    r.expect_object(j, at);
+    r.only_keys(j, at, {"position", "look_at", "up", "fov_y_deg", "width", "height"});
+    Camera c;
+    c.position = glm::vec3(r.vec3(r.required(j, at, "position"), "camera.position"));
+    c.look_at = glm::vec3(r.vec3(r.required(j, at, "look_at"), "camera.look_at"));
+    if (c.position == c.look_at) r.fail("camera.look_at", "must differ from camera.position");
+    c.up = glm::vec3(0, 1, 0);
+    if (const json* up = Reader::optional(j, "up")) c.up = glm::vec3(r.direction(*up, "camera.up"));
+    c.fov_y_deg = kDefaultFovY;
+    if (const json* fov = Reader::optional(j, "fov_y_deg")) {
+        const double f = r.number(*fov, "camera.fov_y_deg");
+        if (!(f > 0.0 && f < 180.0)) r.fail("camera.fov_y_deg", "must be in (0, 180), got " + fmt(f));
+        c.fov_y_deg = static_cast<float>(f);
+    }
+    c.width = kDefaultWidth;
+    c.height = kDefaultHeight;
+    if (const json* w = Reader::optional(j, "width")) c.width = r.integer(*w, "camera.width", 1, kMaxImageSide);
+    if (const json* h = Reader::optional(j, "height")) c.height = r.integer(*h, "camera.height", 1, kMaxImageSide);
+    return c;
+}
+
+MeshSpec read_mesh(const Reader& r, const json& j, const std::string& at) {
+    r.expect_object(j, at);
+    r.only_keys(j, at, {"obj", "translate", "rotate_deg", "scale"});
+    MeshSpec m;
+    m.obj = r.existing_file(r.required(j, at, "obj"), key_path(at, "obj"));
+    glm::dvec3 translate(0.0), rotate(0.0), scale(1.0);
+    if (const json* t = Reader::optional(j, "translate")) translate = r.vec3(*t, key_path(at, "translate"));
+    if (const json* t = Reader::optional(j, "rotate_deg")) rotate = r.vec3(*t, key_path(at, "rotate_deg"));
+    if (const json* s = Reader::optional(j, "scale")) {
+        const std::string sp = key_path(at, "scale");
+        if (s->is_number()) scale = glm::dvec3(r.number(*s, sp));
+        else if (s->is_array()) scale = r.vec3(*s, sp);
+        else r.fail(sp, std::string("expected a number or an array of 3 numbers, got ") + type_name(*s));
+        for (int i = 0; i < 3; ++i)
+            if (scale[i] == 0.0) r.fail(sp, "a scale of 0 flattens the mesh (the transform must be invertible)");
+    }
+    m.transform = mesh_transform(translate, rotate, scale);
+    return m;
+}
+
+Light read_light(const Reader& r, const json& j, const std::string& at) {
+    r.expect_object(j, at);
+    const std::string type = r.string(r.required(j, at, "type"), key_path(at, "type"));
+    Light l;
+    auto range = [&]() {
+        if (const json* g = Reader::optional(j, "range")) l.range = static_cast<float>(r.positive(*g, key_path(at, "range")));
+    };
+    if (type == "point") {
+        r.only_keys(j, at, {"type", "position", "intensity", "range"});
+        l.type = LightType::Point;
+        l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
+        l.intensity = glm::vec3(r.colour(r.required(j, at, "intensity"), key_path(at, "intensity")));
+        range();
+    } else if (type == "spot") {
+        r.only_keys(j, at, {"type", "position", "direction", "intensity", "total_width_deg", "falloff_start_deg", "range"});
+        l.type = LightType::Spot;
+        l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
+        l.direction = glm::vec3(glm::normalize(r.direction(r.required(j, at, "direction"), key_path(at, "direction"))));
+        l.intensity = glm::vec3(r.colour(r.required(j, at, "intensity"), key_path(at, "intensity")));
+        double total = l.total_width_deg, start = l.falloff_start_deg;
+        if (const json* t = Reader::optional(j, "total_width_deg")) total = r.number(*t, key_path(at, "total_width_deg"));
+        if (const json* f = Reader::optional(j, "falloff_start_deg")) start = r.number(*f, key_path(at, "falloff_start_deg"));
+        if (!(total < 180.0)) r.fail(key_path(at, "total_width_deg"), "must be < 180, got " + fmt(total));
+        if (!(start > 0.0)) r.fail(key_path(at, "falloff_start_deg"), "must be > 0, got " + fmt(start));
+        if (!(start <= total))
+            r.fail(key_path(at, "falloff_start_deg"),
+                   "must be <= total_width_deg (" + fmt(total) + "), got " + fmt(start));
+        l.total_width_deg = static_cast<float>(total);
+        l.falloff_start_deg = static_cast<float>(start);
+        range();
+    } else if (type == "directional") {
+        r.only_keys(j, at, {"type", "direction", "radiance"});
+        l.type = LightType::Directional;
+        l.direction = glm::vec3(glm::normalize(r.direction(r.required(j, at, "direction"), key_path(at, "direction"))));
+        l.intensity = glm::vec3(r.colour(r.required(j, at, "radiance"), key_path(at, "radiance")));
+    } else if (type == "environment") {
+        r.only_keys(j, at, {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method"});
+        l.type = LightType::Environment;
+        l.image = r.existing_file(r.required(j, at, "image"), key_path(at, "image"));
+        if (const json* s = Reader::optional(j, "scale")) {
+            const double v = r.number(*s, key_path(at, "scale"));
+            if (v < 0.0) r.fail(key_path(at, "scale"), "must be >= 0, got " + fmt(v));
+            l.scale = static_cast<float>(v);
+        }
+        if (const json* s = Reader::optional(j, "rotation_deg")) l.rotation_deg = static_cast<float>(r.number(*s, key_path(at, "rotation_deg")));
+        if (const json* s = Reader::optional(j, "resolution")) {
+            const std::string rp = key_path(at, "resolution");
+            if (!s->is_array() || s->size() != 2)
+                r.fail(rp, std::string("expected [width, height], got ") +
+                               (s->is_array() ? "an array of " + std::to_string(s->size()) : type_name(*s)));
+            l.env_width = r.integer((*s)[0], index_path(rp, 0), 1, kMaxImageSide);
+            l.env_height = r.integer((*s)[1], index_path(rp, 1), 1, kMaxImageSide);
+        }
+        if (const json* s = Reader::optional(j, "visible")) l.visible = r.boolean(*s, key_path(at, "visible"));
+        if (const json* s = Reader::optional(j, "method")) {
+            l.method = r.string(*s, key_path(at, "method"));
+            if (l.method != "exact" && l.method != "sh9")
+                r.fail(key_path(at, "method"), "expected \"exact\" or \"sh9\", got \"" + l.method + "\"");
+        }
+    } else {
+        r.fail(key_path(at, "type"),
+               "unknown light type \"" + type + "\" (expected point, spot, directional or environment)");
+    }
+    return l;
+}
+
+// Applies --width/--height, then checks the pixel budget of SPEC §2.
+void apply_size(const std::string& path, Camera& c, const SceneLoadOptions& opts) {
+    auto side = [&](int v, const char* flag) {
+        if (v < 0 || v > kMaxImageSide)
+            throw InputError("", flag, "must be from 1 to " + std::to_string(kMaxImageSide) + ", got " + std::to_string(v));
+    };
+    side(opts.width, "--width");
+    side(opts.height, "--height");
+    if (opts.width > 0) c.width = opts.width;
+    if (opts.height > 0) c.height = opts.height;
+    if (static_cast<long long>(c.width) * c.height > kMaxImagePixels) {
+        const bool overridden = opts.width > 0 || opts.height > 0;
+        throw InputError(overridden ? "" : path, overridden ? "--width/--height" : "camera.width/height",
+                         std::to_string(c.width) + " x " + std::to_string(c.height) +
+                             " is more than 64 Mpixels (" + std::to_string(kMaxImagePixels) + ")");
+    }
+}
+
+// The default light rig for a scene that names none of its own (a bare OBJ): a key point light
+// up, right and in front of the mesh, scaled so the irradiance at the mesh centre is 1; a weaker
+// fill directional light from the upper left; a little ambient.
+void add_default_rig(Scene& s) {
+    glm::dvec3 c(0.0);
+    double radius = 1.0;
+    if (!s.bounds.empty) {
+        c = 0.5 * (glm::dvec3(s.bounds.min) + glm::dvec3(s.bounds.max));
+        radius = 0.5 * glm::length(glm::dvec3(s.bounds.max) - glm::dvec3(s.bounds.min));
+        if (!(radius > 0.0) || !std::isfinite(radius)) radius = 1.0;
+    }
+    const double key_distance = 3.0 * radius;
+    Light key;
+    key.type = LightType::Point;
+    key.position = glm::vec3(c + key_distance * glm::normalize(glm::dvec3(1.0, 1.2, 1.0)));
+    key.intensity = glm::vec3(static_cast<float>(key_distance * key_distance));  // E = I / d^2 = 1
+    Light fill;
+    fill.type = LightType::Directional;
+    fill.direction = glm::vec3(glm::normalize(glm::dvec3(1.0, -0.5, -1.0)));  // travels from upper left front
+    fill.intensity = glm::vec3(0.25f);
+    s.lights = {key, fill};
+    s.ambient = glm::vec3(0.03f);
+    s.warnings.push_back(s.path + ": default light rig: key point light at " + fmt(key.position) +
+                         " with intensity " + fmt(key.intensity.x) + ", fill directional light along " +
+                         fmt(fill.direction) + " with radiance 0.25, ambient 0.03");
+}
+
+void warn_default_camera(Scene& s, const char* why) {
+    const Camera& c = s.camera;
+    s.warnings.push_back(s.path + ": " + why + ": default camera at " + fmt(c.position) + " looking at " +
+                         fmt(c.look_at) + ", fov_y_deg " + fmt(c.fov_y_deg) + ", " +
+                         std::to_string(c.width) + " x " + std::to_string(c.height));
+}
+
+Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts) {
+    Scene s;
+    s.path = path;
+    Camera sized;
+    sized.width = kDefaultWidth;
+    sized.height = kDefaultHeight;
+    apply_size(path, sized, opts);  // before the OBJ: a bad --width fails fast
+    load_obj_into(s, path, glm::dmat4(1.0));
+    s.camera = frame_bounds(s.bounds, sized.width, sized.height);
+    warn_default_camera(s, "bare OBJ");
+    add_default_rig(s);
+    return s;
+}
+
+Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts) {
+    const std::string content = text::read_file(path, "scene file");
+    const json doc = parse_json(path, content);
+    const Reader r(path);
+    if (!doc.is_object()) r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
+    r.only_keys(doc, "", {"camera", "meshes", "ambient", "background", "specular", "lights"});
+
+    Scene s;
+    s.path = path;
+    // Read and check everything in the file before loading any (possibly large) OBJ.
+    const json* camera = Reader::optional(doc, "camera");
+    if (camera) s.camera = read_camera(r, *camera);
+    apply_size(path, s.camera, opts);
+
+    const json& meshes = r.required(doc, "", "meshes");
+    if (!meshes.is_array()) r.fail("meshes", std::string("expected an array of meshes, got ") + type_name(meshes));
+    if (meshes.empty()) r.fail("meshes", "a scene needs at least one mesh");
+    std::vector<MeshSpec> specs;
+    for (size_t i = 0; i < meshes.size(); ++i) specs.push_back(read_mesh(r, meshes[i], index_path("meshes", i)));
+
+    if (const json* a = Reader::optional(doc, "ambient")) s.ambient = glm::vec3(r.colour(*a, "ambient"));
+    if (const json* b = Reader::optional(doc, "background")) s.background = glm::vec3(r.colour(*b, "background"));
+    if (const json* sp = Reader::optional(doc, "specular")) {
+        const std::string m = r.string(*sp, "specular");
+        if (m == "blinn-phong") s.specular = SpecularModel::BlinnPhong;
+        else if (m == "phong") s.specular = SpecularModel::Phong;
+        else r.fail("specular", "expected \"blinn-phong\" or \"phong\", got \"" + m + "\"");
+    }
+    if (const json* lights = Reader::optional(doc, "lights")) {
+        if (!lights->is_array()) r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
+        for (size_t i = 0; i < lights->size(); ++i) s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
+    }
+
+    for (const MeshSpec& m : specs) load_obj_into(s, m.obj, m.transform);
+
+    if (!camera) {
+        s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);
+        warn_default_camera(s, "no \"camera\" in the scene");
+    }
+    if (s.lights.empty()) s.warnings.push_back(path + ": no lights: only ambient and emission (Ke) light the scene");
+    return s;
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    return ext;
+}
+
+}  // namespace
+
+Camera frame_bounds(const Bounds& bounds, int width, int height) {
+    Camera c;
+    c.width = width;
+    c.height = height;
+    c.fov_y_deg = kDefaultFovY;
+    c.up = glm::vec3(0, 1, 0);
+    glm::dvec3 centre(0.0);
+    double radius = 1.0;
+    if (!bounds.empty) {
+        centre = 0.5 * (glm::dvec3(bounds.min) + glm::dvec3(bounds.max));
+        radius = 0.5 * glm::length(glm::dvec3(bounds.max) - glm::dvec3(bounds.min));
+        if (!(radius > 0.0) || !std::isfinite(radius)) radius = 1.0;  // a single point: any size
+    }
+    const double half_y = glm::radians(static_cast<double>(kDefaultFovY)) * 0.5;
+    const double half_x = std::atan(std::tan(half_y) * width / height);
+    const double margin = 1.1;  // 10% of the half-angle's room around the bounding sphere
+    const double distance = margin * radius / std::sin(std::min(half_x, half_y));
+    const glm::dvec3 view_from = glm::normalize(glm::dvec3(0.0, 0.35, 1.0));
+    c.look_at = glm::vec3(centre);
+    c.position = glm::vec3(centre + distance * view_from);
+    return c;
+}
+
+Scene load_scene(const std::string& path, const SceneLoadOptions& opts) {
+    if (lower_extension(path) == ".obj") return load_bare_obj(path, opts);
+    return load_json_scene(path, opts);
+}
+
+}  // namespace clshade

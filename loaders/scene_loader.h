@@ -1,0 +1,27 @@
+// clshade — scene files (SPEC §2) and bare OBJ files, loaded into a Scene.
+#pragma once
+
+#include <string>
+
+#include "loaders/scene.h"
+
+namespace clshade {
+
+// Command-line overrides; 0 keeps the scene's value. Non-zero values are range-checked like the
+// scene's own (1..16384, at most 64 Mpixels).
+struct SceneLoadOptions {
+    int width = 0, height = 0;
+};
+
+// Loads a `.json` scene (SPEC §2) or a bare `.obj` (default camera framing its bounding box and a
+// default light rig, each announced in scene.warnings). Any other extension is read as JSON.
+// Throws InputError naming the file and the place (a key path such as `lights[2].raduis`, or
+// `line L, column C` for malformed JSON) for every kind of bad input.
+Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {});
+
+// The camera a bare OBJ gets: looks at the centre of `bounds` from direction
+// normalize(0, 0.35, 1), far enough that the bounding sphere fits both fields of view with a
+// margin; fov_y 40 and the given image size. Exposed so the CLI and tests can reuse it.
+Camera frame_bounds(const Bounds& bounds, int width, int height);
+
+}  // namespace clshade
