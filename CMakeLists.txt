@@ -16,6 +16,19 @@ find_package(OpenCL REQUIRED)
 find_package(OpenCLHeadersCpp QUIET)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO config names /usr/include/opencv4 even when OpenCV's headers are not
+# installed (clshade does not use OpenCV); drop the missing path instead of pulling in OpenCV.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+if(_oiio_includes)
+  set(_oiio_existing)
+  foreach(_dir IN LISTS _oiio_includes)
+    if(EXISTS "${_dir}" OR _dir MATCHES "\\$<")
+      list(APPEND _oiio_existing "${_dir}")
+    endif()
+  endforeach()
+  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES
+                        "${_oiio_existing}")
+endif()
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -29,13 +42,15 @@ set(CLSHADE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-paramet
 file(GLOB CLSHADE_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
      ${CMAKE_SOURCE_DIR}/kernels/*.h)
 list(SORT CLSHADE_KERNEL_FILES)
+string(REPLACE ";" "|" CLSHADE_KERNEL_FILES_ARG "${CLSHADE_KERNEL_FILES}")
 set(CLSHADE_EMBEDDED ${CMAKE_BINARY_DIR}/generated/kernels_embedded.cpp)
 add_custom_command(
   OUTPUT ${CLSHADE_EMBEDDED}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${CLSHADE_EMBEDDED} "-DFILES=${CLSHADE_KERNEL_FILES}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CLSHADE_EMBEDDED} "-DFILES=${CLSHADE_KERNEL_FILES_ARG}"
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   DEPENDS ${CLSHADE_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  COMMENT "Embedding OpenCL kernels")
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
 
 # --- loaders: OBJ/MTL and scene JSON -> Scene ----------------------------------------------------
 file(GLOB CLSHADE_LOADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/loaders/*.cpp)

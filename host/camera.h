@@ -26,8 +26,8 @@ inline CameraFrame make_camera_frame(const Camera& c) {
     f.forward = glm::normalize(glm::dvec3(c.look_at) - f.eye);
     glm::dvec3 up_hint = glm::dvec3(c.up);
     f.right = glm::cross(f.forward, up_hint);
-    if (glm::length(f.right) < 1e-12) {  // up parallel to the view: pick any perpendicular
-        up_hint = std::abs(f.forward.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    if (glm::length(f.right) < 1e-12) {  // up parallel to the view: +Z, or +X when viewing along Z
+        up_hint = std::abs(f.forward.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
         f.right = glm::cross(f.forward, up_hint);
     }
     f.right = glm::normalize(f.right);

@@ -1,0 +1,88 @@
+// clshade — command line (SPEC §5). Exit status: 0 success, 1 validation failed, 2 bad input or
+// usage (one line on stderr naming the file and the place), 3 an internal or device failure.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "host/cl_runtime.h"
+#include "host/commands.h"
+#include "loaders/errors.h"
+
+namespace {
+
+void add_common(CLI::App* cmd, clshade::CommonOptions& o) {
+    cmd->add_option("--width", o.width, "Override the image width (1..16384)");
+    cmd->add_option("--height", o.height, "Override the image height (1..16384)");
+    cmd->add_option("--device", o.device, "OpenCL device index (see `clshade devices`)")
+        ->check(CLI::NonNegativeNumber);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"clshade — OpenCL Blinn-Phong shading over many lights, validated against a "
+                 "double-precision reference"};
+    app.require_subcommand(1);
+
+    bool devices_json = false;
+    CLI::App* devices = app.add_subcommand("devices", "List OpenCL platforms and devices");
+    devices->add_flag("--json", devices_json, "Print JSON");
+
+    clshade::RenderOptions render;
+    CLI::App* render_cmd = app.add_subcommand("render", "Render a scene (.json or bare .obj)");
+    render_cmd->add_option("scene", render.scene, "Scene file (.json) or a bare .obj")->required();
+    render_cmd->add_option("-o,--output", render.output, "Output image (.exr, .png, .jpg)")
+        ->required();
+    render_cmd->add_flag("--aov", render.aov, "Add AOV channels to an .exr output");
+    render_cmd->add_option("--exposure", render.exposure, "Stops applied to PNG/JPEG output");
+    add_common(render_cmd, render);
+
+    std::string info_scene;
+    bool info_json = false;
+    CLI::App* info = app.add_subcommand("info", "Report what a scene holds");
+    info->add_option("scene", info_scene, "Scene file (.json) or a bare .obj")->required();
+    info->add_flag("--json", info_json, "Print JSON");
+
+    clshade::ValidateOptions validate;
+    CLI::App* validate_cmd =
+        app.add_subcommand("validate", "Compare the kernels with the scalar reference");
+    validate_cmd->add_option("scene", validate.scene, "Scene file (.json) or a bare .obj")
+        ->required();
+    validate_cmd->add_flag("--json", validate.json, "Print the metrics as one JSON object");
+    validate_cmd->add_option("--report", validate.report_dir,
+                             "Write kernel, reference and error-heatmap images to DIR");
+    validate_cmd->add_option("--rel-tol", validate.rel_tol, "Largest rel error that passes")
+        ->capture_default_str();
+    add_common(validate_cmd, validate);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "clshade: error: " << e.what() << " (see clshade --help)\n";
+        return 2;
+    }
+
+    try {
+        if (*devices) return clshade::cmd_devices(std::cout, devices_json);
+        if (*render_cmd) return clshade::cmd_render(render, std::cout, std::cerr);
+        if (*info) return clshade::cmd_info(info_scene, info_json, std::cout, std::cerr);
+        if (*validate_cmd) return clshade::cmd_validate(validate, std::cout, std::cerr);
+    } catch (const clshade::InputError& e) {
+        std::cerr << "clshade: error: " << e.what() << "\n";
+        return 2;
+    } catch (const clshade::NoDeviceError& e) {
+        std::cerr << "clshade: error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "clshade: error: out of memory\n";
+        return 3;
+    } catch (const std::exception& e) {
+        std::cerr << "clshade: internal error: " << e.what() << "\n";
+        return 3;
+    }
+    return 2;
+}

@@ -1,0 +1,71 @@
+// clshade — the OpenCL shading path: scene -> device buffers -> resolve + shade kernels -> image.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "host/cl_runtime.h"
+#include "host/gpu_types.h"
+#include "host/visibility.h"
+#include "loaders/scene.h"
+
+namespace clshade {
+
+// The scene's lights, packed per type for the shade kernel (kernels/clshade_types.h).
+struct PackedLights {
+    std::vector<ClsPointLight> points;
+    std::vector<ClsSpotLight> spots;
+    std::vector<ClsDirectionalLight> directionals;
+    size_t count() const { return points.size() + spots.size() + directionals.size(); }
+};
+// Environment lights are not packed here: see shade_scene (their texels become directionals).
+PackedLights pack_lights(const Scene& scene);
+
+struct ShadedImage {
+    int width = 0, height = 0;
+    std::vector<float> rgb;               // width·height·3, linear; background where uncovered
+    std::vector<unsigned char> covered;   // 1 where a triangle covers the pixel centre
+    // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks) or 1 (Ns).
+    std::vector<float> P, N, Ka, Kd, Ks, Ns;
+    std::vector<std::int32_t> primid;
+    double shade_ms = 0;  // device time of resolve + shade, with transfers
+};
+
+class KernelShader {
+public:
+    explicit KernelShader(ClRuntime& runtime);
+
+    // SPEC §3 for every pixel of the visibility buffer, on the device.
+    ShadedImage shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov = false);
+
+    // The lane width and work-group size used on this device.
+    int lanes() const { return lanes_; }
+    size_t local_size() const { return local_; }
+
+    // Points are padded to a multiple of this (lanes × work-group size).
+    size_t padding() const { return static_cast<size_t>(lanes_) * local_; }
+
+    // Lower level, for benchmarks and tests: shades a G-buffer already on the device (planes of
+    // `stride` floats, stride a multiple of padding()) into `out` (3 planes of `stride`).
+    void shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const PackedLights& lights,
+                       SpecularModel model, cl::Buffer& out);
+
+    // Uploaded light buffers, reusable across shade_gbuffer calls.
+    struct DeviceLights {
+        cl::Buffer points, spots, directionals;
+        cl_uint point_count = 0, spot_count = 0, directional_count = 0;
+    };
+    DeviceLights upload(const PackedLights& lights);
+    void shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
+                       SpecularModel model, cl::Buffer& out);
+
+    ClRuntime& runtime() { return rt_; }
+    cl::Program& program(SpecularModel model);
+
+private:
+    ClRuntime& rt_;
+    int lanes_;
+    size_t local_;
+};
+
+}  // namespace clshade

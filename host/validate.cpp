@@ -1,0 +1,233 @@
+#include "host/validate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "host/image_io.h"
+#include "loaders/errors.h"
+
+namespace clshade {
+
+namespace {
+
+double rel_floor(const reference::Image& ref) {
+    double max_r = 0;
+    for (size_t p = 0; p < ref.covered.size(); ++p)
+        if (ref.covered[p])
+            for (int c = 0; c < 3; ++c) max_r = std::max(max_r, std::abs(ref.rgb[p * 3 + c]));
+    return max_r;
+}
+
+void check_same_size(const ShadedImage& k, const reference::Image& r) {
+    if (k.width != r.width || k.height != r.height)
+        throw std::logic_error("validate: kernel and reference images differ in size");
+}
+
+}  // namespace
+
+std::vector<double> relative_error_map(const ShadedImage& k, const reference::Image& r) {
+    check_same_size(k, r);
+    const double floor = 1e-3 * rel_floor(r);
+    std::vector<double> map(static_cast<size_t>(k.width) * k.height, 0.0);
+    for (size_t p = 0; p < map.size(); ++p) {
+        if (!r.covered[p]) continue;
+        for (int c = 0; c < 3; ++c) {
+            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
+            double denom = std::max(std::abs(rv), floor);
+            double rel = denom > 0 ? std::abs(kv - rv) / denom : (kv == rv ? 0.0 : INFINITY);
+            if (std::isnan(kv)) rel = INFINITY;
+            map[p] = std::max(map[p], rel);
+        }
+    }
+    return map;
+}
+
+ValidationMetrics compare_images(const ShadedImage& k, const reference::Image& r, double rel_tol) {
+    check_same_size(k, r);
+    ValidationMetrics m;
+    m.rel_tol = rel_tol;
+    m.pixels = static_cast<size_t>(k.width) * k.height;
+    m.max_r = rel_floor(r);
+    const double floor = 1e-3 * m.max_r;
+    double sum_rel = 0, sum_sq = 0;
+    for (size_t p = 0; p < m.pixels; ++p) {
+        if (!r.covered[p]) continue;
+        ++m.covered;
+        bool failing = false;
+        for (int c = 0; c < 3; ++c) {
+            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
+            double abs_err = std::abs(kv - rv);
+            if (std::isnan(kv)) abs_err = INFINITY;
+            double denom = std::max(std::abs(rv), floor);
+            double rel = denom > 0 ? abs_err / denom : (abs_err == 0 ? 0.0 : INFINITY);
+            sum_rel += rel;
+            sum_sq += abs_err * abs_err;
+            m.max_abs_err = std::max(m.max_abs_err, abs_err);
+            if (m.worst_x < 0 || rel > m.max_rel_err) {
+                m.max_rel_err = rel;
+                m.worst_x = static_cast<int>(p % k.width);
+                m.worst_y = static_cast<int>(p / k.width);
+            }
+            if (!(rel <= rel_tol)) failing = true;
+        }
+        if (failing) ++m.failing_pixels;
+    }
+    // Kernel coverage must match too: a pixel only one side covers is a failure of its own.
+    for (size_t p = 0; p < m.pixels; ++p)
+        if (bool(k.covered[p]) != bool(r.covered[p])) ++m.failing_pixels;
+    const double n = 3.0 * static_cast<double>(m.covered);
+    m.mean_rel_err = n > 0 ? sum_rel / n : 0;
+    m.rmse = n > 0 ? std::sqrt(sum_sq / n) : 0;
+    m.psnr_db = m.rmse > 0 ? 20.0 * std::log10(m.max_r / m.rmse) : INFINITY;
+    m.pass = m.failing_pixels == 0 && m.max_rel_err <= rel_tol;
+    return m;
+}
+
+nlohmann::json metrics_json(const ValidationMetrics& m) {
+    auto finite_or_null = [](double v) -> nlohmann::json {
+        return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+    };
+    return {{"pixels", m.pixels},
+            {"covered", m.covered},
+            {"max_rel_err", finite_or_null(m.max_rel_err)},
+            {"mean_rel_err", finite_or_null(m.mean_rel_err)},
+            {"max_abs_err", finite_or_null(m.max_abs_err)},
+            {"rmse", finite_or_null(m.rmse)},
+            {"psnr_db", finite_or_null(m.psnr_db)},  // null: identical images (infinite PSNR)
+            {"failing_pixels", m.failing_pixels},
+            {"worst_pixel", {m.worst_x, m.worst_y}},
+            {"rel_tol", m.rel_tol},
+            {"max_reference_value", m.max_r},
+            {"pass", m.pass}};
+}
+
+// --- the heatmap ----------------------------------------------------------------------------
+
+namespace {
+
+// A 3x5 bitmap font for the legend's labels: digits, 'e', '-', '.', '<', '>', '=' and a few
+// letters. Each glyph is 5 rows of 3 bits, top row first.
+const char* glyph(char c) {
+    switch (c) {
+        case '0': return "111101101101111";
+        case '1': return "010110010010111";
+        case '2': return "111001111100111";
+        case '3': return "111001111001111";
+        case '4': return "101101111001001";
+        case '5': return "111100111001111";
+        case '6': return "111100111101111";
+        case '7': return "111001001010010";
+        case '8': return "111101111101111";
+        case '9': return "111101111001111";
+        case 'e': return "000111111100111";
+        case '-': return "000000111000000";
+        case '.': return "000000000000010";
+        case '<': return "001010100010001";
+        case '>': return "100010001010100";
+        case '=': return "000111000111000";
+        case 'r': return "000110101100100";
+        case 'l': return "110010010010111";
+        case 't': return "010111010010011";
+        case 'o': return "000111101101111";
+        case ' ': return "000000000000000";
+        default: return "111111111111111";
+    }
+}
+
+void draw_text(std::vector<float>& rgb, int w, int h, int x0, int y0, const std::string& s,
+               int scale) {
+    for (size_t i = 0; i < s.size(); ++i) {
+        const char* g = glyph(s[i]);
+        for (int gy = 0; gy < 5; ++gy)
+            for (int gx = 0; gx < 3; ++gx) {
+                if (g[gy * 3 + gx] != '1') continue;
+                for (int sy = 0; sy < scale; ++sy)
+                    for (int sx = 0; sx < scale; ++sx) {
+                        int x = x0 + (static_cast<int>(i) * 4 + gx) * scale + sx;
+                        int y = y0 + gy * scale + sy;
+                        if (x < 0 || y < 0 || x >= w || y >= h) continue;
+                        for (int c = 0; c < 3; ++c) rgb[(size_t(y) * w + x) * 3 + c] = 1.0f;
+                    }
+            }
+    }
+}
+
+// Turbo-like false colour for t in [0, 1] (blue → green → yellow → red), linear RGB.
+glm::vec3 false_colour(double t) {
+    t = std::clamp(t, 0.0, 1.0);
+    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f}, {0.0f, 0.45f, 0.9f}, {0.1f, 0.8f, 0.3f},
+                               {0.95f, 0.85f, 0.1f}, {0.9f, 0.1f, 0.05f}};
+    double x = t * 4.0;
+    int i = std::min(3, static_cast<int>(x));
+    float f = static_cast<float>(x - i);
+    return glm::mix(stops[i], stops[i + 1], f);
+}
+
+}  // namespace
+
+void write_report(const std::string& dir, const ShadedImage& kernel, const reference::Image& ref,
+                  const ValidationMetrics& m) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!fs::is_directory(dir)) throw InputError(dir, "", "cannot create the report folder");
+    const int w = kernel.width, h = kernel.height;
+    const size_t pixels = static_cast<size_t>(w) * h;
+
+    write_image((fs::path(dir) / "kernel.exr").string(), kernel, {});
+    write_image((fs::path(dir) / "kernel.png").string(), kernel, {});
+    ShadedImage r;
+    r.width = w;
+    r.height = h;
+    r.covered = ref.covered;
+    r.rgb.resize(pixels * 3);
+    for (size_t i = 0; i < pixels * 3; ++i) r.rgb[i] = static_cast<float>(ref.rgb[i]);
+    write_image((fs::path(dir) / "reference.exr").string(), r, {});
+    write_image((fs::path(dir) / "reference.png").string(), r, {});
+
+    // Heatmap: log10(rel) from 1e-7 (blue) to 1e-1 (red); uncovered pixels dark grey; a legend
+    // bar below the image with the decades marked and the tolerance drawn as a white tick.
+    const double lo = -7.0, hi = -1.0;
+    std::vector<double> rel = relative_error_map(kernel, ref);
+    const int legend_h = 40;
+    const int H = h + legend_h;
+    std::vector<float> img(static_cast<size_t>(w) * H * 3, 0.0f);
+    for (size_t p = 0; p < pixels; ++p) {
+        glm::vec3 c(0.08f);
+        if (ref.covered[p]) {
+            double l = rel[p] > 0 ? std::log10(rel[p]) : lo;
+            c = false_colour((l - lo) / (hi - lo));
+        }
+        for (int k = 0; k < 3; ++k) img[p * 3 + k] = c[k];
+    }
+    const int bar_y0 = h + 4, bar_y1 = h + 18;
+    const int margin = std::min(10, w / 10);
+    const int bar_w = std::max(1, w - 2 * margin);
+    for (int x = 0; x < bar_w; ++x) {
+        glm::vec3 c = false_colour(static_cast<double>(x) / std::max(1, bar_w - 1));
+        for (int y = bar_y0; y < bar_y1; ++y)
+            for (int k = 0; k < 3; ++k) img[(size_t(y) * w + margin + x) * 3 + k] = c[k];
+    }
+    auto x_of = [&](double log_rel) {
+        return margin + static_cast<int>((log_rel - lo) / (hi - lo) * (bar_w - 1));
+    };
+    const int scale = w >= 400 ? 2 : 1;
+    for (int d = static_cast<int>(lo); d <= static_cast<int>(hi); ++d) {
+        int x = x_of(d);
+        for (int y = bar_y1; y < bar_y1 + 3 && y < H; ++y)
+            for (int k = 0; k < 3; ++k) img[(size_t(y) * w + x) * 3 + k] = 1.0f;
+        std::string label = "1e" + std::to_string(d);
+        if (w >= 200 || d % 2 == 1) draw_text(img, w, H, x - 6 * scale, bar_y1 + 5, label, scale);
+    }
+    if (m.rel_tol > 0) {  // the tolerance: a white tick through the bar
+        int x = x_of(std::clamp(std::log10(m.rel_tol), lo, hi));
+        for (int y = bar_y0 - 3; y < bar_y1; ++y)
+            if (x >= 0 && x < w)
+                for (int k = 0; k < 3; ++k) img[(size_t(y) * w + x) * 3 + k] = 1.0f;
+    }
+    write_rgb((fs::path(dir) / "error_heatmap.png").string(), w, H, img);
+}
+
+}  // namespace clshade

@@ -1,0 +1,88 @@
+/* clshade — data that crosses the host/kernel boundary, declared once for both sides.
+ *
+ * This file is compiled as C++ by the host (host/gpu_types.h includes it) and as OpenCL C by
+ * every program (it is the first source of each). Every field is a 4-float vector so the layout
+ * is identical under both compilers: 16-byte aligned, no implicit padding; the host
+ * static_asserts each size. Positions in the comments: .x .y .z .w of each float4.
+ */
+#ifndef CLSHADE_TYPES_H
+#define CLSHADE_TYPES_H
+
+#ifdef __OPENCL_C_VERSION__
+#define CLS_FLOAT4 float4
+#define CLS_UINT uint
+#else
+#include <CL/cl_platform.h>
+#define CLS_FLOAT4 cl_float4
+#define CLS_UINT cl_uint
+#endif
+
+/* A point light (SPEC §3.2): E = I / d², times the glTF range window. */
+typedef struct {
+    CLS_FLOAT4 position_inv_range; /* xyz: P_L (world); w: 1/range, 0 = no range window */
+    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: unused (0) */
+} ClsPointLight;
+
+/* A spot light: a point light times pbrt-v3's SpotLight::Falloff. */
+typedef struct {
+    CLS_FLOAT4 position_inv_range; /* xyz: P_L; w: 1/range, 0 = no range window */
+    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: cos(total_width) */
+    CLS_FLOAT4 direction;          /* xyz: normalize(D), where the spot points; w: 1/(cosF − cosT) */
+} ClsSpotLight;
+
+/* A directional light: vL and E are the same at every surface point. */
+typedef struct {
+    CLS_FLOAT4 to_light;  /* xyz: vL = −normalize(direction); w: unused (0) */
+    CLS_FLOAT4 radiance;  /* xyz: E (RGB); w: unused (0) */
+} ClsDirectionalLight;
+
+/* A material, as the resolve kernel needs it (SPEC §3.1, §3.2). */
+typedef struct {
+    CLS_FLOAT4 Ka;  /* xyz: Ka; w: Ns */
+    CLS_FLOAT4 Kd;  /* xyz: Kd; w: illum (as a float: 0, 1 or 2; others are mapped to 2 by the host) */
+    CLS_FLOAT4 Ks;  /* xyz: Ks; w: unused (0) */
+    CLS_FLOAT4 Ke;  /* xyz: Ke; w: unused (0) */
+} ClsMaterial;
+
+/* The SPEC §1 pinhole camera: the ray of pixel (x, y) has direction
+ * normalize(forward + ((x+0.5)/W·2−1)·tan_half_x·right + (1−(y+0.5)/H·2)·tan_half_y·up). */
+typedef struct {
+    CLS_FLOAT4 eye;      /* xyz: eye position; w: image width (as float) */
+    CLS_FLOAT4 forward;  /* xyz: unit view direction; w: image height (as float) */
+    CLS_FLOAT4 right;    /* xyz: unit right; w: tan(fov_x / 2) */
+    CLS_FLOAT4 up;       /* xyz: unit up; w: tan(fov_y / 2) */
+} ClsCamera;
+
+/* The shading inputs of one scene, uniform over every pixel. */
+typedef struct {
+    CLS_FLOAT4 ambient;  /* xyz: Ia; w: unused (0) */
+} ClsSceneConstants;
+
+/* G-buffer planes: the resolve kernel writes one float per shading point per plane, plane p of
+ * point i at gbuf[p * stride + i]. The shade kernel reads them W lanes at a time. */
+#define CLS_PLANE_PX 0
+#define CLS_PLANE_PY 1
+#define CLS_PLANE_PZ 2
+#define CLS_PLANE_NX 3
+#define CLS_PLANE_NY 4
+#define CLS_PLANE_NZ 5
+#define CLS_PLANE_VX 6
+#define CLS_PLANE_VY 7
+#define CLS_PLANE_VZ 8
+#define CLS_PLANE_KDR 9
+#define CLS_PLANE_KDG 10
+#define CLS_PLANE_KDB 11
+#define CLS_PLANE_KSR 12 /* Ks as used: 0 for illum 1 */
+#define CLS_PLANE_KSG 13
+#define CLS_PLANE_KSB 14
+#define CLS_PLANE_NS 15
+#define CLS_PLANE_BASER 16 /* Ka∘Ia + Ke: the light-independent part of L */
+#define CLS_PLANE_BASEG 17
+#define CLS_PLANE_BASEB 18
+#define CLS_PLANE_UNLIT 19 /* 1 for illum 0 (L = Kd), else 0 */
+#define CLS_PLANE_KAR 20   /* Ka, for the AOVs */
+#define CLS_PLANE_KAG 21
+#define CLS_PLANE_KAB 22
+#define CLS_PLANE_COUNT 23
+
+#endif /* CLSHADE_TYPES_H */

@@ -1,0 +1,43 @@
+/* clshade — lane width of the shading kernels.
+ *
+ * Each shade work-item handles CLS_W shading points held in explicit vectors (structure of
+ * arrays): on PoCL's CPU device a kernel whose body holds a loop is not vectorised across
+ * work-items, so the kernels vectorise themselves. The host picks CLS_W per device (16 on a CPU,
+ * 1 on a GPU, where the hardware vectorises across work-items) and passes -DCLS_W=...; the same
+ * source serves both.
+ */
+#ifndef CLS_W
+#define CLS_W 16
+#endif
+
+#define CLS_CAT_(a, b) a##b
+#define CLS_CAT(a, b) CLS_CAT_(a, b)
+
+#if CLS_W == 1
+typedef float floatW;
+typedef int intW;
+#define vloadW(i, p) ((p)[i])
+#define vstoreW(v, i, p) ((p)[i] = (v))
+#define as_intW(x) as_int(x)
+#define as_floatW(x) as_float(x)
+#define convert_intW(x) convert_int(x)
+#define convert_floatW(x) convert_float(x)
+#elif CLS_W == 4 || CLS_W == 8 || CLS_W == 16
+typedef CLS_CAT(float, CLS_W) floatW;
+typedef CLS_CAT(int, CLS_W) intW;
+#define vloadW(i, p) CLS_CAT(vload, CLS_W)(i, p)
+#define vstoreW(v, i, p) CLS_CAT(vstore, CLS_W)(v, i, p)
+#define as_intW(x) CLS_CAT(as_int, CLS_W)(x)
+#define as_floatW(x) CLS_CAT(as_float, CLS_W)(x)
+#define convert_intW(x) CLS_CAT(convert_int, CLS_W)(x)
+#define convert_floatW(x) CLS_CAT(convert_float, CLS_W)(x)
+#else
+#error "CLS_W must be 1, 4, 8 or 16"
+#endif
+
+/* Three lanes-wide floats: a W-wide bundle of 3-vectors, in SoA form. */
+typedef struct {
+    floatW x, y, z;
+} float3W;
+
+inline floatW dot3W(float3W a, float3W b) { return a.x * b.x + a.y * b.y + a.z * b.z; }

@@ -1,0 +1,35 @@
+// clshade tests — run a command line and capture its exit status, stdout and stderr.
+#pragma once
+
+#include <string>
+
+namespace clshade::testing {
+
+struct ProcessResult {
+    int status = -1;  // exit status; 128 + N when killed by signal N
+    std::string out, err;
+};
+
+// Runs `command` through /bin/sh with stdin from /dev/null.
+ProcessResult run_command(const std::string& command);
+
+// A fresh empty folder under the system temp dir, removed by the destructor.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::string& path() const { return path_; }
+    std::string file(const std::string& name) const { return path_ + "/" + name; }
+    // Writes `text` to file(name) and returns its path.
+    std::string write(const std::string& name, const std::string& text) const;
+
+private:
+    std::string path_;
+};
+
+std::string read_file(const std::string& path);
+bool file_exists(const std::string& path);
+
+}  // namespace clshade::testing
