@@ -11,9 +11,12 @@
 //   - A zero light direction (spot D, directional direction) contributes nothing. The loader
 //     rejects these as bad input (SPEC §2); this only keeps the reference NaN-free.
 //   - S = 0 whenever its base max(0, ·) is 0, even for Ns = 0 (so 0^0 never yields 1).
-//   - A pixel whose ray misses its triangle numerically (a rasterizer's grazing or edge hit) uses
-//     the point of the triangle closest to the ray's plane intersection; a ray parallel to the
-//     plane, or a degenerate triangle, uses the centroid.
+//   - A pixel whose ray misses its triangle by a rounding margin (the rasterizer snaps vertices
+//     to 1/256 pixel, so at grazing angles a covered centre's exact ray can pass just outside)
+//     uses the ray's intersection with the triangle's plane, barycentrics unclamped: P stays on
+//     the pixel's ray and N extends linearly. A ray parallel to the plane (|cos| < 1e-6), a hit
+//     behind the eye, or a degenerate triangle uses the centroid. (docs/design.md, "Surface
+//     point"; the kernels follow the same convention.)
 #include "reference/reference.h"
 
 #include <algorithm>
@@ -66,40 +69,7 @@ Ray camera_ray(const Camera& cam, int x, int y) {
 // ---------------------------------------------------------------------------------------------
 // Ray–triangle intersection (Möller & Trumbore 1997), returning barycentrics (b0, b1, b2) of the
 // hit with P = b0·p0 + b1·p1 + b2·p2. The triangle is known to be the visible one (the visibility
-// buffer says so), so a numerical miss is clamped rather than reported.
-
-// Closest point on triangle (a, b, c) to p, as barycentrics (Ericson, Real-Time Collision
-// Detection, §5.1.5 ClosestPtPointTriangle).
-glm::dvec3 closest_barycentrics(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
-                                const glm::dvec3& c) {
-    const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0) return {1, 0, 0};  // vertex region a
-    const glm::dvec3 bp = p - b;
-    const double d3v = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-    if (d3v >= 0.0 && d4 <= d3v) return {0, 1, 0};  // vertex region b
-    const double vc = d1 * d4 - d3v * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3v <= 0.0) {  // edge ab
-        const double v = d1 / (d1 - d3v);
-        return {1 - v, v, 0};
-    }
-    const glm::dvec3 cp = p - c;
-    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6) return {0, 0, 1};  // vertex region c
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {  // edge ac
-        const double w = d2 / (d2 - d6);
-        return {1 - w, 0, w};
-    }
-    const double va = d3v * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3v) >= 0.0 && (d5 - d6) >= 0.0) {  // edge bc
-        const double w = (d4 - d3v) / ((d4 - d3v) + (d5 - d6));
-        return {0, 1 - w, w};
-    }
-    const double denom = 1.0 / (va + vb + vc);  // interior
-    const double v = vb * denom, w = vc * denom;
-    return {1 - v - w, v, w};
-}
+// buffer says so), so a rounding-margin miss still yields the plane intersection.
 
 glm::dvec3 hit_barycentrics(const Ray& ray, const glm::dvec3& p0, const glm::dvec3& p1,
                             const glm::dvec3& p2) {
@@ -112,18 +82,18 @@ glm::dvec3 hit_barycentrics(const Ray& ray, const glm::dvec3& p0, const glm::dve
 
     const glm::dvec3 pvec = glm::cross(ray.dir, e2);
     const double det = glm::dot(e1, pvec);
-    // Ray parallel to the plane (|cos| between ray and normal below 1e-12): no plane hit.
-    if (!(std::abs(det) > 1e-12 * n_len)) return centroid_b;
+    // Ray parallel to the plane (|cos| between ray and normal below 1e-6): no usable plane hit.
+    if (!(std::abs(det) > 1e-6 * n_len)) return centroid_b;
     const double inv_det = 1.0 / det;
     const glm::dvec3 tvec = ray.origin - p0;
     const double u = glm::dot(tvec, pvec) * inv_det;
     const glm::dvec3 qvec = glm::cross(tvec, e1);
     const double v = glm::dot(ray.dir, qvec) * inv_det;
     const double t = glm::dot(e2, qvec) * inv_det;
-    if (!std::isfinite(u) || !std::isfinite(v) || !std::isfinite(t)) return centroid_b;
-    if (u >= 0.0 && v >= 0.0 && u + v <= 1.0) return {1.0 - u - v, u, v};
-    // Numerical miss: clamp to the triangle point closest to the plane intersection.
-    return closest_barycentrics(ray.origin + t * ray.dir, p0, p1, p2);
+    if (!std::isfinite(u) || !std::isfinite(v) || !std::isfinite(t) || !(t > 0.0))
+        return centroid_b;
+    // Inside, or a rounding-margin miss: the plane intersection, barycentrics as they are.
+    return {1.0 - u - v, u, v};
 }
 
 // ---------------------------------------------------------------------------------------------

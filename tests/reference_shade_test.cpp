@@ -132,14 +132,14 @@ TEST(SurfacePoint, VertexNormalsAreFlippedTowardTheEye) {
     expect_vec_near(surface_point(scene, 3, 2, 0).N, {1, 0, 0}, 1e-12);
 }
 
-TEST(SurfacePoint, NumericalMissIsClampedToClosestPointOnTriangle) {
+TEST(SurfacePoint, NumericalMissUsesThePlaneIntersection) {
     // Camera (0,0,4), fov 90°, 4×4, pixel (2,1): ray ∝ (0.25, 0.25, −1) meets z = 0 at (1,1,0),
-    // outside the triangle (0,0,0), (0.9,0,0), (0,0.9,0). Closest triangle point: (0.45, 0.45, 0)
-    // on the hypotenuse.
+    // outside the triangle (0,0,0), (0.9,0,0), (0,0.9,0). The convention (docs/design.md) keeps
+    // P on the pixel's ray: the plane intersection (1, 1, 0), barycentrics unclamped.
     const Scene scene = one_triangle(camera({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 90, 4, 4), {0, 0, 0},
                                      {0.9f, 0, 0}, {0, 0.9f, 0});
     const SurfacePoint s = surface_point(scene, 2, 1, 0);
-    expect_vec_near(s.P, {0.45, 0.45, 0}, 1e-6);
+    expect_vec_near(s.P, {1, 1, 0}, 1e-6);
     expect_vec_near(s.N, {0, 0, 1}, 1e-12);
 }
 
