@@ -1,0 +1,522 @@
+// clshade — the software rasterizer that fills the visibility buffer. Overview in host/raster.h.
+//
+// Watertightness argument: every vertex is transformed and snapped once (per vertex, not per
+// triangle), so two triangles sharing an edge see bit-identical endpoints; clipping computes a
+// new vertex on a shared edge from the edge's inside endpoint towards its outside one, so both
+// triangles get the same new vertex too. The edge functions are exact 64-bit integers, and the
+// top-left rule (a pixel centre exactly on an edge belongs to the triangle for which the centre,
+// nudged by (+eps, +eps^2), is inside) gives every pixel centre on a shared edge or vertex to
+// exactly one triangle of a closed fan.
+#include "host/raster.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+namespace clshade {
+namespace {
+
+constexpr std::int64_t kSub = std::int64_t{1} << kSubpixelBits;  // subpixel units per pixel
+constexpr std::int64_t kHalfSub = kSub / 2;                        // a pixel centre's offset
+constexpr int kTileShift = 5;
+static_assert((1 << kTileShift) == kRasterTileSize, "tile size is a power of two");
+// Guard band, in pixels either side of the image centre. Clipping there (not at the image edge)
+// touches only the rare huge triangle, and keeps snapped coordinates below 2^28 subpixels, so
+// edge-function products stay below 2^59: no int64 overflow.
+constexpr double kGuardPixels = 524288.0;  // 2^19
+constexpr double kNearFraction = 1e-7;      // near plane, as a fraction of the scene's extent
+
+// A vertex in homogeneous pixel space: pixel = (hx / w, hy / w); w = depth along forward.
+struct Hom {
+    double hx, hy, w;
+};
+struct Snapped {
+    std::int32_t x, y;  // subpixel units; the centre of pixel (i, j) is (i*kSub + kHalfSub, ...)
+};
+
+// Outcode bits: one per clip plane, plus a bit for non-finite input.
+enum : std::uint8_t {
+    kOutNear = 1, kOutLeft = 2, kOutRight = 4, kOutTop = 8, kOutBottom = 16, kOutInvalid = 32,
+    kClipPlaneCount = 5,
+};
+
+struct ClipSpace {
+    double kx, ky;          // view -> homogeneous pixel scale
+    double half_w, half_h;  // image centre, pixels
+    double near;
+
+    Hom to_hom(const glm::vec3& p, const CameraFrame& f) const {
+        glm::dvec3 d = glm::dvec3(p) - f.eye;
+        double xv = glm::dot(d, f.right), yv = glm::dot(d, f.up), zv = glm::dot(d, f.forward);
+        return {xv * kx + half_w * zv, -yv * ky + half_h * zv, zv};
+    }
+    // Signed distance to clip plane `plane` (>= 0 inside); linear in (hx, hy, w).
+    double distance(int plane, const Hom& v) const {
+        switch (plane) {
+            case 0: return v.w - near;
+            case 1: return v.hx - (half_w - kGuardPixels) * v.w;
+            case 2: return (half_w + kGuardPixels) * v.w - v.hx;
+            case 3: return v.hy - (half_h - kGuardPixels) * v.w;
+            default: return (half_h + kGuardPixels) * v.w - v.hy;
+        }
+    }
+    std::uint8_t outcode(const Hom& v) const {
+        if (!std::isfinite(v.hx) || !std::isfinite(v.hy) || !std::isfinite(v.w)) return 0x3F;
+        std::uint8_t code = 0;
+        for (int p = 0; p < kClipPlaneCount; ++p) {
+            if (!(distance(p, v) >= 0.0)) code |= static_cast<std::uint8_t>(1u << p);
+        }
+        return code;
+    }
+    // Only for vertices inside every plane: w >= near > 0, pixel within the guard band.
+    Snapped snap(const Hom& v) const {
+        double px = std::clamp(v.hx / v.w, half_w - kGuardPixels - 1.0, half_w + kGuardPixels + 1.0);
+        double py = std::clamp(v.hy / v.w, half_h - kGuardPixels - 1.0, half_h + kGuardPixels + 1.0);
+        return {static_cast<std::int32_t>(std::lrint(px * static_cast<double>(kSub))),
+                static_cast<std::int32_t>(std::lrint(py * static_cast<double>(kSub)))};
+    }
+};
+
+// 1/w = a*px + b*py + c over the triangle's plane (px, py in pixels): exact for the real
+// triangle, whatever clipping and snapping did to its outline.
+struct DepthPlane {
+    double a = 0, b = 0, c = 0;
+};
+
+bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, DepthPlane& out) {
+    glm::dvec3 p0(h0.hx, h0.hy, h0.w), p1(h1.hx, h1.hy, h1.w), p2(h2.hx, h2.hy, h2.w);
+    glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+    double k = glm::dot(n, p0);  // 0: the plane passes through the eye (seen edge-on)
+    if (k == 0.0) return false;
+    double inv_k = 1.0 / k;
+    out = {n.x * inv_k, n.y * inv_k, n.z * inv_k};
+    return std::isfinite(out.a) && std::isfinite(out.b) && std::isfinite(out.c);
+}
+
+// A triangle ready for the tiles: snapped, oriented so the edge functions are positive inside.
+struct TriSetup {
+    std::int32_t x[3], y[3];
+    std::uint16_t xmin, xmax, ymin, ymax;  // pixel-centre bounding box, clamped to the image
+    std::uint32_t prim;
+    DepthPlane z;
+};
+static_assert(sizeof(TriSetup) == 64, "one cache line per binned triangle");
+
+// One pixel of a tiny triangle, already known to be covered.
+struct Fragment {
+    std::uint32_t pixel;  // index inside its tile, (y % tile) * tile + x % tile
+    std::uint32_t prim;
+    double z;  // 1/w
+};
+
+struct Image {
+    int width, height, tiles_x, tiles_y;
+};
+
+// Sets up one (possibly sub-)triangle; false when its bounding box holds no pixel centre.
+bool setup_triangle(Snapped a, Snapped b, Snapped c, const Image& img, TriSetup& out) {
+    std::int64_t area = static_cast<std::int64_t>(b.x - a.x) * (c.y - a.y) -
+                        static_cast<std::int64_t>(b.y - a.y) * (c.x - a.x);
+    if (area == 0) return false;  // degenerate after snapping: covers nothing
+    if (area < 0) std::swap(b, c);
+    std::int64_t minx = std::min({a.x, b.x, c.x}), maxx = std::max({a.x, b.x, c.x});
+    std::int64_t miny = std::min({a.y, b.y, c.y}), maxy = std::max({a.y, b.y, c.y});
+    // Pixel i's centre is i*kSub + kHalfSub: the first centre >= min and the last <= max.
+    // (>> on negative int64 is an arithmetic shift, i.e. floor, on every compiler we build with.)
+    std::int64_t x0 = (minx - kHalfSub + kSub - 1) >> kSubpixelBits;
+    std::int64_t x1 = (maxx - kHalfSub) >> kSubpixelBits;
+    std::int64_t y0 = (miny - kHalfSub + kSub - 1) >> kSubpixelBits;
+    std::int64_t y1 = (maxy - kHalfSub) >> kSubpixelBits;
+    x0 = std::max<std::int64_t>(x0, 0);
+    y0 = std::max<std::int64_t>(y0, 0);
+    x1 = std::min<std::int64_t>(x1, img.width - 1);
+    y1 = std::min<std::int64_t>(y1, img.height - 1);
+    if (x0 > x1 || y0 > y1) return false;
+    out.x[0] = a.x; out.y[0] = a.y;
+    out.x[1] = b.x; out.y[1] = b.y;
+    out.x[2] = c.x; out.y[2] = c.y;
+    out.xmin = static_cast<std::uint16_t>(x0);
+    out.xmax = static_cast<std::uint16_t>(x1);
+    out.ymin = static_cast<std::uint16_t>(y0);
+    out.ymax = static_cast<std::uint16_t>(y1);
+    return true;
+}
+
+// Edge a->b as an incremental function over pixel centres, biased by the top-left rule so that
+// "inside" is simply e >= 0.
+struct Edge {
+    std::int64_t value;   // at the first pixel centre of the range
+    std::int64_t step_x;  // per pixel to the right
+    std::int64_t step_y;  // per pixel down
+};
+
+inline Edge make_edge(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by, int px, int py) {
+    std::int64_t dx = static_cast<std::int64_t>(bx) - ax, dy = static_cast<std::int64_t>(by) - ay;
+    // Top-left rule: a centre exactly on the edge is inside when nudging it by (+eps, +eps^2)
+    // moves it inside, i.e. when dy < 0, or dy == 0 and dx > 0 (y grows down): the top and left
+    // edges of a shape are in, its bottom and right edges out.
+    std::int64_t bias = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
+    std::int64_t cx = static_cast<std::int64_t>(px) * kSub + kHalfSub;
+    std::int64_t cy = static_cast<std::int64_t>(py) * kSub + kHalfSub;
+    return {dx * (cy - ay) - dy * (cx - ax) + bias, -dy * kSub, dx * kSub};
+}
+
+// Whether any pixel centre of [x0,x1]x[y0,y1] can be inside the triangle (conservative).
+bool touches_rect(const TriSetup& t, int x0, int y0, int x1, int y1) {
+    for (int e = 0; e < 3; ++e) {
+        int n = e == 2 ? 0 : e + 1;
+        Edge ed = make_edge(t.x[e], t.y[e], t.x[n], t.y[n], x0, y0);
+        std::int64_t best = ed.value + std::max<std::int64_t>(0, ed.step_x * (x1 - x0)) +
+                            std::max<std::int64_t>(0, ed.step_y * (y1 - y0));
+        if (best < 0) return false;
+    }
+    return true;
+}
+
+// One thread's share of one tile.
+struct TileBin {
+    std::vector<Fragment> fragments;
+    std::vector<TriSetup> triangles;
+};
+
+// The depth plane of the triangle being set up, computed only once something needs it.
+struct LazyPlane {
+    LazyPlane(const Hom* a, const Hom* b, const Hom* c) : h{a, b, c} {}
+    const Hom* h[3];
+    bool done = false, ok = false;
+    DepthPlane plane;
+
+    bool get(DepthPlane& out) {
+        if (!done) {
+            ok = depth_plane(*h[0], *h[1], *h[2], plane);
+            done = true;
+        }
+        out = plane;
+        return ok;
+    }
+};
+
+// Emits a set-up triangle: a tiny one as fragments, any other into the tiles it touches.
+template <bool kCount>
+void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<TileBin>& bins) {
+    if (t.xmax - t.xmin <= 1 && t.ymax - t.ymin <= 1) {
+        Edge e0 = make_edge(t.x[0], t.y[0], t.x[1], t.y[1], t.xmin, t.ymin);
+        Edge e1 = make_edge(t.x[1], t.y[1], t.x[2], t.y[2], t.xmin, t.ymin);
+        Edge e2 = make_edge(t.x[2], t.y[2], t.x[0], t.y[0], t.xmin, t.ymin);
+        for (int y = t.ymin; y <= t.ymax; ++y) {
+            std::int64_t w0 = e0.value, w1 = e1.value, w2 = e2.value;
+            for (int x = t.xmin; x <= t.xmax; ++x) {
+                if ((w0 | w1 | w2) >= 0) {
+                    Fragment f;
+                    if (!kCount) {
+                        if (!z.get(t.z)) return;
+                        f.z = t.z.a * (x + 0.5) + t.z.b * (y + 0.5) + t.z.c;
+                    } else {
+                        f.z = 0.0;
+                    }
+                    f.prim = t.prim;
+                    f.pixel = static_cast<std::uint32_t>(((y & (kRasterTileSize - 1)) << kTileShift) |
+                                                         (x & (kRasterTileSize - 1)));
+                    std::size_t tile = static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift);
+                    bins[tile].fragments.push_back(f);
+                }
+                w0 += e0.step_x;
+                w1 += e1.step_x;
+                w2 += e2.step_x;
+            }
+            e0.value += e0.step_y;
+            e1.value += e1.step_y;
+            e2.value += e2.step_y;
+        }
+        return;
+    }
+    if (!kCount && !z.get(t.z)) return;
+    int tx0 = t.xmin >> kTileShift, tx1 = t.xmax >> kTileShift;
+    int ty0 = t.ymin >> kTileShift, ty1 = t.ymax >> kTileShift;
+    if (tx0 == tx1 && ty0 == ty1) {
+        bins[static_cast<std::size_t>(ty0) * img.tiles_x + tx0].triangles.push_back(t);
+        return;
+    }
+    for (int ty = ty0; ty <= ty1; ++ty) {
+        int py0 = std::max<int>(t.ymin, ty << kTileShift);
+        int py1 = std::min<int>(t.ymax, ((ty + 1) << kTileShift) - 1);
+        for (int tx = tx0; tx <= tx1; ++tx) {
+            int px0 = std::max<int>(t.xmin, tx << kTileShift);
+            int px1 = std::min<int>(t.xmax, ((tx + 1) << kTileShift) - 1);
+            if (touches_rect(t, px0, py0, px1, py1)) {
+                bins[static_cast<std::size_t>(ty) * img.tiles_x + tx].triangles.push_back(t);
+            }
+        }
+    }
+}
+
+template <typename Fn>
+void parallel_run(int threads, Fn&& fn) {
+    std::vector<std::thread> pool;
+    pool.reserve(static_cast<std::size_t>(threads - 1));
+    for (int t = 1; t < threads; ++t) pool.emplace_back([&fn, t] { fn(t); });
+    fn(0);
+    for (auto& th : pool) th.join();
+}
+
+int resolve_threads(int requested) {
+    if (requested > 0) return std::min(requested, 256);
+    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// A clipped polygon's vertex: its homogeneous position and, for an original vertex, its index
+// (so it reuses the per-vertex snap that neighbouring triangles see).
+struct PolyVertex {
+    Hom h;
+    std::int64_t original;  // -1 for a vertex made by clipping
+};
+
+// Clips the triangle against the planes in `planes` (Sutherland-Hodgman), then fans the convex
+// result into sub-triangles that all carry the original's depth plane and index.
+template <bool kCount>
+void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom, const Snapped* snapped,
+                   const ClipSpace& cs, LazyPlane& z, std::uint32_t prim, const Image& img,
+                   std::vector<TileBin>& bins) {
+    constexpr int kMax = 3 + kClipPlaneCount + 1;
+    PolyVertex buf[2][kMax];
+    int n = 3;
+    for (int i = 0; i < 3; ++i) buf[0][i] = {hom[v[i]], static_cast<std::int64_t>(v[i])};
+    int cur = 0;
+    for (int p = 0; p < kClipPlaneCount; ++p) {
+        if (!(planes & (1u << p))) continue;
+        const PolyVertex* in = buf[cur];
+        PolyVertex* out = buf[cur ^ 1];
+        int m = 0;
+        for (int i = 0; i < n; ++i) {
+            const PolyVertex& a = in[i];
+            const PolyVertex& b = in[i + 1 == n ? 0 : i + 1];
+            double da = cs.distance(p, a.h), db = cs.distance(p, b.h);
+            bool a_in = da >= 0.0, b_in = db >= 0.0;
+            if (a_in) out[m++] = a;
+            if (a_in != b_in) {
+                // Always interpolate from the inside endpoint, so a shared edge clips to the
+                // same point in both of its triangles.
+                const PolyVertex& s = a_in ? a : b;
+                const PolyVertex& o = a_in ? b : a;
+                double ds = a_in ? da : db, dout = a_in ? db : da;
+                double t = ds / (ds - dout);
+                out[m++] = {{s.h.hx + t * (o.h.hx - s.h.hx), s.h.hy + t * (o.h.hy - s.h.hy),
+                             s.h.w + t * (o.h.w - s.h.w)},
+                            -1};
+            }
+        }
+        n = m;
+        cur ^= 1;
+        if (n < 3) return;
+    }
+    Snapped s[kMax];
+    for (int i = 0; i < n; ++i) {
+        const PolyVertex& pv = buf[cur][i];
+        s[i] = pv.original >= 0 ? snapped[static_cast<std::size_t>(pv.original)] : cs.snap(pv.h);
+    }
+    for (int i = 1; i + 1 < n; ++i) {
+        TriSetup t;
+        if (!setup_triangle(s[0], s[i], s[i + 1], img, t)) continue;
+        t.prim = prim;
+        emit_triangle<kCount>(t, z, img, bins);
+    }
+}
+
+// Rasterizes one set-up triangle into a tile's local buffers. kCount: count coverage; otherwise
+// depth-test against (zbuf, ids): nearer (larger 1/w) wins, an exact tie goes to the lower index.
+template <bool kCount>
+inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, int tile_x1, int tile_y1,
+                                 double* zbuf, std::uint32_t* ids) {
+    int x0 = std::max<int>(t.xmin, tile_x0), x1 = std::min<int>(t.xmax, tile_x1);
+    int y0 = std::max<int>(t.ymin, tile_y0), y1 = std::min<int>(t.ymax, tile_y1);
+    if (x0 > x1 || y0 > y1) return;
+    Edge e0 = make_edge(t.x[0], t.y[0], t.x[1], t.y[1], x0, y0);
+    Edge e1 = make_edge(t.x[1], t.y[1], t.x[2], t.y[2], x0, y0);
+    Edge e2 = make_edge(t.x[2], t.y[2], t.x[0], t.y[0], x0, y0);
+    for (int y = y0; y <= y1; ++y) {
+        std::int64_t w0 = e0.value, w1 = e1.value, w2 = e2.value;
+        int row = ((y - tile_y0) << kTileShift) - tile_x0;
+        double zrow = t.z.a * (x0 + 0.5) + t.z.b * (y + 0.5) + t.z.c;
+        for (int x = x0; x <= x1; ++x) {
+            if ((w0 | w1 | w2) >= 0) {
+                int i = row + x;
+                if constexpr (kCount) {
+                    ids[i] += 1;
+                } else {
+                    double z = zrow + t.z.a * (x - x0);
+                    if (z > zbuf[i] || (z == zbuf[i] && t.prim < ids[i])) {
+                        zbuf[i] = z;
+                        ids[i] = t.prim;
+                    }
+                }
+            }
+            w0 += e0.step_x;
+            w1 += e1.step_x;
+            w2 += e2.step_x;
+        }
+        e0.value += e0.step_y;
+        e1.value += e1.step_y;
+        e2.value += e2.step_y;
+    }
+}
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+// The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
+template <bool kCount>
+std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f, int requested_threads,
+                                        RasterStats* stats) {
+    const int W = f.width, H = f.height;
+    if (W <= 0 || H <= 0) return {};
+    const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift, (H + kRasterTileSize - 1) >> kTileShift};
+    const int threads = resolve_threads(requested_threads);
+    std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H, kCount ? 0u : VisibilityBuffer::kMiss);
+    if (scene.triangles.empty()) return result;
+    auto clock = std::chrono::steady_clock::now();
+
+    ClipSpace cs;
+    cs.half_w = 0.5 * W;
+    cs.half_h = 0.5 * H;
+    cs.kx = cs.half_w / f.tan_half_x;
+    cs.ky = cs.half_h / f.tan_half_y;
+    // The near plane scales with the scene's extent as the eye sees it (its bounds when the
+    // loader filled them in, else a pass over the vertices).
+    double extent = 0.0;
+    if (!scene.bounds.empty) {
+        for (int corner = 0; corner < 8; ++corner) {
+            glm::dvec3 p((corner & 1) ? scene.bounds.max.x : scene.bounds.min.x,
+                         (corner & 2) ? scene.bounds.max.y : scene.bounds.min.y,
+                         (corner & 4) ? scene.bounds.max.z : scene.bounds.min.z);
+            extent = std::max(extent, glm::length(p - f.eye));
+        }
+    } else {
+        for (const glm::vec3& p : scene.positions) extent = std::max(extent, glm::length(glm::dvec3(p) - f.eye));
+    }
+    cs.near = std::isfinite(extent) && extent > 0.0 ? kNearFraction * extent : 1e-300;
+
+    // 1. Vertices to homogeneous pixel space, outcodes, snapped pixel positions.
+    const std::size_t nv = scene.positions.size();
+    std::unique_ptr<Hom[]> hom(new Hom[nv]);
+    std::unique_ptr<Snapped[]> snapped(new Snapped[nv]);
+    std::unique_ptr<std::uint8_t[]> code(new std::uint8_t[nv]);
+    parallel_run(threads, [&](int t) {
+        std::size_t begin = nv * t / threads, end = nv * (t + 1) / threads;
+        for (std::size_t i = begin; i < end; ++i) {
+            hom[i] = cs.to_hom(scene.positions[i], f);
+            code[i] = cs.outcode(hom[i]);
+            snapped[i] = code[i] == 0 ? cs.snap(hom[i]) : Snapped{0, 0};
+        }
+    });
+    if (stats) stats->transform_ms = elapsed_ms(clock);
+    clock = std::chrono::steady_clock::now();
+
+    // 2. Triangle setup, clipping and binning, per thread over contiguous triangle ranges.
+    const std::size_t nt = scene.triangles.size();
+    const std::size_t ntiles = static_cast<std::size_t>(img.tiles_x) * img.tiles_y;
+    std::vector<std::vector<TileBin>> bins(static_cast<std::size_t>(threads));
+    parallel_run(threads, [&](int t) {
+        std::size_t begin = nt * t / threads, end = nt * (t + 1) / threads;
+        std::vector<TileBin>& b = bins[static_cast<std::size_t>(t)];
+        b.resize(ntiles);
+        for (std::size_t i = begin; i < end; ++i) {
+            const std::uint32_t* v = scene.triangles[i].vertex;
+            if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
+            std::uint8_t c0 = code[v[0]], c1 = code[v[1]], c2 = code[v[2]];
+            if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid)) continue;  // wholly outside
+            LazyPlane z(&hom[v[0]], &hom[v[1]], &hom[v[2]]);
+            const auto prim = static_cast<std::uint32_t>(i);
+            if ((c0 | c1 | c2) == 0) {
+                TriSetup s;
+                if (!setup_triangle(snapped[v[0]], snapped[v[1]], snapped[v[2]], img, s)) continue;
+                s.prim = prim;
+                emit_triangle<kCount>(s, z, img, b);
+            } else {
+                clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom.get(), snapped.get(),
+                                      cs, z, prim, img, b);
+            }
+        }
+    });
+    if (stats) {
+        stats->setup_ms = elapsed_ms(clock);
+        stats->fragments = stats->tile_triangles = 0;
+        for (const auto& per_thread : bins) {
+            for (const TileBin& tb : per_thread) {
+                stats->fragments += tb.fragments.size();
+                stats->tile_triangles += tb.triangles.size();
+            }
+        }
+    }
+    clock = std::chrono::steady_clock::now();
+
+    // 3. Tiles, handed out dynamically; each is resolved whole by one thread in local buffers.
+    std::atomic<std::size_t> next_tile{0};
+    parallel_run(threads, [&](int) {
+        double zbuf[kRasterTileSize * kRasterTileSize];
+        std::uint32_t ids[kRasterTileSize * kRasterTileSize];
+        for (;;) {
+            std::size_t tile = next_tile.fetch_add(1, std::memory_order_relaxed);
+            if (tile >= ntiles) break;
+            bool any = false;
+            for (const auto& per_thread : bins) {
+                any = any || !per_thread[tile].fragments.empty() || !per_thread[tile].triangles.empty();
+            }
+            if (!any) continue;  // the result already says "nothing here"
+            int tx = static_cast<int>(tile % img.tiles_x), ty = static_cast<int>(tile / img.tiles_x);
+            int x0 = tx << kTileShift, y0 = ty << kTileShift;
+            int x1 = std::min(x0 + kRasterTileSize, W) - 1, y1 = std::min(y0 + kRasterTileSize, H) - 1;
+            std::fill(std::begin(zbuf), std::end(zbuf), 0.0);
+            std::fill(std::begin(ids), std::end(ids), kCount ? 0u : VisibilityBuffer::kMiss);
+            for (const auto& per_thread : bins) {
+                const TileBin& tb = per_thread[tile];
+                for (const Fragment& fr : tb.fragments) {
+                    if constexpr (kCount) {
+                        ids[fr.pixel] += 1;
+                    } else if (fr.z > zbuf[fr.pixel] || (fr.z == zbuf[fr.pixel] && fr.prim < ids[fr.pixel])) {
+                        zbuf[fr.pixel] = fr.z;
+                        ids[fr.pixel] = fr.prim;
+                    }
+                }
+                for (const TriSetup& t : tb.triangles) {
+                    raster_tile_triangle<kCount>(t, x0, y0, x1, y1, zbuf, ids);
+                }
+            }
+            for (int y = y0; y <= y1; ++y) {
+                const std::uint32_t* row = ids + ((y - y0) << kTileShift);
+                std::copy(row, row + (x1 - x0 + 1), result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
+            }
+        }
+    });
+    if (stats) stats->raster_ms = elapsed_ms(clock);
+    return result;
+}
+
+}  // namespace
+
+VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame, const RasterOptions& options,
+                           RasterStats* stats) {
+    VisibilityBuffer vb;
+    vb.width = std::max(frame.width, 0);
+    vb.height = std::max(frame.height, 0);
+    vb.prim = run_pipeline<false>(scene, frame, options.threads, stats);
+    return vb;
+}
+
+VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options) {
+    return rasterize(scene, make_camera_frame(scene.camera), options);
+}
+
+std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,
+                                          const RasterOptions& options) {
+    return run_pipeline<true>(scene, frame, options.threads, nullptr);
+}
+
+std::vector<std::uint32_t> coverage_count(const Scene& scene, const RasterOptions& options) {
+    return coverage_count(scene, make_camera_frame(scene.camera), options);
+}
+
+}  // namespace clshade

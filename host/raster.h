@@ -1,0 +1,52 @@
+// clshade — the software rasterizer's full interface (rasterize() itself is declared in
+// host/visibility.h; this header adds the camera-frame overloads and the debug entries).
+//
+// How it works (host/raster.cpp):
+//   1. every vertex goes to homogeneous pixel space (hx, hy, w): pixel = (hx / w, hy / w), w the
+//      view depth along CameraFrame::forward, so pixel centres are exactly the SPEC §1 rays;
+//   2. triangles crossing the near plane (w = near, a tiny fraction of the scene's extent) or the
+//      guard band (2^19 pixels around the image) are clipped in that space, everything behind
+//      the eye is culled; vertices snap to 1/256 pixel (kSubpixelBits);
+//   3. a triangle whose bounding box holds at most 2x2 pixel centres (the common case in dense
+//      meshes) is resolved at once into per-pixel fragments; larger ones are binned to 32x32 tiles;
+//      then the tiles are shaded by std::threads, with 64-bit
+//      incremental edge functions and the top-left fill rule, so a shared edge or vertex is
+//      covered exactly once;
+//   4. depth is the exact 1/w plane of each triangle, evaluated in double at each pixel centre;
+//      nearest wins, an exact tie goes to the lower triangle index. The result does not depend
+//      on the thread count or on the order triangles are processed in.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "host/camera.h"
+#include "host/visibility.h"
+
+namespace clshade {
+
+constexpr int kSubpixelBits = 8;  // snapped vertex precision: 1/256 pixel
+constexpr int kRasterTileSize = 32;
+
+// Where the time went in one call (for benchmarks and tuning).
+struct RasterStats {
+    double transform_ms = 0;  // vertices to pixel space, outcodes, snapping
+    double setup_ms = 0;      // triangle setup, clipping, binning
+    double raster_ms = 0;     // tiles
+    std::size_t fragments = 0;  // pixels emitted directly by tiny triangles
+    std::size_t tile_triangles = 0;  // (triangle, tile) pairs rasterized by the tile loop
+};
+
+// Rasterizes `scene`'s triangles as seen by `frame` (its width/height give the buffer's size).
+VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame, const RasterOptions& options = {},
+                           RasterStats* stats = nullptr);
+
+// Debug: for every pixel centre, how many triangles cover it (no depth test), row-major, with
+// the same clipping, snapping and fill rule as rasterize(). A closed mesh wholly in front of the
+// camera gives an even count at every pixel; a flat mesh without overlaps gives 0 or 1.
+std::vector<std::uint32_t> coverage_count(const Scene& scene, const RasterOptions& options = {});
+std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,
+                                          const RasterOptions& options = {});
+
+}  // namespace clshade
