@@ -35,6 +35,7 @@ constexpr long long kNone = -1;
 struct FaceRef {
     long long v;   // 0-based, or a positive index still to check against the final count
     long long vn;  // 0-based, or kNone
+    long long vt;  // 0-based, or kNone (checked, not used)
 };
 
 struct Face {
@@ -105,7 +106,7 @@ long long ObjParser::index(size_t line, const std::string& tok, size_t count, co
         fail(line, std::string("face ") + what + " index '" + tok + "' is not an integer");
     if (i == 0) fail(line, std::string("face ") + what + " index 0 (OBJ indices start at 1)");
     if (i < 0) {  // relative: -1 is the latest one defined
-        if (-i > static_cast<long long>(count))
+        if (i < -static_cast<long long>(count))  // (never negate i: it may be LLONG_MIN)
             fail(line, std::string("face ") + what + " index " + tok + " is out of range (only " +
                            std::to_string(count) + " defined before this line)");
         return static_cast<long long>(count) + i;
@@ -130,8 +131,10 @@ void ObjParser::parse_face(size_t line, const std::vector<std::string>& t) {
             start = slash + 1;
         }
         if (parts.size() > 3) fail(line, "face vertex '" + tok + "' has more than 3 parts");
-        FaceRef r{index(line, parts[0], v_.size(), "vertex"), kNone};
-        if (parts.size() >= 2 && !parts[1].empty()) index(line, parts[1], vt_count_, "texture");
+        FaceRef r{index(line, parts[0], v_.size(), "vertex"), kNone, kNone};
+        if (parts.size() == 2 && parts[1].empty())
+            fail(line, "face vertex '" + tok + "' has an empty texture index");
+        if (parts.size() >= 2 && !parts[1].empty()) r.vt = index(line, parts[1], vt_count_, "texture");
         if (parts.size() == 3) {
             if (parts[2].empty()) fail(line, "face vertex '" + tok + "' has an empty normal index");
             r.vn = index(line, parts[2], vn_.size(), "normal");
@@ -269,6 +272,9 @@ size_t ObjParser::load(const glm::dmat4& transform) {
             if (r.vn >= static_cast<long long>(vn_.size()))
                 fail(f.line, "face normal index " + std::to_string(r.vn + 1) + " is out of range (the file has " +
                                  std::to_string(vn_.size()) + " normals)");
+            if (r.vt >= static_cast<long long>(vt_count_))
+                fail(f.line, "face texture index " + std::to_string(r.vt + 1) + " is out of range (the file has " +
+                                 std::to_string(vt_count_) + " texture coordinates)");
         }
     }
     if (faces_.empty()) throw InputError(path_, "", "the OBJ holds no faces (nothing to render)");

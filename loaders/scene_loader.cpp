@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -227,24 +228,47 @@ json parse_json(const std::string& path, const std::string& content) {
         }
         return true;
     };
+    auto place_of = [&](size_t offset) {  // 0-based byte offset -> "line L, column C"
+        offset = std::min(offset, content.size());
+        size_t line = 1, column = 1;
+        for (size_t i = 0; i < offset; ++i) {
+            if (content[i] == '\n') { ++line; column = 1; }
+            else ++column;
+        }
+        return "line " + std::to_string(line) + ", column " + std::to_string(column);
+    };
+    // nlohmann's messages start "[json.exception.parse_error.101] parse error at line 1, column 5: "
+    // and may quote raw input bytes: keep the description, printable.
+    auto describe = [](const std::string& what) {
+        std::string d = what;
+        const size_t tag = d.find("] ");
+        if (tag != std::string::npos) d = d.substr(tag + 2);
+        const size_t at = d.find("parse error at line ");
+        if (at != std::string::npos && d.find(": ", at) != std::string::npos) d = d.substr(d.find(": ", at) + 2);
+        std::string out;
+        for (unsigned char ch : d) {
+            if (ch >= 0x20 && ch < 0x7F) { out += static_cast<char>(ch); continue; }
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02X", ch);
+            out += hex;
+        }
+        return out;
+    };
     try {
         return json::parse(content, cb);
     } catch (const json::parse_error& e) {
         // e.byte is the 1-based offset of the character that failed.
-        const size_t byte = std::min<size_t>(e.byte == 0 ? 0 : e.byte - 1, content.size());
-        size_t line = 1, column = 1;
-        for (size_t i = 0; i < byte; ++i) {
-            if (content[i] == '\n') { line = line + 1; column = 1; }
-            else ++column;
+        throw InputError(path, place_of(e.byte == 0 ? 0 : e.byte - 1), "not valid JSON: " + describe(e.what()));
+    } catch (const json::exception& e) {
+        // e.g. "number overflow parsing '1e999'": no offset is given, so find the literal.
+        std::string place;
+        const std::string what = e.what();
+        const size_t q1 = what.find('\''), q2 = q1 == std::string::npos ? q1 : what.find('\'', q1 + 1);
+        if (q2 != std::string::npos && q2 > q1 + 1) {
+            const size_t at = content.find(what.substr(q1 + 1, q2 - q1 - 1));
+            if (at != std::string::npos) place = place_of(at);
         }
-        std::string what = e.what();
-        // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
-        const size_t colon = what.find(": ");
-        if (colon != std::string::npos) what = what.substr(colon + 2);
-        throw InputError(path, "line " + std::to_string(line) + ", column " + std::to_string(column),
-                         "not valid JSON: " + what);
-    } catch (const json::exception& e) {  // e.g. a number too large for a double
-        throw InputError(path, "", std::string("not valid JSON: ") + e.what());
+        throw InputError(path, place, "not valid JSON: " + describe(what));
     }
 }
 
