@@ -1,6 +1,7 @@
 // clshade — ear-clipping triangulation (after Eberly, "Triangulation by Ear Clipping", 2002).
 #include "loaders/triangulate.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace clshade {
@@ -61,10 +62,16 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
     std::vector<std::uint32_t> ring(n);
     for (size_t i = 0; i < n; ++i) ring[i] = static_cast<std::uint32_t>(i);
 
+    // Ear clipping costs about n^2 containment tests on a simple polygon, but up to n^3 on a
+    // self-intersecting one. Past this budget what is left is fanned: never a hang on hostile input.
+    const double budget = std::min(64.0 * double(n) * double(n), 5e8);
+    double work = 0.0;
+
     auto is_ear = [&](size_t k) {
         const size_t m = ring.size();
         const std::uint32_t a = ring[(k + m - 1) % m], b = ring[k], c = ring[(k + 1) % m];
         if (s * cross2(p[a], p[b], p[c]) <= eps) return false;  // reflex or collinear
+        work += static_cast<double>(m);
         for (size_t j = 0; j < m; ++j) {
             const std::uint32_t q = ring[j];
             if (q == a || q == b || q == c) continue;
@@ -79,6 +86,10 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
     size_t k = 0;
     while (ring.size() > 3) {
         const size_t m = ring.size();
+        if (work > budget) {
+            for (size_t j = 1; j + 1 < m; ++j) out.push_back({ring[0], ring[j], ring[j + 1]});
+            return out;
+        }
         bool clipped = false;
         // Drop collinear vertices first: they add no area.
         for (size_t step = 0; step < m && !clipped; ++step) {
