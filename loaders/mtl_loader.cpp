@@ -121,13 +121,17 @@ private:
             has_d_ = false;
             return;
         }
+        // Numeric statements may end in a comment: `Kd 0.8 0.8 0.8 # grey`.
+        std::vector<std::string> t_numeric = t;
+        for (size_t i = 1; i < t_numeric.size(); ++i)
+            if (t_numeric[i][0] == '#') { t_numeric.resize(i); break; }
         const bool is_colour = key == "Ka" || key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf";
         if (is_colour && t.size() >= 2 && (t[1] == "spectral" || t[1] == "xyz")) {
             warn(n, key + " " + t[1] + " colours are not supported; statement ignored");
             return;
         }
         if (is_colour) {
-            glm::vec3 c = colour(n, key, t);
+            glm::vec3 c = colour(n, key, t_numeric);
             if (!need_material(n, key)) return;
             if (key == "Ka") current_->Ka = c;
             else if (key == "Kd") current_->Kd = c;
@@ -136,18 +140,18 @@ private:
             return;  // Tf: validated, not used
         }
         if (key == "Ns") {
-            double v = single(n, key, t);
+            double v = single(n, key, t_numeric);
             if (v < 0.0) fail(n, "Ns: negative exponent " + t[1]);
             if (need_material(n, key)) current_->Ns = static_cast<float>(v);
             return;
         }
         if (key == "Ni" || key == "sharpness") {
-            single(n, key, t);
+            single(n, key, t_numeric);
             return;
         }
         if (key == "d" || key == "Tr") {
             // `d -halo 0.5` carries an option before the value.
-            std::vector<std::string> v = t;
+            std::vector<std::string> v = t_numeric;
             if (key == "d" && v.size() == 3 && v[1] == "-halo") v.erase(v.begin() + 1);
             double x = single(n, key, v);
             if (x < 0.0 || x > 1.0) fail(n, key + ": " + v[1] + " is outside [0, 1]");
@@ -161,10 +165,11 @@ private:
             return;
         }
         if (key == "illum") {
-            if (t.size() != 2) fail(n, "illum: expected 1 integer, got " + std::to_string(t.size() - 1));
+            if (t_numeric.size() != 2)
+                fail(n, "illum: expected 1 integer, got " + std::to_string(t_numeric.size() - 1));
             long long v = 0;
-            if (!text::parse_int(t[1], v) || v < -1000000 || v > 1000000)
-                fail(n, "illum: '" + t[1] + "' is not an illumination model number");
+            if (!text::parse_int(t_numeric[1], v) || v < -1000000 || v > 1000000)
+                fail(n, "illum: '" + t_numeric[1] + "' is not an illumination model number");
             if (need_material(n, key)) current_->illum = static_cast<int>(v);
             return;
         }

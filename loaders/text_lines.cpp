@@ -51,6 +51,7 @@ void reject_binary(const std::string& path, const std::string& content) {
 std::vector<Line> split_lines(const std::string& content) {
     std::vector<Line> lines;
     size_t number = 1, i = 0;
+    if (content.compare(0, 3, "\xEF\xBB\xBF") == 0) i = 3;  // a UTF-8 byte-order mark (Windows editors)
     std::string pending;       // text of a line continued with a trailing backslash
     size_t pending_number = 0;
     while (i < content.size()) {

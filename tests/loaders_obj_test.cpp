@@ -250,6 +250,16 @@ TEST(ObjLoader, CrlfLineEndingsAndNoFinalNewline) {
     EXPECT_TRUE(s.warnings.empty());
 }
 
+TEST(ObjLoader, ByteOrderMarkAndTrailingCommentsAreAccepted) {
+    ScratchDir dir;
+    dir.write("m.mtl", "\xEF\xBB\xBFnewmtl grey\nKd 0.5 0.5 0.5 # mid grey\nillum 1 # no specular\n");
+    const Scene s = load(dir.write("b.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nmtllib m.mtl\nusemtl grey\nf 1 2 3\n"));
+    ASSERT_EQ(s.triangles.size(), 1u);
+    EXPECT_EQ(material_of(s, 0).Kd, glm::vec3(0.5f));
+    EXPECT_EQ(material_of(s, 0).illum, 1);
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+}
+
 TEST(ObjLoader, MissingMtlGivesExactlyOneWarningAndTheDefaultMaterial) {
     ScratchDir dir;
     const std::string obj = dir.write("m.obj", "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
