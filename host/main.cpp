@@ -1,9 +1,13 @@
 // clshade — command line (SPEC §5). Exit status: 0 success, 1 validation failed, 2 bad input or
 // usage (one line on stderr naming the file and the place), 3 an internal or device failure.
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "host/batch.h"
 #include "host/cl_runtime.h"
 #include "host/commands.h"
 #include "loaders/errors.h"
@@ -55,6 +59,23 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     add_common(validate_cmd, validate);
 
+    clshade::BatchOptions batch;
+    CLI::App* batch_cmd = app.add_subcommand(
+        "batch", "Render every job and camera-path frame of a manifest into DIR (see docs/batch.md)");
+    batch_cmd->add_option("manifest", batch.manifest, "Manifest (.json): {\"jobs\": [{\"scene\": ..., \"output\": ...}]}")
+        ->required();
+    batch_cmd->add_option("-o,--output", batch.out_dir, "Output folder: every output is written under it")
+        ->required();
+    batch_cmd->add_option("--shard", batch.shard,
+                          "i/n: render only the outputs whose global index mod n is i (0 <= i < n)");
+    batch_cmd->add_flag("--skip-existing", batch.skip_existing,
+                        "Skip outputs that already exist (resume an interrupted batch)");
+    batch_cmd->add_flag("--validate", batch.validate,
+                        "Also shade with the reference and report the SPEC 6 metrics of each output");
+    batch_cmd->add_flag("--quiet", batch.quiet, "No progress bar, progress lines or summary");
+    batch_cmd->add_option("--device", batch.device, "OpenCL device index (see `clshade devices`)")
+        ->check(CLI::NonNegativeNumber);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -71,6 +92,10 @@ int main(int argc, char** argv) {
         if (*render_cmd) return clshade::cmd_render(render, std::cout, std::cerr);
         if (*info) return clshade::cmd_info(info_scene, info_json, std::cout, std::cerr);
         if (*validate_cmd) return clshade::cmd_validate(validate, std::cout, std::cerr);
+        if (*batch_cmd) {
+            batch.terminal = ::isatty(::fileno(stdout)) == 1;
+            return clshade::cmd_batch(batch, std::cout, std::cerr);
+        }
     } catch (const clshade::InputError& e) {
         std::cerr << "clshade: error: " << e.what() << "\n";
         return 2;

@@ -537,6 +537,10 @@ Camera frame_bounds(const Bounds& bounds, int width, int height) {
     return c;
 }
 
+json read_json_file(const std::string& path, const char* kind) {
+    return parse_json(path, text::read_file(path, kind));
+}
+
 Scene load_scene(const std::string& path, const SceneLoadOptions& opts) {
     if (lower_extension(path) == ".obj") return load_bare_obj(path, opts);
     return load_json_scene(path, opts);

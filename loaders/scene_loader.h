@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "loaders/scene.h"
 
 namespace clshade {
@@ -23,5 +25,10 @@ Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {});
 // normalize(0, 0.35, 1), far enough that the bounding sphere fits both fields of view with a
 // margin; fov_y 40 and the given image size. Exposed so the CLI and tests can reuse it.
 Camera frame_bounds(const Bounds& bounds, int width, int height);
+
+// Reads and parses a JSON file the way scene files are read, for other JSON inputs (the batch
+// manifest): a missing file, a syntax error (`line L, column C`) or a duplicate key (its key path)
+// throws InputError(path, place, ...). `kind` names the file in messages ("manifest").
+nlohmann::json read_json_file(const std::string& path, const char* kind);
 
 }  // namespace clshade

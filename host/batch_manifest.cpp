@@ -1,0 +1,246 @@
+#include "host/batch_manifest.h"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "host/image_io.h"
+#include "loaders/errors.h"
+#include "loaders/scene_loader.h"
+
+namespace clshade {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kMaxImageSide = 16384;  // SPEC §2
+
+const char* type_name(const json& j) {
+    switch (j.type()) {
+        case json::value_t::null: return "null";
+        case json::value_t::boolean: return "a boolean";
+        case json::value_t::string: return "a string";
+        case json::value_t::array: return "an array";
+        case json::value_t::object: return "an object";
+        default: return "a number";
+    }
+}
+
+std::string key_path(const std::string& parent, const std::string& key) {
+    return parent.empty() ? key : parent + "." + key;
+}
+std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
+
+std::string fmt(double v) {
+    std::string s = std::to_string(v);
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    return s;
+}
+
+// Typed reads out of the manifest; every failure names its key path (as the scene loader does).
+class Reader {
+public:
+    explicit Reader(std::string file) : file_(std::move(file)) {}
+    [[noreturn]] void fail(const std::string& place, const std::string& what) const {
+        throw InputError(file_, place, what);
+    }
+    void object(const json& j, const std::string& at, std::initializer_list<const char*> allowed) const {
+        if (!j.is_object()) fail(at, std::string("expected an object, got ") + type_name(j));
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            bool known = false;
+            for (const char* a : allowed) known = known || it.key() == a;
+            if (!known) {
+                std::string list;
+                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+                fail(key_path(at, it.key()), "unknown key (expected one of: " + list + ")");
+            }
+        }
+    }
+    const json& required(const json& obj, const std::string& at, const char* key) const {
+        auto it = obj.find(key);
+        if (it == obj.end()) fail(key_path(at, key), "required key is missing");
+        return *it;
+    }
+    static const json* optional(const json& obj, const char* key) {
+        auto it = obj.find(key);
+        return it == obj.end() ? nullptr : &*it;
+    }
+    double number(const json& j, const std::string& at) const {
+        if (!j.is_number()) fail(at, std::string("expected a number, got ") + type_name(j));
+        const double v = j.get<double>();
+        if (!std::isfinite(v)) fail(at, "must be finite");
+        return v;
+    }
+    int integer(const json& j, const std::string& at, long long lo, long long hi) const {
+        const double v = number(j, at);
+        if (v != std::floor(v)) fail(at, "expected an integer, got " + fmt(v));
+        if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
+            fail(at, "must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " + fmt(v));
+        return static_cast<int>(v);
+    }
+    std::string string(const json& j, const std::string& at) const {
+        if (!j.is_string()) fail(at, std::string("expected a string, got ") + type_name(j));
+        std::string s = j.get<std::string>();
+        if (s.empty()) fail(at, "must not be empty");
+        return s;
+    }
+    glm::dvec3 vec3(const json& j, const std::string& at) const {
+        if (!j.is_array() || j.size() != 3)
+            fail(at, std::string("expected an array of 3 numbers, got ") +
+                         (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
+        return {number(j[0], index_path(at, 0)), number(j[1], index_path(at, 1)), number(j[2], index_path(at, 2))};
+    }
+
+private:
+    std::string file_;
+};
+
+// An output path relative to DIR that cannot leave it: relative, no `..`, a file name at the end.
+std::string checked_output(const Reader& r, const std::string& name, const std::string& at) {
+    const fs::path p(name);
+    if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
+        r.fail(at, "\"" + name + "\" is an absolute path; outputs are written under the output folder (-o DIR) only");
+    for (const fs::path& part : p)
+        if (part == "..")
+            r.fail(at, "\"" + name + "\" leaves the output folder (`..`); outputs are written under -o DIR only");
+    const fs::path normal = p.lexically_normal();
+    if (normal.empty() || normal == "." || !normal.has_filename() || normal.filename() == ".")
+        r.fail(at, "\"" + name + "\" names no file");
+    try {
+        check_output_path(normal.filename().string(), false);  // the format (folders are made later)
+    } catch (const InputError&) {
+        r.fail(at, "\"" + name + "\": unsupported output format (use .exr, .png, .jpg or .jpeg)");
+    }
+    return normal.generic_string();
+}
+
+std::vector<CameraKey> read_camera_path(const Reader& r, const json& j, const std::string& at) {
+    if (!j.is_array()) r.fail(at, std::string("expected an array of camera keys, got ") + type_name(j));
+    if (j.empty()) r.fail(at, "needs at least one key");
+    std::vector<CameraKey> keys;
+    for (size_t k = 0; k < j.size(); ++k) {
+        const std::string kat = index_path(at, k);
+        r.object(j[k], kat, {"t", "position", "look_at"});
+        CameraKey key;
+        key.t = r.number(r.required(j[k], kat, "t"), key_path(kat, "t"));
+        key.position = r.vec3(r.required(j[k], kat, "position"), key_path(kat, "position"));
+        key.look_at = r.vec3(r.required(j[k], kat, "look_at"), key_path(kat, "look_at"));
+        if (!keys.empty() && !(key.t > keys.back().t))
+            r.fail(key_path(kat, "t"), "must be greater than the previous key's t (" + fmt(keys.back().t) + "), got " + fmt(key.t));
+        if (key.position == key.look_at) r.fail(key_path(kat, "look_at"), "must differ from position");
+        keys.push_back(key);
+    }
+    return keys;
+}
+
+BatchJob read_job(const Reader& r, const json& j, const std::string& at, const fs::path& folder,
+                  std::string& output) {
+    r.object(j, at, {"scene", "output", "width", "height", "exposure", "frames"});
+    BatchJob job;
+    job.scene_name = r.string(r.required(j, at, "scene"), key_path(at, "scene"));
+    fs::path scene(job.scene_name);
+    if (!scene.is_absolute()) scene = folder / scene;
+    job.scene = scene.lexically_normal().string();
+    output = r.string(r.required(j, at, "output"), key_path(at, "output"));
+    if (const json* w = Reader::optional(j, "width")) job.width = r.integer(*w, key_path(at, "width"), 1, kMaxImageSide);
+    if (const json* h = Reader::optional(j, "height")) job.height = r.integer(*h, key_path(at, "height"), 1, kMaxImageSide);
+    if (const json* e = Reader::optional(j, "exposure")) {
+        const double v = r.number(*e, key_path(at, "exposure"));
+        if (std::abs(v) > 64) r.fail(key_path(at, "exposure"), "must be a number of stops in [-64, 64], got " + fmt(v));
+        job.exposure = static_cast<float>(v);
+    }
+    if (const json* f = Reader::optional(j, "frames")) {
+        const std::string fat = key_path(at, "frames");
+        r.object(*f, fat, {"count", "camera_path"});
+        job.frame_count = r.integer(r.required(*f, fat, "count"), key_path(fat, "count"), 1, kMaxFramesPerJob);
+        job.camera_path = read_camera_path(r, r.required(*f, fat, "camera_path"), key_path(fat, "camera_path"));
+    }
+    return job;
+}
+
+// The one run of '#' in a pattern: [first, first + length).
+bool hash_run(const std::string& s, size_t& first, size_t& length) {
+    first = s.find('#');
+    if (first == std::string::npos) return false;
+    const size_t end = s.find_first_not_of('#', first);
+    length = (end == std::string::npos ? s.size() : end) - first;
+    return true;
+}
+
+}  // namespace
+
+std::string expand_frame_pattern(const std::string& pattern, int frame) {
+    size_t first = 0, length = 0;
+    if (!hash_run(pattern, first, length)) return pattern;
+    std::string number = std::to_string(frame);
+    if (number.size() < length) number.insert(0, length - number.size(), '0');
+    return pattern.substr(0, first) + number + pattern.substr(first + length);
+}
+
+BatchManifest read_manifest(const std::string& path) {
+    const json doc = read_json_file(path, "manifest");
+    const Reader r(path);
+    r.object(doc, "", {"jobs"});
+    const json& jobs = r.required(doc, "", "jobs");
+    if (!jobs.is_array()) r.fail("jobs", std::string("expected an array of jobs, got ") + type_name(jobs));
+    if (jobs.empty()) r.fail("jobs", "a manifest needs at least one job");
+
+    BatchManifest m;
+    m.path = path;
+    const fs::path folder = fs::path(path).parent_path();
+    std::map<std::string, std::string> taken;  // output -> who writes it
+    for (size_t i = 0; i < jobs.size(); ++i) {
+        const std::string at = index_path("jobs", i);
+        std::string output;
+        BatchJob job = read_job(r, jobs[i], at, folder, output);
+        const std::string oat = key_path(at, "output");
+        const std::string checked = checked_output(r, output, oat);
+        size_t first = 0, length = 0;
+        const bool has_run = hash_run(checked, first, length);
+        if (job.frame_count > 0) {
+            if (!has_run)
+                r.fail(oat, "\"" + output + "\" needs a frame-number pattern such as walk_####.png for its " +
+                                std::to_string(job.frame_count) + " frames");
+            if (checked.find('#', first + length) != std::string::npos)
+                r.fail(oat, "\"" + output + "\" has more than one run of '#' (the frame number goes in one)");
+        }
+        auto claim = [&](const std::string& out, const std::string& who) {
+            auto [it, fresh] = taken.emplace(out, who);
+            if (!fresh) r.fail(oat, "\"" + out + "\" is also written by " + it->second);
+        };
+        if (job.frame_count == 0) {
+            claim(checked, at);
+            BatchOutput o;
+            o.index = m.outputs.size();
+            o.job = i;
+            o.output = checked;
+            m.outputs.push_back(o);
+        } else {
+            const std::vector<double> times = frame_times(job.camera_path, job.frame_count);
+            for (int f = 0; f < job.frame_count; ++f) {
+                BatchOutput o;
+                o.index = m.outputs.size();
+                o.job = i;
+                o.frame = f;
+                o.output = expand_frame_pattern(checked, f);
+                claim(o.output, at + " frame " + std::to_string(f));
+                o.has_pose = true;
+                o.pose = camera_at(job.camera_path, times[static_cast<size_t>(f)]);
+                if (glm::vec3(o.pose.position) == glm::vec3(o.pose.look_at))
+                    r.fail(key_path(at, "frames.camera_path"),
+                           "frame " + std::to_string(f) + " (t = " + fmt(times[static_cast<size_t>(f)]) +
+                               ") has its camera position at its look_at point");
+                m.outputs.push_back(std::move(o));
+            }
+        }
+        m.jobs.push_back(std::move(job));
+    }
+    return m;
+}
+
+}  // namespace clshade
