@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include "host/camera.h"
 #include "loaders/scene_loader.h"
 #include "loaders_test_util.h"
@@ -14,6 +16,18 @@ namespace {
 using ::testing::HasSubstr;
 using testing_loaders::input_error_of;
 using testing_loaders::ScratchDir;
+
+// A small valid latitude-longitude image (uniform radiance 1), so the scene loads whether or not
+// the loader decodes environment images.
+void write_latlong(const std::string& path, int w, int h) {
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    std::vector<float> rgb(static_cast<size_t>(w) * h * 3, 1.0f);
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out) << path;
+    ASSERT_TRUE(out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
+    out->close();
+}
 
 constexpr const char* kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n";
 
@@ -26,7 +40,7 @@ void expect_near(const glm::vec3& a, const glm::vec3& b, float tol = 1e-5f) {
 TEST(SceneLoader, ReadsEveryFieldOfTheSpecExample) {
     ScratchDir dir;
     dir.write("scenes/models/tri.obj", kTriangleObj);
-    dir.write("scenes/sky.exr", "not decoded here");
+    write_latlong(dir.path("scenes/sky.exr"), 16, 8);
     const std::string path = dir.write("scenes/s.json", R"({
       "camera":   {"position": [0, 1, 4], "look_at": [0, 0.5, 0], "up": [0, 0, 1],
                    "fov_y_deg": 35, "width": 1280, "height": 720},
@@ -40,7 +54,7 @@ TEST(SceneLoader, ReadsEveryFieldOfTheSpecExample) {
                                 "total_width_deg": 30, "falloff_start_deg": 20},
         {"type": "directional", "direction": [-1, -1, -0.5], "radiance": [0.8, 0.8, 0.7]},
         {"type": "environment", "image": "sky.exr", "scale": 2.0, "rotation_deg": 90,
-                                "resolution": [64, 32], "visible": true, "method": "sh9"}
+                                "resolution": [8, 4], "visible": true, "method": "exact"}
       ]
     })");
     const Scene s = load_scene(path);
@@ -76,22 +90,22 @@ TEST(SceneLoader, ReadsEveryFieldOfTheSpecExample) {
     EXPECT_EQ(env.image, dir.path("scenes/sky.exr"));
     EXPECT_EQ(env.scale, 2.0f);
     EXPECT_EQ(env.rotation_deg, 90.0f);
-    EXPECT_EQ(env.env_width, 64);
-    EXPECT_EQ(env.env_height, 32);
+    EXPECT_EQ(env.env_width, 8);
+    EXPECT_EQ(env.env_height, 4);
     EXPECT_TRUE(env.visible);
-    EXPECT_EQ(env.method, "sh9");
+    EXPECT_EQ(env.method, "exact");
     EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
 }
 
 TEST(SceneLoader, OptionalKeysTakeTheirDocumentedDefaults) {
     ScratchDir dir;
     dir.write("tri.obj", kTriangleObj);
-    dir.write("sky.hdr", "x");
+    write_latlong(dir.path("sky.exr"), 8, 4);
     const Scene s = load_scene(dir.write("s.json", R"({
       "camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},
       "meshes": [{"obj": "tri.obj"}],
       "lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0], "intensity": 1},
-                 {"type": "environment", "image": "sky.hdr"}]
+                 {"type": "environment", "image": "sky.exr"}]
     })"));
     EXPECT_EQ(s.camera.up, glm::vec3(0, 1, 0));
     EXPECT_EQ(s.camera.fov_y_deg, 40.0f);
@@ -227,7 +241,7 @@ class SceneErrors : public ::testing::Test {
 protected:
     void SetUp() override {
         dir_.write("tri.obj", kTriangleObj);
-        dir_.write("sky.exr", "x");
+        write_latlong(dir_.path("sky.exr"), 8, 4);
     }
     // Loads a scene whose "meshes" and "camera" are valid unless `body` replaces them.
     std::string error_of(const std::string& json, const SceneLoadOptions& opts = {}) {
@@ -329,7 +343,7 @@ TEST_F(SceneErrors, ValuesOutsideTheSpecRanges) {
     expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "resolution": [8]})"),
                  "lights[0].resolution", "[width, height]");
     expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "scale": -1})"), "lights[0].scale", ">= 0");
-    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "method": "mc"})"), "lights[0].method", "sh9");
+    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "method": "mc"})"), "lights[0].method", "\"exact\"");
 }
 
 TEST_F(SceneErrors, NotJsonNamesTheLineAndColumn) {
