@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/cl_runtime.h"
+#include "host/environment.h"
 #include "host/image_io.h"
 #include "host/shader.h"
 #include "host/validate.h"
@@ -158,7 +159,20 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
     auto t0 = Clock::now();
     VisibilityBuffer vis = rasterize(scene);
     double raster_ms = ms_since(t0);
-    ShadedImage kimg = shader.shade(scene, vis);
+    // A fast environment method is not what SPEC §3.3 defines: pass/fail checks the kernels'
+    // exact path against the reference, and the fast method's error against that exact image is
+    // reported beside it (docs/environment.md).
+    const bool fast_env = has_fast_environment(scene);
+    ShadedImage kimg = fast_env ? shader.shade(with_exact_environment(scene), vis, true)
+                                : shader.shade(scene, vis);
+    nlohmann::json fast_block;
+    if (fast_env) {
+        ShadedImage fimg = shader.shade(scene, vis);
+        fast_block = {{"kernel_ms", fimg.shade_ms}, {"exact_kernel_ms", kimg.shade_ms},
+                      {"errors", fast_vs_exact_errors(fimg, kimg)}};
+        for (const Light& l : scene.lights)
+            if (l.type == LightType::Environment && l.method != "exact") fast_block["method"] = l.method;
+    }
     t0 = Clock::now();
     reference::Image rimg = reference::shade(scene, vis);
     double ref_ms = ms_since(t0);
@@ -171,6 +185,7 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
         j["raster_ms"] = raster_ms;
         j["kernel_ms"] = kimg.shade_ms;
         j["reference_ms"] = ref_ms;
+        if (fast_env) j["fast_environment"] = fast_block;
         out << j.dump(2) << "\n";
     } else {
         out << "clshade validate: " << scene.path << ": " << (m.pass ? "PASS" : "FAIL") << "\n"
@@ -180,6 +195,16 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
             << ", max abs " << m.max_abs_err << ", rmse " << m.rmse << ", psnr " << std::fixed
             << std::setprecision(1) << m.psnr_db << " dB, failing pixels " << m.failing_pixels
             << "\n";
+        if (fast_env) {
+            out << "  fast environment (" << fast_block["method"].get<std::string>()
+                << ") vs exact, rel error mean / p99:";
+            for (const auto& [range, e] : fast_block["errors"].items())
+                if (e.contains("mean_rel_err"))
+                    out << " " << range << " " << std::scientific << std::setprecision(2)
+                        << e["mean_rel_err"].get<double>() << " / " << e["p99_rel_err"].get<double>();
+            out << std::fixed << std::setprecision(1) << " (" << fast_block["kernel_ms"].get<double>()
+                << " ms vs " << kimg.shade_ms << " ms exact)\n";
+        }
     }
     return m.pass ? 0 : 1;
 }

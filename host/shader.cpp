@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "host/camera.h"
+#include "host/environment.h"
 
 namespace clshade {
 
@@ -63,8 +64,9 @@ PackedLights pack_lights(const Scene& scene) {
                                             f4(l.intensity.x, l.intensity.y, l.intensity.z, 0)});
                 break;
             }
-            case LightType::Environment:
-                break;  // expanded into directionals by the environment path
+            case LightType::Environment:  // texels (or median-cut regions) -> directionals
+                append_environment_lights(l, out.directionals);
+                break;
         }
     }
     return out;
@@ -220,6 +222,7 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
     // Scatter back into the image; background where nothing is hit.
     for (size_t p = 0; p < pixels; ++p)
         for (int c = 0; c < 3; ++c) img.rgb[p * 3 + c] = scene.background[c];
+    fill_environment_background(scene, img);  // visible environment lights, where uncovered
     for (size_t i = 0; i < count; ++i)
         for (int c = 0; c < 3; ++c) img.rgb[size_t(pixel_ids[i]) * 3 + c] = out_host[c * stride + i];
 

@@ -18,7 +18,8 @@ struct PackedLights {
     std::vector<ClsDirectionalLight> directionals;
     size_t count() const { return points.size() + spots.size() + directionals.size(); }
 };
-// Environment lights are not packed here: see shade_scene (their texels become directionals).
+// Environment lights become directionals (host/environment.h): one per texel, or per median-cut
+// region for "median-cut".
 PackedLights pack_lights(const Scene& scene);
 
 struct ShadedImage {

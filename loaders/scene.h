@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ enum class LightType : int {
     Environment = 3,  // latitude-longitude image, SPEC §3.3
 };
 
+struct EnvironmentMap;  // loaders/environment.h
+
 // One light as the scene file states it (SPEC §2 / §3.2). Fields a type does not use stay at
 // their defaults.
 struct Light {
@@ -52,7 +55,10 @@ struct Light {
     float rotation_deg = 0.0f;
     int env_width = 0, env_height = 0;  // optional "resolution"; 0 = full image
     bool visible = false;
-    std::string method = "exact";
+    std::string method = "exact";     // "exact" or "median-cut" (docs/environment.md)
+    int median_cut_lights = 256;      // "median-cut": how many directional lights the map becomes
+    // The decoded (and reduced) map, set by the scene loader (loaders/environment.h).
+    std::shared_ptr<const EnvironmentMap> environment;
 };
 
 struct Camera {

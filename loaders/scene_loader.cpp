@@ -16,7 +16,8 @@
 //               to 30 and "falloff_start_deg" to 20; "range" optional. directional: "direction",
 //               "radiance" required. environment: "image" required; "scale" 1, "rotation_deg" 0,
 //               "resolution" [W, H] (integers >= 1; default: the image's own), "visible" false,
-//               "method" "exact" (or "sh9").
+//               "method" "exact" (or "median-cut", with "median_cut_lights" 256); the image is
+//               decoded and checked by loaders/environment.cpp after the file is read.
 // Every key outside these is an error naming its path. Integers (width, height, resolution) may
 // be written 640 or 640.0 but not 640.5. Paths resolve against the scene file's folder; the
 // environment image must exist (decoding it is the image loader's job).
@@ -33,6 +34,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "loaders/environment.h"
 #include "loaders/errors.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
@@ -367,7 +369,8 @@ Light read_light(const Reader& r, const json& j, const std::string& at) {
         l.direction = glm::vec3(glm::normalize(r.direction(r.required(j, at, "direction"), key_path(at, "direction"))));
         l.intensity = glm::vec3(r.colour(r.required(j, at, "radiance"), key_path(at, "radiance")));
     } else if (type == "environment") {
-        r.only_keys(j, at, {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method"});
+        r.only_keys(j, at, {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method",
+                            "median_cut_lights"});
         l.type = LightType::Environment;
         l.image = r.existing_file(r.required(j, at, "image"), key_path(at, "image"));
         if (const json* s = Reader::optional(j, "scale")) {
@@ -387,9 +390,11 @@ Light read_light(const Reader& r, const json& j, const std::string& at) {
         if (const json* s = Reader::optional(j, "visible")) l.visible = r.boolean(*s, key_path(at, "visible"));
         if (const json* s = Reader::optional(j, "method")) {
             l.method = r.string(*s, key_path(at, "method"));
-            if (l.method != "exact" && l.method != "sh9")
-                r.fail(key_path(at, "method"), "expected \"exact\" or \"sh9\", got \"" + l.method + "\"");
+            if (l.method != "exact" && l.method != "median-cut")
+                r.fail(key_path(at, "method"), "expected \"exact\" or \"median-cut\", got \"" + l.method + "\"");
         }
+        if (const json* s = Reader::optional(j, "median_cut_lights"))
+            l.median_cut_lights = r.integer(*s, key_path(at, "median_cut_lights"), 1, 65536);
     } else {
         r.fail(key_path(at, "type"),
                "unknown light type \"" + type + "\" (expected point, spot, directional or environment)");
@@ -495,6 +500,10 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts) {
         if (!lights->is_array()) r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
         for (size_t i = 0; i < lights->size(); ++i) s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
     }
+
+    for (size_t i = 0; i < s.lights.size(); ++i)
+        if (s.lights[i].type == LightType::Environment)
+            s.lights[i].environment = load_environment(path, index_path("lights", i), s.lights[i], s.warnings);
 
     for (const MeshSpec& m : specs) load_obj_into(s, m.obj, m.transform);
 

@@ -1,6 +1,6 @@
 // clshade — the scalar reference shader (SPEC §1, §3.1, §3.2), double precision.
 //
-// Written from SPEC.md alone and deliberately plain: one function per light type and per term,
+// Written from SPEC.md alone (§3.3's environment light too: its own texel → ω and Δω) and deliberately plain: one function per light type and per term,
 // each citing where its formula comes from. It shares no code with kernels/ or host/ (not even
 // the camera): a shared bug would pass every validation, so the two sides are derived apart.
 //
@@ -18,6 +18,8 @@
 //     behind the eye, or a degenerate triangle uses the centroid. (docs/design.md, "Surface
 //     point"; the kernels follow the same convention.)
 #include "reference/reference.h"
+
+#include "loaders/environment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -187,6 +189,81 @@ glm::dvec3 directional_light(const SurfacePoint& s, const Light& l, const glm::d
     return light_contribution(s, Ks, model, vL, d3(l.intensity));
 }
 
+// ---------------------------------------------------------------------------------------------
+// Environment light (SPEC §3.3): every texel (i, j) of the W × H latitude-longitude map is a
+// directional light toward ω with E = scale · L_texel · Δω, where u = (i+0.5)/W, v = (j+0.5)/H,
+// θ = π·v, φ = 2π·(u − 0.5) + rotation, ω = (sinθ·sinφ, cosθ, −sinθ·cosφ),
+// Δω = (2π/W)·(π/H)·sinθ. A texel of zero radiance contributes exactly 0 and is skipped.
+glm::dvec3 environment_light(const SurfacePoint& s, const Light& l, const glm::dvec3& Ks,
+                             SpecularModel model) {
+    if (!l.environment)
+        throw std::invalid_argument("reference: environment light without a loaded map");
+    const EnvironmentMap& map = *l.environment;
+    const int W = map.width, H = map.height;
+    const double rotation = radians(l.rotation_deg);
+    // sinφ and cosφ depend on the column only: computed once a call, not once a texel.
+    std::vector<double> sin_phi(W), cos_phi(W);
+    for (int i = 0; i < W; ++i) {
+        const double phi = 2.0 * kPi * ((i + 0.5) / W - 0.5) + rotation;
+        sin_phi[i] = std::sin(phi);
+        cos_phi[i] = std::cos(phi);
+    }
+    glm::dvec3 sum(0.0);
+    for (int j = 0; j < H; ++j) {
+        const double theta = kPi * (j + 0.5) / H;
+        const double sin_theta = std::sin(theta), cos_theta = std::cos(theta);
+        const double d_omega = (2.0 * kPi / W) * (kPi / H) * sin_theta;
+        for (int i = 0; i < W; ++i) {
+            const float* L = map.texel(i, j);
+            if (L[0] == 0.0f && L[1] == 0.0f && L[2] == 0.0f) continue;
+            const glm::dvec3 omega(sin_theta * sin_phi[i], cos_theta, -sin_theta * cos_phi[i]);
+            const glm::dvec3 E = double(l.scale) * glm::dvec3(L[0], L[1], L[2]) * d_omega;
+            sum += light_contribution(s, Ks, model, omega, E);
+        }
+    }
+    return sum;
+}
+
+// What a camera ray that hits nothing sees of a visible environment (docs/environment.md): the
+// map bilinearly interpolated at the ray's direction d, times scale. Inverting SPEC §3.3's ω:
+// θ = acos(d.y), φ = atan2(d.x, −d.z), u = (φ − rotation)/2π + 0.5, v = θ/π. Texel centres sit at
+// u = (i+0.5)/W, v = (j+0.5)/H; columns wrap around (longitude), rows clamp at the poles.
+glm::dvec3 environment_seen(const Light& l, const glm::dvec3& d) {
+    const EnvironmentMap& map = *l.environment;
+    const int W = map.width, H = map.height;
+    const double theta = std::acos(std::clamp(d.y, -1.0, 1.0));
+    const double phi = std::atan2(d.x, -d.z);
+    double u = (phi - radians(l.rotation_deg)) / (2.0 * kPi) + 0.5;
+    u -= std::floor(u);
+    const double v = theta / kPi;
+    const double x = u * W - 0.5, y = v * H - 0.5;  // continuous texel coordinates
+    const double x0 = std::floor(x), y0 = std::floor(y);
+    const double fx = x - x0, fy = y - y0;
+    auto col = [&](double c) { return static_cast<int>(((static_cast<long long>(c) % W) + W) % W); };
+    auto row = [&](double r) { return static_cast<int>(std::clamp(r, 0.0, H - 1.0)); };
+    auto at = [&](int i, int j) {
+        const float* t = map.texel(i, j);
+        return glm::dvec3(t[0], t[1], t[2]);
+    };
+    const int i0 = col(x0), i1 = col(x0 + 1), j0 = row(y0), j1 = row(y0 + 1);
+    const glm::dvec3 top = (1 - fx) * at(i0, j0) + fx * at(i1, j0);
+    const glm::dvec3 bottom = (1 - fx) * at(i0, j1) + fx * at(i1, j1);
+    return double(l.scale) * ((1 - fy) * top + fy * bottom);
+}
+
+// A pixel that sees no geometry: the sum of the visible environments, else the background.
+glm::dvec3 background_seen(const Scene& scene, int x, int y) {
+    const glm::dvec3 d = camera_ray(scene.camera, x, y).dir;
+    bool any = false;
+    glm::dvec3 L(0.0);
+    for (const Light& l : scene.lights)
+        if (l.type == LightType::Environment && l.visible && l.environment) {
+            L += environment_seen(l, d);
+            any = true;
+        }
+    return any ? L : d3(scene.background);
+}
+
 }  // namespace
 
 // L = Ka ∘ Ia + Ke + Σ contributions; illum 0: L = Kd; illum 1: Ks taken as 0; any other illum
@@ -200,8 +277,7 @@ glm::dvec3 radiance(const SurfacePoint& s, const Scene& scene) {
             case LightType::Point: L += point_light(s, l, Ks, scene.specular); break;
             case LightType::Spot: L += spot_light(s, l, Ks, scene.specular); break;
             case LightType::Directional: L += directional_light(s, l, Ks, scene.specular); break;
-            case LightType::Environment:
-                throw std::invalid_argument("reference: environment lights need the environment loader");
+            case LightType::Environment: L += environment_light(s, l, Ks, scene.specular); break;
             default:
                 throw std::invalid_argument("reference: unknown light type " +
                                             std::to_string(static_cast<int>(l.type)));
@@ -272,6 +348,9 @@ Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
     img.covered.assign(static_cast<size_t>(vis.width) * vis.height, 0);
 
     const glm::dvec3 background = d3(scene.background);
+    bool visible_environment = false;
+    for (const Light& l : scene.lights)
+        visible_environment |= l.type == LightType::Environment && l.visible && l.environment;
     // Every pixel depends only on its own inputs, so any split over threads gives the same bits.
     auto shade_rows = [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y) {
@@ -279,7 +358,9 @@ Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
                 const size_t i = static_cast<size_t>(y) * vis.width + x;
                 const std::uint32_t prim = vis.prim[i];
                 glm::dvec3 L = background;
-                if (prim != VisibilityBuffer::kMiss) {
+                if (prim == VisibilityBuffer::kMiss) {
+                    if (visible_environment) L = background_seen(scene, x, y);
+                } else {
                     L = radiance(surface_point(scene, x, y, prim), scene);
                     img.covered[i] = 1;
                 }
