@@ -106,6 +106,9 @@ void write_image(const std::string& path, const ShadedImage& img, const WriteOpt
         spec.channelnames = names;
         spec.alpha_channel = 3;
         spec.attribute("compression", "zip");
+        // OpenImageIO stamps EXRs with the current time (capDate) unless DateTime is set; an
+        // empty one keeps renders of the same input bit-identical.
+        spec.attribute("DateTime", "");
         write_atomically(path, spec, TypeDesc::FLOAT, data.data());
         return;
     }

@@ -15,8 +15,10 @@
 namespace {
 
 void add_common(CLI::App* cmd, clshade::CommonOptions& o) {
-    cmd->add_option("--width", o.width, "Override the image width (1..16384)");
-    cmd->add_option("--height", o.height, "Override the image height (1..16384)");
+    cmd->add_option("--width", o.width, "Override the image width (1..16384)")
+        ->check(CLI::Range(1, 16384));
+    cmd->add_option("--height", o.height, "Override the image height (1..16384)")
+        ->check(CLI::Range(1, 16384));
     cmd->add_option("--device", o.device, "OpenCL device index (see `clshade devices`)")
         ->check(CLI::NonNegativeNumber);
 }
@@ -76,6 +78,17 @@ int main(int argc, char** argv) {
     batch_cmd->add_option("--device", batch.device, "OpenCL device index (see `clshade devices`)")
         ->check(CLI::NonNegativeNumber);
 
+    // CLI11 reports a misspelt command only as "a subcommand is required": name it instead.
+    if (argc > 1 && argv[1][0] != '-') {
+        bool known = false;
+        for (const CLI::App* sub : app.get_subcommands({}))
+            known = known || sub->get_name() == argv[1];
+        if (!known) {
+            std::cerr << "clshade: error: unknown command '" << argv[1]
+                      << "' (commands: devices, render, info, validate; see clshade --help)\n";
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
