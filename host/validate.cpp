@@ -219,7 +219,9 @@ void write_report(const std::string& dir, const ShadedImage& kernel, const refer
         for (int y = bar_y1; y < bar_y1 + 3 && y < H; ++y)
             for (int k = 0; k < 3; ++k) img[(size_t(y) * w + x) * 3 + k] = 1.0f;
         std::string label = "1e" + std::to_string(d);
-        if (w >= 200 || d % 2 == 1) draw_text(img, w, H, x - 6 * scale, bar_y1 + 5, label, scale);
+        const int label_w = static_cast<int>(label.size()) * 4 * scale;
+        const int lx = std::clamp(x - label_w / 2, 0, std::max(0, w - label_w));
+        if (w >= 200 || d % 2 == 1) draw_text(img, w, H, lx, bar_y1 + 5, label, scale);
     }
     if (m.rel_tol > 0) {  // the tolerance: a white tick through the bar
         int x = x_of(std::clamp(std::log10(m.rel_tol), lo, hi));
