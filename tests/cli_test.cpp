@@ -248,6 +248,30 @@ const BadCase kBadCases[] = {
 INSTANTIATE_TEST_SUITE_P(Cases, CliBadInput, ::testing::ValuesIn(kBadCases),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
+TEST(Cli, NoOpenClDeviceIsAClearErrorWithExitTwo) {
+    // An ICD loader pointed at an empty vendor folder sees no platform at all.
+    TempDir dir;
+    std::string scene = write_small_scene(dir);
+    for (const std::string& args : {std::string("devices"),
+                                    "render " + q(scene) + " -o " + q(dir.file("out.png"))}) {
+        auto r = run_command("OCL_ICD_VENDORS=" + q(dir.path()) + " " + kBin + " " + args);
+        EXPECT_EQ(r.status, 2) << args;
+        EXPECT_NE(r.err.find("no OpenCL device"), std::string::npos) << r.err;
+        EXPECT_EQ(line_count(r.err), 1u) << r.err;
+    }
+    EXPECT_FALSE(file_exists(dir.file("out.png")));
+}
+
+TEST(Cli, UnreadableObjPathIsBadInput) {
+    TempDir dir;
+    std::string folder = dir.file("folder.obj");
+    ASSERT_EQ(run_command("mkdir " + q(folder)).status, 0);
+    auto r = clshade("render " + q(folder) + " -o " + q(dir.file("out.png")));
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("folder.obj"), std::string::npos) << r.err;
+    EXPECT_FALSE(file_exists(dir.file("out.png")));
+}
+
 TEST(Cli, FailedRenderLeavesAnExistingOutputUntouched) {
     TempDir dir;
     write_small_scene(dir);
