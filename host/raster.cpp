@@ -24,9 +24,10 @@ constexpr std::int64_t kHalfSub = kSub / 2;                        // a pixel ce
 constexpr int kTileShift = 5;
 static_assert((1 << kTileShift) == kRasterTileSize, "tile size is a power of two");
 // Guard band, in pixels either side of the image centre. Clipping there (not at the image edge)
-// touches only the rare huge triangle, and keeps snapped coordinates below 2^28 subpixels, so
-// edge-function products stay below 2^59: no int64 overflow.
-constexpr double kGuardPixels = 524288.0;  // 2^19
+// touches only the rare huge triangle, and bounds every snapped coordinate: |px| <= 8192 + 2^15
+// pixels (images are at most 16384 wide), i.e. < 2^27.4 subpixels, so an edge function
+// dx * (y - ay) - dy * (x - ax) stays below 2^58: no int64 overflow.
+constexpr double kGuardPixels = 32768.0;  // 2^15
 constexpr double kNearFraction = 1e-7;      // near plane, as a fraction of the scene's extent
 
 // A vertex in homogeneous pixel space: pixel = (hx / w, hy / w); w = depth along forward.
@@ -315,6 +316,7 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
     Snapped s[kMax];
     for (int i = 0; i < n; ++i) {
         const PolyVertex& pv = buf[cur][i];
+        if (!(pv.h.w > 0.0) || !std::isfinite(pv.h.hx) || !std::isfinite(pv.h.hy)) return;  // paranoia
         s[i] = pv.original >= 0 ? snapped[static_cast<std::size_t>(pv.original)] : cs.snap(pv.h);
     }
     for (int i = 1; i + 1 < n; ++i) {
@@ -386,6 +388,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     cs.ky = cs.half_h / f.tan_half_y;
     // The near plane scales with the scene's extent as the eye sees it (its bounds when the
     // loader filled them in, else a pass over the vertices).
+    // It must stay far above the rounding of w (1e-16 of the extent), or clipping could not
+    // resolve it; non-finite vertices are culled anyway and do not count.
     double extent = 0.0;
     if (!scene.bounds.empty) {
         for (int corner = 0; corner < 8; ++corner) {
@@ -394,10 +398,16 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                          (corner & 4) ? scene.bounds.max.z : scene.bounds.min.z);
             extent = std::max(extent, glm::length(p - f.eye));
         }
-    } else {
-        for (const glm::vec3& p : scene.positions) extent = std::max(extent, glm::length(glm::dvec3(p) - f.eye));
     }
-    cs.near = std::isfinite(extent) && extent > 0.0 ? kNearFraction * extent : 1e-300;
+    if (scene.bounds.empty || !std::isfinite(extent)) {
+        extent = 0.0;
+        for (const glm::vec3& p : scene.positions) {
+            double d = glm::length(glm::dvec3(p) - f.eye);
+            if (std::isfinite(d)) extent = std::max(extent, d);
+        }
+    }
+    if (!(extent > 0.0)) return result;  // every vertex at the eye: nothing can be seen
+    cs.near = kNearFraction * extent;
 
     // 1. Vertices to homogeneous pixel space, outcodes, snapped pixel positions.
     const std::size_t nv = scene.positions.size();

@@ -5,8 +5,8 @@
 //   1. every vertex goes to homogeneous pixel space (hx, hy, w): pixel = (hx / w, hy / w), w the
 //      view depth along CameraFrame::forward, so pixel centres are exactly the SPEC §1 rays;
 //   2. triangles crossing the near plane (w = near, a tiny fraction of the scene's extent) or the
-//      guard band (2^19 pixels around the image) are clipped in that space, everything behind
-//      the eye is culled; vertices snap to 1/256 pixel (kSubpixelBits);
+//      guard band (2^15 pixels around the image centre) are clipped in that space, everything behind
+//      the eye is culled; vertices snap to 1/4096 pixel (kSubpixelBits);
 //   3. a triangle whose bounding box holds at most 2x2 pixel centres (the common case in dense
 //      meshes) is resolved at once into per-pixel fragments; larger ones are binned to 32x32 tiles;
 //      then the tiles are shaded by std::threads, with 64-bit
@@ -26,7 +26,9 @@
 
 namespace clshade {
 
-constexpr int kSubpixelBits = 8;  // snapped vertex precision: 1/256 pixel
+// Snapped vertex precision: 1/4096 pixel. Finer than the float world positions resolve at
+// usual distances, so even sub-pixel triangles of million-triangle meshes keep their shape.
+constexpr int kSubpixelBits = 12;
 constexpr int kRasterTileSize = 32;
 
 // Where the time went in one call (for benchmarks and tuning).

@@ -22,7 +22,7 @@
 namespace clshade {
 namespace {
 
-constexpr double kMargin = 0.01;  // pixels: 1/256 snapping moves a vertex at most 0.0028 px
+constexpr double kMargin = 0.01;  // pixels: snapping moves a vertex < 0.0002 px, float input a bit more
 
 glm::dvec2 project(const CameraFrame& f, const glm::vec3& p) {
     glm::dvec3 d = glm::dvec3(p) - f.eye;
