@@ -1,5 +1,6 @@
 #include "host/batch_manifest.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -231,7 +232,9 @@ BatchManifest read_manifest(const std::string& path) {
                 claim(o.output, at + " frame " + std::to_string(f));
                 o.has_pose = true;
                 o.pose = camera_at(job.camera_path, times[static_cast<size_t>(f)]);
-                if (glm::vec3(o.pose.position) == glm::vec3(o.pose.look_at))
+                // A view direction shorter than float precision at this scale cannot be framed.
+                const double scale = std::max({1.0, glm::length(o.pose.position), glm::length(o.pose.look_at)});
+                if (glm::length(o.pose.position - o.pose.look_at) <= 1e-6 * scale)
                     r.fail(key_path(at, "frames.camera_path"),
                            "frame " + std::to_string(f) + " (t = " + fmt(times[static_cast<size_t>(f)]) +
                                ") has its camera position at its look_at point");
