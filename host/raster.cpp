@@ -82,9 +82,13 @@ struct ClipSpace {
 };
 
 // 1/w = a*px + b*py + c over the triangle's plane (px, py in pixels): exact for the real
-// triangle, whatever clipping and snapping did to its outline.
+// triangle, whatever clipping and snapping did to its outline. Inside the triangle 1/w lies
+// between its corners' values [lo, hi]; clamping to that range keeps a nearly edge-on triangle,
+// whose plane is ill-conditioned, from extrapolating a wild depth onto its snapped sliver.
 struct DepthPlane {
     double a = 0, b = 0, c = 0;
+    double lo = 0, hi = 0;
+    double at(double px, double py) const { return std::clamp(a * px + b * py + c, lo, hi); }
 };
 
 bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, DepthPlane& out) {
@@ -93,7 +97,11 @@ bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, DepthPlane& out) {
     double k = glm::dot(n, p0);  // 0: the plane passes through the eye (seen edge-on)
     if (k == 0.0) return false;
     double inv_k = 1.0 / k;
-    out = {n.x * inv_k, n.y * inv_k, n.z * inv_k};
+    out.a = n.x * inv_k;
+    out.b = n.y * inv_k;
+    out.c = n.z * inv_k;
+    out.lo = std::min({1.0 / h0.w, 1.0 / h1.w, 1.0 / h2.w});  // only used unclipped: all w > 0
+    out.hi = std::max({1.0 / h0.w, 1.0 / h1.w, 1.0 / h2.w});
     return std::isfinite(out.a) && std::isfinite(out.b) && std::isfinite(out.c);
 }
 
@@ -104,7 +112,7 @@ struct TriSetup {
     std::uint32_t prim;
     DepthPlane z;
 };
-static_assert(sizeof(TriSetup) == 64, "one cache line per binned triangle");
+static_assert(sizeof(TriSetup) == 80, "binned triangles stay compact");
 
 // One pixel of a tiny triangle, already known to be covered.
 struct Fragment {
@@ -188,11 +196,17 @@ struct LazyPlane {
     LazyPlane(const Hom* a, const Hom* b, const Hom* c) : h{a, b, c} {}
     const Hom* h[3];
     bool done = false, ok = false;
+    bool clipped = false;  // then [lo, hi] comes from the clipped polygon's corners
+    double clipped_lo = 0, clipped_hi = 0;
     DepthPlane plane;
 
     bool get(DepthPlane& out) {
         if (!done) {
             ok = depth_plane(*h[0], *h[1], *h[2], plane);
+            if (clipped) {
+                plane.lo = clipped_lo;
+                plane.hi = clipped_hi;
+            }
             done = true;
         }
         out = plane;
@@ -214,7 +228,7 @@ void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<Tile
                     Fragment f;
                     if (!kCount) {
                         if (!z.get(t.z)) return;
-                        f.z = t.z.a * (x + 0.5) + t.z.b * (y + 0.5) + t.z.c;
+                        f.z = t.z.at(x + 0.5, y + 0.5);
                     } else {
                         f.z = 0.0;
                     }
@@ -317,8 +331,12 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
     for (int i = 0; i < n; ++i) {
         const PolyVertex& pv = buf[cur][i];
         if (!(pv.h.w > 0.0) || !std::isfinite(pv.h.hx) || !std::isfinite(pv.h.hy)) return;  // paranoia
+        double inv_w = 1.0 / pv.h.w;
+        z.clipped_lo = i == 0 ? inv_w : std::min(z.clipped_lo, inv_w);
+        z.clipped_hi = i == 0 ? inv_w : std::max(z.clipped_hi, inv_w);
         s[i] = pv.original >= 0 ? snapped[static_cast<std::size_t>(pv.original)] : cs.snap(pv.h);
     }
+    z.clipped = true;
     for (int i = 1; i + 1 < n; ++i) {
         TriSetup t;
         if (!setup_triangle(s[0], s[i], s[i + 1], img, t)) continue;
@@ -348,7 +366,7 @@ inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, in
                 if constexpr (kCount) {
                     ids[i] += 1;
                 } else {
-                    double z = zrow + t.z.a * (x - x0);
+                    double z = std::clamp(zrow + t.z.a * (x - x0), t.z.lo, t.z.hi);
                     if (z > zbuf[i] || (z == zbuf[i] && t.prim < ids[i])) {
                         zbuf[i] = z;
                         ids[i] = t.prim;
