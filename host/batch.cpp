@@ -275,8 +275,10 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         const Work& wk = work[r->work];
         const BatchOutput& bo = *wk.out;
         const BatchJob& job = m.jobs[bo.job];
-        if (!o.quiet)
+        if (!o.quiet && !r->warnings.empty()) {
+            progress.clear_line();
             for (const std::string& wmsg : r->warnings) err << "clshade: warning: " << wmsg << "\n";
+        }
         const auto t0 = Clock::now();
         nlohmann::json e = {{"index", bo.index},
                             {"job", bo.job},
@@ -318,7 +320,10 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         if (status == "ok") ++ok;
         else if (status == "failed") ++failed;
         else ++skipped;
-        if (status == "failed") err << "clshade: error: " << bo.output << ": " << error << "\n";
+        if (status == "failed") {
+            progress.clear_line();
+            err << "clshade: error: " << bo.output << ": " << error << "\n";
+        }
 
         nlohmann::json& js = jobs[bo.job];
         if (js.is_null())

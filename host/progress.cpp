@@ -66,6 +66,10 @@ void Progress::draw() {
     drawn_ = true;
 }
 
+void Progress::clear_line() {
+    if (mode_ == Mode::Bar && drawn_) out_ << "\r\x1b[K" << std::flush;
+}
+
 void Progress::finish() {
     if (mode_ == Mode::Bar && drawn_) {
         draw();

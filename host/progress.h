@@ -18,6 +18,9 @@ public:
     // its job's last output in this run; `rendered` when it was shaded (counts for frames/s).
     void output_done(const std::string& output, const std::string& status, double seconds,
                      bool job_finished, bool rendered);
+    // Before another line goes to the same terminal (an error on stderr): clears the bar's line;
+    // the next update redraws it.
+    void clear_line();
     // Ends the bar's line.
     void finish();
 
