@@ -12,7 +12,7 @@
 //     rejects these as bad input (SPEC §2); this only keeps the reference NaN-free.
 //   - S = 0 whenever its base max(0, ·) is 0, even for Ns = 0 (so 0^0 never yields 1).
 //   - A pixel whose ray misses its triangle by a rounding margin (the rasterizer snaps vertices
-//     to 1/256 pixel, so at grazing angles a covered centre's exact ray can pass just outside)
+//     to 1/4096 pixel, so at grazing angles a covered centre's exact ray can pass just outside)
 //     uses the ray's intersection with the triangle's plane, barycentrics unclamped: P stays on
 //     the pixel's ray and N extends linearly. A ray parallel to the plane (|cos| < 1e-6), a hit
 //     behind the eye, or a degenerate triangle uses the centroid. (docs/design.md, "Surface
