@@ -43,7 +43,7 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
     float b1 = dot(tvec, pvec) * inv_det;
     float b2 = dot(dir, qvec) * inv_det;
     float t = dot(e2, qvec) * inv_det;
-    /* The rasterizer snaps vertices to 1/256 pixel, so at grazing angles a covered centre's exact
+    /* The rasterizer snaps vertices to 1/4096 pixel, so at grazing angles a covered centre's exact
      * ray may pass just outside the face: keep the plane intersection, barycentrics unclamped
      * (P stays on the ray). A ray parallel to the plane (|cos| < 1e-6), a hit behind the eye or
      * a degenerate face takes the centroid. docs/design.md, "Surface point". */
