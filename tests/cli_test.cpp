@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <filesystem>
 
 #include "tests/support/process.h"
 
@@ -114,19 +115,39 @@ TEST(Cli, BareObjRendersWithDefaultsAndSaysSo) {
     EXPECT_NE(r.err.find("default camera"), std::string::npos) << r.err;
 }
 
-TEST(Cli, ValidatePassesOnEveryExampleScene) {
-    for (const char* name : {"lecture_spheres.json", "lecture_spheres_phong.json", "showroom.json"}) {
-        auto r = clshade("validate " + q(kExamples + "/" + name) + " --json");
-        ASSERT_EQ(r.status, 0) << name << "\n" << r.out << r.err;
-        nlohmann::json j = nlohmann::json::parse(r.out);
-        for (const char* key : {"pixels", "covered", "max_rel_err", "mean_rel_err", "max_abs_err",
-                                "rmse", "psnr_db", "failing_pixels", "worst_pixel", "pass"})
-            EXPECT_TRUE(j.contains(key)) << key;
-        EXPECT_TRUE(j["pass"].get<bool>());
-        EXPECT_LE(j["max_rel_err"].get<double>(), 1e-3);
-        EXPECT_GT(j["covered"].get<long>(), 0);
-    }
+std::vector<std::string> example_scenes() {
+    std::vector<std::string> scenes;
+    for (const auto& entry : std::filesystem::directory_iterator(kExamples))
+        if (entry.path().extension() == ".json") scenes.push_back(entry.path().string());
+    std::sort(scenes.begin(), scenes.end());
+    return scenes;
 }
+
+TEST(Cli, ExamplesFolderHoldsTheShippedScenes) {
+    std::vector<std::string> scenes = example_scenes();
+    for (const char* name : {"lecture_spheres.json", "lecture_spheres_phong.json", "showroom.json"})
+        EXPECT_NE(std::find(scenes.begin(), scenes.end(), kExamples + "/" + name), scenes.end())
+            << name;
+}
+
+class CliExample : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CliExample, ValidatePasses) {
+    auto r = clshade("validate " + q(GetParam()) + " --json");
+    ASSERT_EQ(r.status, 0) << GetParam() << "\n" << r.out << r.err;
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    for (const char* key : {"pixels", "covered", "max_rel_err", "mean_rel_err", "max_abs_err",
+                            "rmse", "psnr_db", "failing_pixels", "worst_pixel", "pass"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_TRUE(j["pass"].get<bool>());
+    EXPECT_LE(j["max_rel_err"].get<double>(), 1e-3);
+    EXPECT_GT(j["covered"].get<long>(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, CliExample, ::testing::ValuesIn(example_scenes()),
+                         [](const auto& param_info) {
+                             return std::filesystem::path(param_info.param).stem().string();
+                         });
 
 TEST(Cli, ValidateFailsWithExitOneBeyondTolerance) {
     // Float kernels cannot match double precision to 1e-12: the failure path must report it.
