@@ -128,24 +128,28 @@ std::vector<ClsDirectionalLight> median_cut_lights(const EnvironmentMap& map, do
         done.push_back(open.top());
         open.pop();
     }
-    // Each region's light: its exact Σ scale·L·Δω per channel, from the luminance-weighted mean
-    // of its texels' directions (normalised). A region with no luminance but some colour cannot
-    // occur (every weight of the luminance is positive and texels are >= 0).
+    // Each region's light: with P = Σ L·Δω (per channel) and M = Σ lum(L)·Δω·ω (the region's
+    // irradiance vector), the light points along M and carries scale·P·|M|/lum(P). For a surface
+    // that sees the whole region, Σ lum(L)·Δω·max(0, N·ω) = N·M exactly, so the diffuse term is
+    // right to first order; |M|/lum(P) ≤ 1 is the region's concentration (1 for one texel), so
+    // the light carries the region's power minus what its spread would lose to the cosine.
+    // (Putting all of P at the normalised mean direction instead overestimates every diffuse
+    // surface by 1/concentration: ~1% on Blender's courtyard at K = 256.)
     std::vector<ClsDirectionalLight> out;
     for (const Region& r : done) {
-        glm::dvec3 E(0.0), dir(0.0);
+        glm::dvec3 P(0.0), M(0.0);
         for (int j = r.y0; j < r.y1; ++j) {
             const double dw = texel_solid_angle(j, W, H);
             for (int i = r.x0; i < r.x1; ++i) {
                 const float* L = map.texel(i, j);
-                E += glm::dvec3(L[0], L[1], L[2]) * dw;
-                dir += luminance(L) * dw * environment_texel_direction(i, j, W, H, rotation);
+                P += glm::dvec3(L[0], L[1], L[2]) * dw;
+                M += luminance(L) * dw * environment_texel_direction(i, j, W, H, rotation);
             }
         }
-        E *= scale;
-        const double len = glm::length(dir);
-        if (!(len > 0) || (E.x == 0 && E.y == 0 && E.z == 0)) continue;
-        out.push_back(directional(dir / len, E));
+        const double lum_P = 0.2126 * P.x + 0.7152 * P.y + 0.0722 * P.z;
+        const double len = glm::length(M);
+        if (!(len > 0) || !(lum_P > 0)) continue;
+        out.push_back(directional(M / len, scale * P * std::min(1.0, len / lum_P)));
     }
     return out;
 }

@@ -4,8 +4,8 @@
 // its directional-light loop. "exact" turns every texel of non-zero radiance into one
 // ClsDirectionalLight (vL = ω, E = scale·L·Δω), which is SPEC §3.3 term by term. "median-cut"
 // (Debevec 2005) first partitions the map into K regions of equal energy and turns each region into
-// one light carrying the region's total scale·Σ L·Δω (power is conserved exactly) from the
-// energy-weighted mean direction of its texels.
+// one light along the region's irradiance vector M = Σ lum(L)·Δω·ω, carrying its power
+// scale·Σ L·Δω times its concentration |M|/lum(Σ L·Δω) (see median_cut_lights).
 #pragma once
 
 #include <vector>

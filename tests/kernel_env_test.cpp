@@ -92,23 +92,37 @@ TEST(KernelEnvironment, VisibleBackgroundMatchesTheReference) {
     EXPECT_GT(seen, 500u);
 }
 
-TEST(MedianCut, ConservesPowerAndKeepsAtMostKLights) {
+TEST(MedianCut, KeepsKLightsCarryingTheMapsPowerLessItsCosineSpread) {
     EnvironmentMap m;
     m.width = 64, m.height = 32;
     m.rgb = et::varied(64, 32);
     double power[3];
     environment_power(m, power);
+    double previous = 0;
     for (int K : {1, 7, 64, 256}) {
         const auto lights = median_cut_lights(m, 0.3, 1.5, K);
-        EXPECT_LE(lights.size(), static_cast<size_t>(K));
-        EXPECT_GE(lights.size(), static_cast<size_t>(K));  // no dark texel in et::varied: all K made
+        EXPECT_EQ(lights.size(), static_cast<size_t>(K));  // no dark texel in et::varied: all K made
         double sum[3] = {0, 0, 0};
         for (const auto& l : lights) {
             for (int c = 0; c < 3; ++c) sum[c] += l.radiance.s[c];
             EXPECT_NEAR(std::hypot(l.to_light.s[0], l.to_light.s[1], l.to_light.s[2]), 1.0, 1e-6);
         }
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c], 1.5 * power[c], 1e-5 * power[c]) << "K " << K;
+        // Each light carries its region's power times the region's concentration |M|/P <= 1:
+        // smaller regions, more of the power.
+        EXPECT_LE(sum[1], 1.5 * power[1] * (1 + 1e-6)) << "K " << K;
+        EXPECT_GT(sum[1], previous) << "K " << K;
+        previous = sum[1];
     }
+    EXPECT_GT(previous, 0.97 * 1.5 * power[1]);
+    // One bright texel alone: its light is exactly the texel (direction ω, E = scale·L·Δω).
+    m.rgb.assign(m.rgb.size(), 0.0f);
+    m.rgb[(5 * 64 + 40) * 3 + 2] = 2.0f;
+    const auto one = median_cut_lights(m, 0.0, 1.0, 16);
+    ASSERT_EQ(one.size(), 1u);
+    const glm::dvec3 w = et::omega(40, 5, 64, 32, 0.0);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(one[0].to_light.s[c], w[c], 1e-6);
+    EXPECT_NEAR(one[0].radiance.s[2], 2.0 * et::d_omega(5, 64, 32), 1e-7);
+    EXPECT_EQ(one[0].radiance.s[0], 0.0f);
 }
 
 TEST(MedianCut, DiffuseShadingIsCloseToExactWithEnoughLights) {
