@@ -375,7 +375,7 @@ TEST(Lights, ContributionsSum) {
     expect_rgb_near(radiance(s, scene), {1.50710678, 1.10710678, 2.30710678}, 1e-8);
 }
 
-TEST(EnvironmentLight, ThrowsUntilTheEnvironmentLoaderExists) {
+TEST(EnvironmentLight, WithoutALoadedMapIsAnError) {
     Light env;
     env.type = LightType::Environment;
     EXPECT_THROW(radiance(up_facing_point(), scene_with({env})), std::invalid_argument);

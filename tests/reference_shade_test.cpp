@@ -259,7 +259,7 @@ TEST(Shade, VisibilitySizeMustMatchCamera) {
     EXPECT_THROW(shade(scene, vis, 1), std::invalid_argument);
 }
 
-TEST(Shade, EnvironmentLightThrowsInvalidArgument) {
+TEST(Shade, EnvironmentLightWithoutALoadedMapThrows) {
     Scene scene = two_pixel_scene();
     Light env;
     env.type = LightType::Environment;
