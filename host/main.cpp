@@ -81,11 +81,14 @@ int main(int argc, char** argv) {
     // CLI11 reports a misspelt command only as "a subcommand is required": name it instead.
     if (argc > 1 && argv[1][0] != '-') {
         bool known = false;
-        for (const CLI::App* sub : app.get_subcommands({}))
+        std::string names;
+        for (const CLI::App* sub : app.get_subcommands({})) {
             known = known || sub->get_name() == argv[1];
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+        }
         if (!known) {
-            std::cerr << "clshade: error: unknown command '" << argv[1]
-                      << "' (commands: devices, render, info, validate; see clshade --help)\n";
+            std::cerr << "clshade: error: unknown command '" << argv[1] << "' (commands: " << names
+                      << "; see clshade --help)\n";
             return 2;
         }
     }
