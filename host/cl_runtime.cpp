@@ -1,6 +1,15 @@
 #include "host/cl_runtime.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "host/kernel_sources.h"
 
@@ -101,31 +110,163 @@ ClRuntime::ClRuntime(int device_index) {
     }
 }
 
+// --- program-binary cache ------------------------------------------------------------------
+// A built program is stored as its CL_PROGRAM_BINARIES under
+//   $CLSHADE_CACHE_DIR, else $XDG_CACHE_HOME/clshade, else $HOME/.cache/clshade
+// in a file named by a 128-bit hash of everything that decides the binary: the sources, the
+// build options, the platform and device names and versions, the driver version. A later run
+// (another process) loads it with clCreateProgramWithBinary and skips the compiler front end.
+// Files are written to a unique temporary name and renamed into place (readers see a whole file
+// or none); each carries a magic line, its length and a checksum, and anything that does not
+// check out, or that the driver refuses, is ignored and rebuilt from source. CLSHADE_CACHE_DIR
+// set to "off" disables the cache.
+namespace {
+
+constexpr char kCacheMagic[] = "clshade-program-binary 1\n";
+
+std::uint64_t fnv1a(const std::string& data, std::uint64_t h) {
+    for (unsigned char c : data) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+std::string hex128(const std::string& data) {
+    char buf[33];
+    std::snprintf(buf, sizeof buf, "%016llx%016llx",
+                  static_cast<unsigned long long>(fnv1a(data, 0xcbf29ce484222325ull)),
+                  static_cast<unsigned long long>(fnv1a(data, 0x84222325cbf29ce4ull ^ data.size())));
+    return buf;
+}
+
+std::filesystem::path program_cache_dir() {
+    if (const char* d = std::getenv("CLSHADE_CACHE_DIR"); d && *d) {
+        if (std::string(d) == "off") return {};
+        return d;
+    }
+    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+        return std::filesystem::path(x) / "clshade";
+    if (const char* h = std::getenv("HOME"); h && *h)
+        return std::filesystem::path(h) / ".cache" / "clshade";
+    return {};
+}
+
+// The cached binary, or empty when there is none or it does not check out.
+std::string read_cached_binary(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return {};
+    std::ostringstream all;
+    all << in.rdbuf();
+    const std::string data = all.str();
+    const size_t head = sizeof kCacheMagic - 1;
+    if (data.size() < head + 16 || data.compare(0, head, kCacheMagic) != 0) return {};
+    std::uint64_t size = 0, sum = 0;
+    std::memcpy(&size, data.data() + head, 8);
+    std::memcpy(&sum, data.data() + head + 8, 8);
+    if (size != data.size() - head - 16) return {};
+    std::string binary = data.substr(head + 16);
+    if (fnv1a(binary, 0xcbf29ce484222325ull) != sum) return {};
+    return binary;
+}
+
+void write_cached_binary(const std::filesystem::path& file, const std::string& binary) {
+    static std::atomic<unsigned> counter{0};
+    std::error_code ec;
+    std::filesystem::create_directories(file.parent_path(), ec);
+    if (ec) return;  // the cache is an optimisation: an unwritable folder just means no cache
+    std::filesystem::path tmp = file;
+    tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) return;
+        std::uint64_t size = binary.size(), sum = fnv1a(binary, 0xcbf29ce484222325ull);
+        out.write(kCacheMagic, sizeof kCacheMagic - 1);
+        out.write(reinterpret_cast<const char*>(&size), 8);
+        out.write(reinterpret_cast<const char*>(&sum), 8);
+        out.write(binary.data(), static_cast<std::streamsize>(binary.size()));
+        out.close();
+        if (!out) {
+            std::filesystem::remove(tmp, ec);
+            return;
+        }
+    }
+    std::filesystem::rename(tmp, file, ec);  // atomic on POSIX: whole file or none
+    if (ec) std::filesystem::remove(tmp, ec);
+}
+
+}  // namespace
+
 cl::Program& ClRuntime::program(const std::vector<std::string>& files, const std::string& options) {
     std::string key = options;
     for (const std::string& f : files) key += "|" + f;
     if (auto it = programs_.find(key); it != programs_.end()) return it->second;
 
     auto start = std::chrono::steady_clock::now();
-    cl::Program::Sources sources;
-    for (const std::string& f : files) sources.push_back(kernel_source(f) + "\n");
-    cl::Program program;
-    try {
-        program = cl::Program(context_, sources);
-    } catch (const cl::Error& e) {
-        throw ClError(e.what(), e.err());
-    }
-    try {
-        program.build({info_.device}, options.c_str());
-    } catch (const cl::Error& e) {
-        std::string log;
+    std::vector<std::string> texts;
+    for (const std::string& f : files) texts.push_back(kernel_source(f) + "\n");
+
+    // Everything the binary depends on, for the cache key.
+    std::filesystem::path cache_file;
+    if (std::filesystem::path dir = program_cache_dir(); !dir.empty()) {
+        std::string id = std::string(kCacheMagic) + options + '\0';
         try {
-            log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(info_.device);
+            cl::Platform platform(info_.device.getInfo<CL_DEVICE_PLATFORM>());
+            id += platform.getInfo<CL_PLATFORM_NAME>() + '\0' +
+                  platform.getInfo<CL_PLATFORM_VERSION>() + '\0' + info_.name + '\0' +
+                  info_.version + '\0' + info_.device.getInfo<CL_DRIVER_VERSION>() + '\0';
+            for (const std::string& t : texts) id += std::to_string(t.size()) + ':' + t;
+            cache_file = dir / (hex128(id) + ".clbin");
         } catch (const cl::Error&) {
-            log = "(no build log)";
+            cache_file.clear();  // no identity, no cache
         }
-        throw ClError("clBuildProgram", e.err(),
-                      "build log for " + info_.name + " (options: " + options + "):\n" + log);
+    }
+
+    cl::Program program;
+    bool built = false;
+    if (!cache_file.empty()) {
+        std::string binary = read_cached_binary(cache_file);
+        if (!binary.empty()) {
+            try {
+                cl::Program::Binaries binaries{
+                    std::vector<unsigned char>(binary.begin(), binary.end())};
+                program = cl::Program(context_, {info_.device}, binaries);
+                program.build({info_.device}, options.c_str());
+                built = true;
+                ++cache_hits_;
+            } catch (const cl::Error&) {
+                built = false;  // refused or stale: rebuild from source below and overwrite it
+            }
+        }
+    }
+    if (!built) {
+        cl::Program::Sources sources(texts.begin(), texts.end());
+        try {
+            program = cl::Program(context_, sources);
+        } catch (const cl::Error& e) {
+            throw ClError(e.what(), e.err());
+        }
+        try {
+            program.build({info_.device}, options.c_str());
+        } catch (const cl::Error& e) {
+            std::string log;
+            try {
+                log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(info_.device);
+            } catch (const cl::Error&) {
+                log = "(no build log)";
+            }
+            throw ClError("clBuildProgram", e.err(),
+                          "build log for " + info_.name + " (options: " + options + "):\n" + log);
+        }
+        if (!cache_file.empty()) {
+            try {
+                std::vector<std::vector<unsigned char>> bins = program.getInfo<CL_PROGRAM_BINARIES>();
+                if (bins.size() == 1 && !bins[0].empty())
+                    write_cached_binary(cache_file, std::string(bins[0].begin(), bins[0].end()));
+            } catch (const cl::Error&) {
+                // a driver that cannot return binaries simply gets no cache
+            }
+        }
     }
     build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                      .count();

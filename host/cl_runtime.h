@@ -56,11 +56,16 @@ public:
     bool is_cpu() const { return (info_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0; }
 
     // Builds (once per runtime) the program made of the given kernels/ files, in order, with
-    // `options`. Later calls with the same files and options return the same program.
+    // `options`. Later calls with the same files and options return the same program. Built
+    // programs are cached on disk across runs (CL_PROGRAM_BINARIES, keyed by a hash of sources,
+    // options and device; see cl_runtime.cpp): $CLSHADE_CACHE_DIR, else
+    // $XDG_CACHE_HOME/clshade, else ~/.cache/clshade; CLSHADE_CACHE_DIR=off disables it.
     cl::Program& program(const std::vector<std::string>& files, const std::string& options);
 
     // Milliseconds spent in program builds so far.
     double build_ms() const { return build_ms_; }
+    // Programs loaded from the on-disk binary cache instead of built from source.
+    int cache_hits() const { return cache_hits_; }
 
 private:
     DeviceInfo info_;
@@ -68,6 +73,7 @@ private:
     cl::CommandQueue queue_;
     std::map<std::string, cl::Program> programs_;
     double build_ms_ = 0;
+    int cache_hits_ = 0;
 };
 
 }  // namespace clshade

@@ -3,54 +3,62 @@
 
 /* x^n for x in [0, 1] and n ≥ 0, as exp2(n·log2(x)) with polynomial log2 and exp2.
  * Why not pow(): PoCL 3.1's pow/powr/native_powr are the full-precision library calls, which
- * dominate the light loop. Accuracy: |log2 error| < 2e-8 (series to t^9 on [√½, √2), next term
- * 0.26·t^11 ≤ 1e-9, plus float rounding), so at n = 1000 the result's relative error stays
- * below ~2e-5, well inside validation's 1e-3; exp2's polynomial is good to ~2e-7 relative.
+ * dominate the light loop; validation needs rel ≤ 1e-3 and this needs about 20 FP ops.
+ * Accuracy (checked against x^n in double over x in (0, 1], n in [1, 1000], wherever x^n ≥ 1e-5):
+ * relative error ≤ 4e-5, most of it the float rounding of x itself amplified by n (n·2^-24·ln2).
+ *   log2: x = 2^e·m with m in [√½, √2) taken from the float's bits; log2(m) = 2/ln2·atanh(t),
+ *     t = (m−1)/(m+1), |t| ≤ 0.1716, odd series to t^5 (next term 0.32·t^7 ≤ 1.4e-6 absolute,
+ *     relative to log2(m) at most 5e-6; at m = 1, where Ns = 1000 lives, it vanishes as t^6).
+ *   exp2: y = k + f, k = round(y), |f| ≤ ½: Taylor series of e^(f·ln2) to f^5 (error 2.5e-6).
  * x ≤ 0 gives 0 for every n, n = 0 included: S is 0 wherever its base max(0, ·) is 0. */
 inline floatW spec_pow(floatW x0, floatW n) {
     floatW x = fmax(x0, (floatW)1e-30f); /* keeps log2 finite; x0 ≤ 0 is masked below */
-    /* log2(x) = e + log2(m), m in [√½, √2) */
+    /* subtracting the bits of √½ puts m in [√½, √2) directly: e = exponent of x/√½ */
     intW bits = as_intW(x);
-    intW e = ((bits >> 23) & 0xff) - 127;
-    floatW m = as_floatW((bits & 0x007fffff) | 0x3f800000); /* mantissa in [1, 2) */
-    intW big = m > 1.41421356f;
-    m = select(m, m * 0.5f, big);
-    e = select(e, e + 1, big);
-    /* log2(m) = 2/ln2 · atanh(t), t = (m−1)/(m+1), |t| ≤ 0.1716: odd series to t^9 */
+    intW e = (bits - 0x3f3504f3) >> 23;
+    floatW m = as_floatW(bits - (e << 23));
     floatW t = (m - 1.0f) / (m + 1.0f);
     floatW t2 = t * t;
-    floatW log2m =
-        t * (2.8853900818f +                 /* 2/ln2      */
-             t2 * (0.9617966939f +           /* 2/(3 ln2)  */
-                   t2 * (0.5770780164f +     /* 2/(5 ln2)  */
-                         t2 * (0.4121985831f + /* 2/(7 ln2)  */
-                               t2 * 0.3205988980f)))); /* 2/(9 ln2) */
+    floatW log2m = t * (2.8853900818f +            /* 2/ln2      */
+                        t2 * (0.9617966939f +      /* 2/(3 ln2)  */
+                              t2 * 0.5770780164f)); /* 2/(5 ln2)  */
     floatW y = n * (convert_floatW(e) + log2m);
-    /* exp2(y) = 2^k · 2^f, k = round(y), f in [−½, ½]: Taylor series of e^(f·ln2) to f^6 */
     y = fmax(y, (floatW)-126.0f); /* below 2^-126 the result is 0 to float precision anyway */
-    floatW k = rint(y);
-    floatW f = (y - k) * 0.6931471806f; /* f·ln2 */
+    /* k = round-to-nearest(y) by adding 1.5·2^23: the sum's low mantissa bits then hold k
+     * (PoCL 3.1's rint() on floatW is a ~15-instruction software sequence, not vrndscaleps) */
+    floatW shifted = y + 12582912.0f;
+    floatW f = (y - (shifted - 12582912.0f)) * 0.6931471806f; /* f·ln2 */
     floatW p = 1.0f + f * (1.0f + f * (0.5f + f * (0.1666666667f +
-                         f * (0.0416666667f + f * (0.0083333333f + f * 0.0013888889f)))));
-    return select(p * as_floatW((convert_intW(k) + 127) << 23), (floatW)0.0f, x0 <= 0.0f);
+                         f * (0.0416666667f + f * 0.0083333333f))));
+    /* 2^k: k + 127 in the exponent field; as_int(shifted) = 0x4b400000 + k */
+    floatW two_k = as_floatW((as_intW(shifted) - (0x4b400000 - 127)) << 23);
+    return select(p * two_k, (floatW)0.0f, x0 <= 0.0f);
 }
 
 /* Lambert's cosine: max(0, N·vL). */
 inline floatW diffuse_term(floatW NoL) { return fmax(NoL, 0.0f); }
 
-/* Blinn-Phong: S = max(0, N·vH)^Ns, vH = normalize(vL + V); S = 0 where N·vL ≤ 0. */
-inline floatW blinn_phong_specular(float3W N, float3W V, float3W vL, floatW NoL, floatW Ns) {
+/* Both specular terms take the dot products the caller has anyway (N·V is per pixel, outside
+ * the light loop) plus V and vL. */
+
+/* Blinn-Phong: S = max(0, N·vH)^Ns, vH = normalize(vL + V); S = 0 where N·vL ≤ 0.
+ * N·(vL + V) = N·vL + N·V saves a dot product. |vL + V|² is summed from the vector itself, not
+ * as 2 + 2·V·vL: near the highlight, where Ns = 1000 amplifies every error of N·vH a
+ * thousandfold, the ratio of two separately rounded scalars lost validation on the benchmark's
+ * spot case (rel 1.3e-3) while the vector form keeps N·vH's error second order. */
+inline floatW blinn_phong_specular(float3W V, float3W vL, floatW NoL, floatW NoV, floatW VoL,
+                                   floatW Ns) {
     float3W H = {vL.x + V.x, vL.y + V.y, vL.z + V.z};
-    floatW NoH = dot3W(N, H) * rsqrt(fmax(dot3W(H, H), 1e-30f));
-    return select((floatW)0.0f, spec_pow(fmax(NoH, 0.0f), Ns), NoL > 0.0f);
+    floatW NoH = (NoL + NoV) * rsqrtW(fmax(dot3W(H, H), 1e-30f));
+    return select((floatW)0.0f, spec_pow(NoH, Ns), NoL > 0.0f);
 }
 
-/* Phong: S = max(0, vR·V)^Ns, vR = 2(N·vL)N − vL; S = 0 where N·vL ≤ 0. */
-inline floatW phong_specular(float3W N, float3W V, float3W vL, floatW NoL, floatW Ns) {
-    floatW twoNoL = 2.0f * NoL;
-    float3W R = {twoNoL * N.x - vL.x, twoNoL * N.y - vL.y, twoNoL * N.z - vL.z};
-    floatW RoV = dot3W(R, V);
-    return select((floatW)0.0f, spec_pow(fmax(RoV, 0.0f), Ns), NoL > 0.0f);
+/* Phong: S = max(0, vR·V)^Ns, vR = 2(N·vL)N − vL, so vR·V = 2(N·vL)(N·V) − V·vL;
+ * S = 0 where N·vL ≤ 0. */
+inline floatW phong_specular(float3W V, float3W vL, floatW NoL, floatW NoV, floatW VoL,
+                             floatW Ns) {
+    floatW RoV = 2.0f * NoL * NoV - VoL;
+    return select((floatW)0.0f, spec_pow(RoV, Ns), NoL > 0.0f);
 }
 
 #ifdef CLS_SPECULAR_PHONG

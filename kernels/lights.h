@@ -18,14 +18,15 @@ inline floatW range_window(floatW d, float inv_range) {
 inline Incident point_incident(float4 position_inv_range, float3W P) {
     float3W L = {position_inv_range.x - P.x, position_inv_range.y - P.y,
                  position_inv_range.z - P.z};
-    floatW inv_d = rsqrt(fmax(dot3W(L, L), 1e-30f));
+    floatW d2 = fmax(dot3W(L, L), 1e-30f);
+    floatW inv_d = rsqrtW(d2);
     Incident in;
     in.vL.x = L.x * inv_d;
     in.vL.y = L.y * inv_d;
     in.vL.z = L.z * inv_d;
     in.attenuation = inv_d * inv_d;
     if (position_inv_range.w != 0.0f) /* uniform branch: the same for every lane */
-        in.attenuation *= range_window(1.0f / inv_d, position_inv_range.w);
+        in.attenuation *= range_window(d2 * inv_d, position_inv_range.w); /* d = d²/d */
     return in;
 }
 

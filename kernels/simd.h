@@ -41,3 +41,16 @@ typedef struct {
 } float3W;
 
 inline floatW dot3W(float3W a, float3W b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+/* 1/√x for x > 0, to within a few float ulps. PoCL 3.1 lowers rsqrt() on floatW to vsqrtps +
+ * vdivps, two trips through the divider per call, which bounds the light loop; on AVX-512 the
+ * 14-bit estimate vrsqrt14ps plus one Newton step y·(1.5 − ½·x·y²) costs one estimate and four
+ * pipelined FP ops, relative error ≤ 1.5·2^-28 + rounding ≈ 1e-7. Elsewhere: rsqrt(). */
+inline floatW rsqrtW(floatW x) {
+#if defined(__AVX512F__) && CLS_W == 16
+    floatW y = __builtin_ia32_rsqrt14ps512_mask(x, (floatW)0.0f, (ushort)0xffff);
+    return y * fma(-0.5f * x * y, y, (floatW)1.5f);
+#else
+    return rsqrt(x);
+#endif
+}

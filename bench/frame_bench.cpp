@@ -1,0 +1,83 @@
+// clshade-bench — frame/<example>: the whole path of `clshade render` for each examples/*.json at
+// 1920×1080, rasterizer + resolve + shade (items = pixels), against the reference path.
+#include <algorithm>
+#include <filesystem>
+
+#include "bench/bench_common.h"
+#include "host/environment.h"
+#include "host/validate.h"
+#include "loaders/scene_loader.h"
+#include "reference/reference.h"
+
+namespace clshade::bench {
+namespace {
+
+constexpr int kWidth = 1920, kHeight = 1080;
+
+std::shared_ptr<Scene> load(const std::string& path) {
+    SceneLoadOptions opts;
+    opts.width = kWidth;
+    opts.height = kHeight;
+    return std::make_shared<Scene>(load_scene(path, opts));
+}
+
+void register_frame(const std::string& name, const std::string& path) {
+    const double pixels = double(kWidth) * kHeight;
+    register_checked(name, "kernel", [path, pixels] {
+        auto scene = load(path);
+        auto impl = std::make_shared<CheckedImpl>();
+        impl->run = [scene] {
+            VisibilityBuffer vis = rasterize(*scene);
+            ShadedImage img = shader().shade(*scene, vis);
+            benchmark::DoNotOptimize(img.rgb.data());
+        };
+        // As `clshade validate` does: a fast environment method (median cut) is an approximation
+        // SPEC §3.3 does not define, so the check shades its exact form; the timed run is what
+        // `clshade render` runs.
+        impl->check = [scene] {
+            VisibilityBuffer vis = rasterize(*scene);
+            ShadedImage k = has_fast_environment(*scene)
+                                ? shader().shade(with_exact_environment(*scene), vis)
+                                : shader().shade(*scene, vis);
+            ValidationMetrics m = compare_images(k, reference::shade(*scene, vis), 1e-3);
+            return m.pass ? std::string()
+                          : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err) +
+                                " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
+                                "], " + std::to_string(m.failing_pixels) + " failing pixels";
+        };
+        impl->items = pixels;
+        impl->counters = {{"triangles", double(scene->triangles.size())},
+                          {"lights", double(scene->lights.size())}};
+        return impl;
+    });
+    register_checked(name, "reference", [path, pixels] {
+        auto scene = load(path);
+        auto impl = std::make_shared<CheckedImpl>();
+        impl->run = [scene] {
+            reference::Image img = reference::shade(*scene, rasterize(*scene), 1);
+            benchmark::DoNotOptimize(img.rgb.data());
+        };
+        impl->check = [scene] {  // one thread gives what all threads give, bit for bit
+            VisibilityBuffer vis = rasterize(*scene);
+            return reference::shade(*scene, vis, 1).rgb == reference::shade(*scene, vis).rgb
+                       ? std::string()
+                       : std::string("reference is not deterministic");
+        };
+        impl->items = pixels;
+        return impl;
+    });
+}
+
+const bool registered = [] {
+    std::vector<std::filesystem::path> scenes;
+    std::error_code ec;
+    for (const auto& e :
+         std::filesystem::directory_iterator(std::string(CLSHADE_SOURCE_DIR) + "/examples", ec))
+        if (e.path().extension() == ".json") scenes.push_back(e.path());
+    std::sort(scenes.begin(), scenes.end());
+    for (const auto& p : scenes) register_frame("frame/" + p.stem().string(), p.string());
+    return true;
+}();
+
+}  // namespace
+}  // namespace clshade::bench

@@ -1,0 +1,163 @@
+// clshade-bench — the peer_omp implementation (see peer_omp.h). Written the way a performance-
+// minded C++ programmer would, with the same algebra the kernel uses where it is plain algebra:
+// N·(vL + V) as N·vL + N·V, R·V as 2(N·vL)(N·V) − V·vL, Kd and Ks applied once per pixel after the
+// light sums, lights read as loop-invariant scalars. What it does not have is the kernel's
+// contract-sized pow: it calls the library's powf, which -ffast-math and `omp simd` let GCC vectorise through
+// glibc's libmvec (_ZGVeN16vv_powf). The C names matter: GCC 12 finds libmvec's SIMD clones
+// through <math.h>'s powf/sqrtf declarations, not through std::pow(float, float), whose loops
+// stay scalar.
+#include "bench/peer_omp.h"
+
+#include <math.h>
+
+#include <algorithm>
+
+#include <omp.h>
+
+#include "kernels/clshade_types.h"
+
+namespace clshade::bench {
+
+namespace {
+
+constexpr int kBlock = 512;  // pixels a block: 16 floats a pixel of state stays in L1
+
+struct Block {
+    const float *Px, *Py, *Pz, *Nx, *Ny, *Nz, *Vx, *Vy, *Vz, *Ns;
+    float NoV[kBlock];
+    float dr[kBlock], dg[kBlock], db[kBlock];  // Σ E·max(0, N·vL)
+    float sr[kBlock], sg[kBlock], sb[kBlock];  // Σ E·S
+};
+
+// S for one pixel: Blinn-Phong max(0,N·H)^Ns or Phong max(0,R·V)^Ns, 0 where N·vL ≤ 0.
+template <bool kPhong>
+inline float specular(float NoL, float NoV, float VoL, float HoH, float Ns) {
+    float c;
+    if (kPhong) {
+        c = 2.0f * NoL * NoV - VoL;  // R·V, R = 2(N·vL)N − vL
+    } else {
+        c = (NoL + NoV) / sqrtf(fmaxf(HoH, 1e-30f));  // N·H, H = vL + V
+    }
+    float S = powf(fmaxf(c, 0.0f), Ns);
+    return NoL > 0.0f && c > 0.0f ? S : 0.0f;
+}
+
+template <bool kPhong>
+void shade_block(Block& b, int n, const PeerLights& L) {
+    // Local restrict copies: through `b`, a store to b.dr[i] could change b.Px itself as far
+    // as GCC knows, and the loops would not vectorise.
+    const float *__restrict Px = b.Px, *__restrict Py = b.Py, *__restrict Pz = b.Pz;
+    const float *__restrict Nx = b.Nx, *__restrict Ny = b.Ny, *__restrict Nz = b.Nz;
+    const float *__restrict Vx = b.Vx, *__restrict Vy = b.Vy, *__restrict Vz = b.Vz;
+    const float *__restrict Ns = b.Ns, *__restrict NoV = b.NoV;
+    float *__restrict dr = b.dr, *__restrict dg = b.dg, *__restrict db = b.db;
+    float *__restrict sr = b.sr, *__restrict sg = b.sg, *__restrict sb = b.sb;
+    for (size_t l = 0; l < L.px.size(); ++l) {
+        const float lx = L.px[l], ly = L.py[l], lz = L.pz[l], inv_range = L.p_inv_range[l];
+        const float cr = L.pr[l], cg = L.pg[l], cb = L.pb[l];
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            float x = lx - Px[i], y = ly - Py[i], z = lz - Pz[i];
+            float inv_d = 1.0f / sqrtf(fmaxf(x * x + y * y + z * z, 1e-30f));
+            float vx = x * inv_d, vy = y * inv_d, vz = z * inv_d;
+            float NoL = Nx[i] * vx + Ny[i] * vy + Nz[i] * vz;
+            float VoL = Vx[i] * vx + Vy[i] * vy + Vz[i] * vz;
+            float hx = vx + Vx[i], hy = vy + Vy[i], hz = vz + Vz[i];
+            float HoH = hx * hx + hy * hy + hz * hz;
+            float att = inv_d * inv_d;
+            if (inv_range != 0.0f) {
+                float r = inv_range / inv_d, r2 = r * r;
+                att *= fminf(fmaxf(1.0f - r2 * r2, 0.0f), 1.0f);
+            }
+            float ad = att * fmaxf(NoL, 0.0f);
+            float as = att * specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
+            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+        }
+    }
+    for (size_t l = 0; l < L.sx.size(); ++l) {
+        const float lx = L.sx[l], ly = L.sy[l], lz = L.sz[l], inv_range = L.s_inv_range[l];
+        const float cr = L.sr[l], cg = L.sg[l], cb = L.sb[l];
+        const float Dx = L.sdx[l], Dy = L.sdy[l], Dz = L.sdz[l];
+        const float cos_total = L.s_cos_total[l], inv_band = L.s_inv_band[l];
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            float x = lx - Px[i], y = ly - Py[i], z = lz - Pz[i];
+            float inv_d = 1.0f / sqrtf(fmaxf(x * x + y * y + z * z, 1e-30f));
+            float vx = x * inv_d, vy = y * inv_d, vz = z * inv_d;
+            float NoL = Nx[i] * vx + Ny[i] * vy + Nz[i] * vz;
+            float VoL = Vx[i] * vx + Vy[i] * vy + Vz[i] * vz;
+            float hx = vx + Vx[i], hy = vy + Vy[i], hz = vz + Vz[i];
+            float HoH = hx * hx + hy * hy + hz * hz;
+            float att = inv_d * inv_d;
+            if (inv_range != 0.0f) {
+                float r = inv_range / inv_d, r2 = r * r;
+                att *= fminf(fmaxf(1.0f - r2 * r2, 0.0f), 1.0f);
+            }
+            float cos_theta = -(vx * Dx + vy * Dy + vz * Dz);
+            float delta = fminf(fmaxf((cos_theta - cos_total) * inv_band, 0.0f), 1.0f);
+            float d2 = delta * delta;
+            att *= d2 * d2;
+            float ad = att * fmaxf(NoL, 0.0f);
+            float as = att * specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
+            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+        }
+    }
+    for (size_t l = 0; l < L.dx.size(); ++l) {
+        const float x = L.dx[l], y = L.dy[l], z = L.dz[l];
+        const float cr = L.dr[l], cg = L.dg[l], cb = L.db[l];
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            float NoL = Nx[i] * x + Ny[i] * y + Nz[i] * z;
+            float VoL = Vx[i] * x + Vy[i] * y + Vz[i] * z;
+            float hx = x + Vx[i], hy = y + Vy[i], hz = z + Vz[i];
+            float HoH = hx * hx + hy * hy + hz * hz;
+            float ad = fmaxf(NoL, 0.0f);
+            float as = specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
+            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+        }
+    }
+}
+
+}  // namespace
+
+void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLights& lights,
+                    float* out, int threads) {
+    const long blocks = static_cast<long>((count + kBlock - 1) / kBlock);
+    if (threads <= 0) threads = omp_get_num_procs();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (long blk = 0; blk < blocks; ++blk) {
+        const size_t first = static_cast<size_t>(blk) * kBlock;
+        const int n = static_cast<int>(std::min<size_t>(kBlock, count - first));
+        auto plane = [&](int p) { return g + size_t(p) * stride + first; };
+        Block b;
+        b.Px = plane(CLS_PLANE_PX); b.Py = plane(CLS_PLANE_PY); b.Pz = plane(CLS_PLANE_PZ);
+        b.Nx = plane(CLS_PLANE_NX); b.Ny = plane(CLS_PLANE_NY); b.Nz = plane(CLS_PLANE_NZ);
+        b.Vx = plane(CLS_PLANE_VX); b.Vy = plane(CLS_PLANE_VY); b.Vz = plane(CLS_PLANE_VZ);
+        b.Ns = plane(CLS_PLANE_NS);
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            b.NoV[i] = b.Nx[i] * b.Vx[i] + b.Ny[i] * b.Vy[i] + b.Nz[i] * b.Vz[i];
+            b.dr[i] = b.dg[i] = b.db[i] = b.sr[i] = b.sg[i] = b.sb[i] = 0.0f;
+        }
+        if (lights.phong) shade_block<true>(b, n, lights);
+        else shade_block<false>(b, n, lights);
+        const float *Kdr = plane(CLS_PLANE_KDR), *Kdg = plane(CLS_PLANE_KDG),
+                    *Kdb = plane(CLS_PLANE_KDB), *Ksr = plane(CLS_PLANE_KSR),
+                    *Ksg = plane(CLS_PLANE_KSG), *Ksb = plane(CLS_PLANE_KSB),
+                    *Br = plane(CLS_PLANE_BASER), *Bg = plane(CLS_PLANE_BASEG),
+                    *Bb = plane(CLS_PLANE_BASEB), *unlit = plane(CLS_PLANE_UNLIT);
+        float *R = out + first, *G = out + stride + first, *B = out + 2 * stride + first;
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            bool u = unlit[i] != 0.0f;
+            R[i] = u ? Kdr[i] : Br[i] + Kdr[i] * b.dr[i] + Ksr[i] * b.sr[i];
+            G[i] = u ? Kdg[i] : Bg[i] + Kdg[i] * b.dg[i] + Ksg[i] * b.sg[i];
+            B[i] = u ? Kdb[i] : Bb[i] + Kdb[i] * b.db[i] + Ksb[i] * b.sb[i];
+        }
+    }
+}
+
+}  // namespace clshade::bench
