@@ -6,6 +6,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "loaders/asset_cache.h"
 #include "loaders/errors.h"
 #include "loaders/scene.h"
 
@@ -33,29 +34,32 @@ double srgb_decode(double v) {  // IEC 61966-2-1
 
 const char* channel_name(int c) { return c == 0 ? "R" : c == 1 ? "G" : "B"; }
 
-EnvironmentMap read_image(const std::string& scene_file, const std::string& at,
-                          const std::string& path) {
+// What is wrong with an image, before a scene file and place are put in front of it.
+struct BadImage {
+    std::string what;
+};
+
+EnvironmentMap read_image(const std::string& path) {
     using OIIO::ImageInput;
     using OIIO::TypeDesc;
     std::unique_ptr<ImageInput> in = ImageInput::open(path);
     if (!in) {
         std::string why = OIIO::geterror();
         if (why.empty()) why = "not an image OpenImageIO can read";
-        throw InputError(scene_file, at, "cannot read the environment image " + path + ": " + why);
+        throw BadImage{"cannot read the environment image " + path + ": " + why};
     }
     const OIIO::ImageSpec spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw InputError(scene_file, at, "the environment image " + path + " has no pixels");
+        throw BadImage{"the environment image " + path + " has no pixels"};
     if (static_cast<long long>(spec.width) * spec.height > kMaxTexels)
-        throw InputError(scene_file, at,
-                         "the environment image " + path + " is " + std::to_string(spec.width) +
-                             "x" + std::to_string(spec.height) + ", more than the " +
-                             std::to_string(kMaxTexels) + " texels clshade reads");
+        throw BadImage{"the environment image " + path + " is " + std::to_string(spec.width) + "x" +
+                       std::to_string(spec.height) + ", more than the " + std::to_string(kMaxTexels) +
+                       " texels clshade reads"};
     const int nch = spec.nchannels;
     std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * nch);
     if (!in->read_image(0, 0, 0, nch, TypeDesc::FLOAT, data.data())) {
         std::string why = in->geterror();
-        throw InputError(scene_file, at, "cannot decode the environment image " + path + ": " + why);
+        throw BadImage{"cannot decode the environment image " + path + ": " + why};
     }
     // Integer images hold sRGB-encoded values; float and half images hold linear radiance.
     const bool encoded = spec.format.basetype == TypeDesc::UINT8 ||
@@ -76,9 +80,9 @@ EnvironmentMap read_image(const std::string& scene_file, const std::string& at,
     return m;
 }
 
-// NaN/inf: an error naming the texel. Negatives: see kNegativeFraction.
-void check_texels(EnvironmentMap& m, const std::string& scene_file, const std::string& at,
-                  std::vector<std::string>& warnings) {
+// NaN/inf: an error naming the texel. Negatives: see kNegativeFraction; the clamped ones are
+// counted in `image`.
+void check_texels(EnvironmentMap& m, EnvironmentImage& image) {
     const size_t texels = static_cast<size_t>(m.width) * m.height;
     double mean[3] = {0, 0, 0};
     for (size_t p = 0; p < texels; ++p)
@@ -89,7 +93,7 @@ void check_texels(EnvironmentMap& m, const std::string& scene_file, const std::s
                 what << "the environment image " << m.path << " has a" << (std::isnan(v) ? " NaN" : "n infinite")
                      << " value in channel " << channel_name(c) << " of texel (" << p % m.width << ", "
                      << p / m.width << ") (column, row from the top)";
-                throw InputError(scene_file, at, what.str());
+                throw BadImage{what.str()};
             }
             mean[c] += v;
         }
@@ -105,18 +109,14 @@ void check_texels(EnvironmentMap& m, const std::string& scene_file, const std::s
                 what << "the environment image " << m.path << " has a negative value " << v
                      << " in channel " << channel_name(c) << " of texel (" << p % m.width << ", "
                      << p / m.width << ") (column, row from the top); radiance must be >= 0";
-                throw InputError(scene_file, at, what.str());
+                throw BadImage{what.str()};
             }
             most_negative = std::min(most_negative, static_cast<double>(v));
             v = 0.0f;
             ++clamped;
         }
-    if (clamped > 0) {
-        std::ostringstream w;
-        w << scene_file << ": " << at << ": " << clamped << " slightly negative values in " << m.path
-          << " (down to " << most_negative << ", compression ringing) were clamped to 0";
-        warnings.push_back(w.str());
-    }
+    image.clamped = clamped;
+    image.most_negative = most_negative;
 }
 
 // For each target cell along one axis: the source cells that overlap it and the fraction of each
@@ -182,12 +182,37 @@ void environment_power(const EnvironmentMap& map, double out_rgb[3]) {
     }
 }
 
+EnvironmentImage decode_environment_image(const std::string& path) {
+    EnvironmentImage image;
+    image.path = path;
+    try {
+        EnvironmentMap m = read_image(path);
+        check_texels(m, image);
+        image.map = std::make_shared<const EnvironmentMap>(std::move(m));
+    } catch (const BadImage& bad) {
+        image.error = bad.what;
+        image.clamped = 0;
+        image.most_negative = 0;
+    }
+    return image;
+}
+
 std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_file,
                                                        const std::string& place, const Light& light,
-                                                       std::vector<std::string>& warnings) {
+                                                       std::vector<std::string>& warnings,
+                                                       AssetCache* cache) {
     const std::string image_at = place + ".image";
-    EnvironmentMap m = read_image(scene_file, image_at, light.image);
-    check_texels(m, scene_file, image_at, warnings);
+    const std::shared_ptr<const EnvironmentImage> image =
+        cache ? cache->environment_image(light.image)
+              : std::make_shared<const EnvironmentImage>(decode_environment_image(light.image));
+    if (!image->error.empty()) throw InputError(scene_file, image_at, image->error);
+    if (image->clamped > 0) {
+        std::ostringstream w;
+        w << scene_file << ": " << image_at << ": " << image->clamped << " slightly negative values in "
+          << image->path << " (down to " << image->most_negative << ", compression ringing) were clamped to 0";
+        warnings.push_back(w.str());
+    }
+    const EnvironmentMap& m = *image->map;
     if (light.env_width > 0 || light.env_height > 0) {
         const std::string at = place + ".resolution";
         if (light.env_width > m.width || light.env_height > m.height)
@@ -203,13 +228,15 @@ std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_
                                std::to_string(light.env_height) +
                                " is not 2:1; mapped per SPEC 3.3 all the same");
         if (light.env_width != m.width || light.env_height != m.height)
-            m = reduce_environment(m, light.env_width, light.env_height);
+            return cache ? cache->reduced_environment(image, light.env_width, light.env_height)
+                         : std::make_shared<const EnvironmentMap>(
+                               reduce_environment(m, light.env_width, light.env_height));
     } else if (m.width != 2 * m.height) {
         warnings.push_back(scene_file + ": " + image_at + ": the environment image " + light.image +
                            " is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
                            ", not 2:1 (latitude-longitude); mapped per SPEC 3.3 all the same");
     }
-    return std::make_shared<const EnvironmentMap>(std::move(m));
+    return image->map;
 }
 
 }  // namespace clshade

@@ -15,6 +15,7 @@
 //     that lies inside t, so Σ_t L_t·Δω_t = Σ_s L_s·Δω_s per channel, to float rounding.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 namespace clshade {
 
 struct Light;
+class AssetCache;
 
 // A latitude-longitude radiance map, row 0 at the top (θ = 0, +Y), linear RGB.
 struct EnvironmentMap {
@@ -33,12 +35,28 @@ struct EnvironmentMap {
     const float* texel(int i, int j) const { return &rgb[(static_cast<size_t>(j) * width + i) * 3]; }
 };
 
+// An environment image as its file holds it, before any scene uses it: decoded to linear RGB at
+// full size, texels checked, mild negatives clamped. Nothing here depends on the scene that names
+// the image, so one decode can serve every scene (loaders/asset_cache.h).
+struct EnvironmentImage {
+    std::string path;
+    std::shared_ptr<const EnvironmentMap> map;  // null when `error` is set
+    std::string error;          // what is wrong with the image; load_environment adds scene and place
+    size_t clamped = 0;         // slightly negative values that were clamped to 0
+    double most_negative = 0;   // the lowest of them
+};
+// Reads and checks `path`. Problems with the file go into `error`, not an exception.
+EnvironmentImage decode_environment_image(const std::string& path);
+
 // Reads the image, checks its texels and applies the light's resolution. `scene_file` and `place`
 // ("lights[2]") name the error's origin: InputError(scene_file, place + ".image" or
 // ".resolution", ...). Warnings (not 2:1, clamped negatives) are appended to `warnings`.
+// With a cache, the decoded image and the reduced map come from it (shared with other scenes);
+// the result, errors and warnings are the same as without.
 std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_file,
                                                        const std::string& place, const Light& light,
-                                                       std::vector<std::string>& warnings);
+                                                       std::vector<std::string>& warnings,
+                                                       AssetCache* cache = nullptr);
 
 // The power-preserving area-weighted reduction (see the file comment); W ≤ map.width, H ≤
 // map.height, both ≥ 1. Exposed for tests.

@@ -205,4 +205,11 @@ std::vector<Material> load_mtl(const std::string& path, std::vector<std::string>
     return MtlParser(path, warnings).parse(content);
 }
 
+MtlFile parse_mtl(const std::string& path) {
+    MtlFile f;
+    f.path = path;
+    f.materials = load_mtl(path, f.warnings);
+    return f;
+}
+
 }  // namespace clshade

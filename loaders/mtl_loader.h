@@ -19,4 +19,14 @@ namespace clshade {
 // content, an unreadable file) throws InputError(path, "line N", ...).
 std::vector<Material> load_mtl(const std::string& path, std::vector<std::string>& warnings);
 
+// One MTL file as parse_mtl reads it: what load_mtl returns and appends, kept together so a
+// library shared by several OBJ files can be read once (loaders/asset_cache.h).
+struct MtlFile {
+    std::string path;
+    std::vector<Material> materials;
+    std::vector<std::string> warnings;
+};
+// load_mtl into an MtlFile; throws the same InputErrors.
+MtlFile parse_mtl(const std::string& path);
+
 }  // namespace clshade

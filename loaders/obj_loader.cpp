@@ -47,10 +47,12 @@ struct Face {
 
 class ObjParser {
 public:
-    ObjParser(Scene& scene, const std::string& path)
-        : scene_(scene), path_(path), folder_(fs::path(path).parent_path()) {}
+    ObjParser(const std::string& path, const MtlReader& read_mtl)
+        : path_(path), folder_(fs::path(path).parent_path()), read_mtl_(read_mtl) {
+        obj_.path = path;
+    }
 
-    size_t load(const glm::dmat4& transform);
+    ObjFile parse();
 
 private:
     [[noreturn]] void fail(size_t line, const std::string& what) const {
@@ -61,10 +63,9 @@ private:
         push_warning(path_ + ": line " + std::to_string(line) + ": " + what);
     }
     void push_warning(const std::string& w) {
-        // The same OBJ may be instanced by several meshes: say each thing once.
-        for (const std::string& old : scene_.warnings)
+        for (const std::string& old : obj_.warnings)
             if (old == w) return;
-        scene_.warnings.push_back(w);
+        obj_.warnings.push_back(w);
     }
 
     double number(size_t line, const char* what, const std::string& tok) const {
@@ -78,14 +79,14 @@ private:
     void parse_face(size_t line, const std::vector<std::string>& t);
     long long index(size_t line, const std::string& tok, size_t count, const char* what) const;
     void load_mtllib(size_t line, const std::string& rest);
-    std::vector<std::uint32_t> resolve_materials();
+    std::vector<size_t> resolve_materials();
+    void triangulate(const std::vector<size_t>& slot_material);
 
-    Scene& scene_;
     std::string path_;
     fs::path folder_;
+    const MtlReader& read_mtl_;
+    ObjFile obj_;  // positions, normals and their lines are filled as the lines are read
 
-    std::vector<glm::dvec3> v_, vn_;
-    std::vector<size_t> v_line_, vn_line_;
     size_t vt_count_ = 0;
     std::vector<FaceRef> refs_;
     std::vector<Face> faces_;
@@ -94,7 +95,7 @@ private:
     std::vector<std::string> material_names_;
     std::map<std::string, int> material_slot_;
     int current_slot_ = -1;
-    std::map<std::string, std::uint32_t> defined_;  // name -> index into scene.materials
+    std::map<std::string, size_t> defined_;  // name -> index into obj_.materials
     std::set<std::string> loaded_mtl_;
     bool missing_mtl_ = false;
     std::set<std::string> ignored_keywords_;
@@ -131,13 +132,13 @@ void ObjParser::parse_face(size_t line, const std::vector<std::string>& t) {
             start = slash + 1;
         }
         if (parts.size() > 3) fail(line, "face vertex '" + tok + "' has more than 3 parts");
-        FaceRef r{index(line, parts[0], v_.size(), "vertex"), kNone, kNone};
+        FaceRef r{index(line, parts[0], obj_.positions.size(), "vertex"), kNone, kNone};
         if (parts.size() == 2 && parts[1].empty())
             fail(line, "face vertex '" + tok + "' has an empty texture index");
         if (parts.size() >= 2 && !parts[1].empty()) r.vt = index(line, parts[1], vt_count_, "texture");
         if (parts.size() == 3) {
             if (parts[2].empty()) fail(line, "face vertex '" + tok + "' has an empty normal index");
-            r.vn = index(line, parts[2], vn_.size(), "normal");
+            r.vn = index(line, parts[2], obj_.normals.size(), "normal");
         }
         if (r.vn == kNone) f.flat = true;
         refs_.push_back(r);
@@ -155,25 +156,31 @@ void ObjParser::load_mtllib(size_t line, const std::string& rest) {
     // Several libraries may share one line; a single name with spaces is taken whole if it exists.
     std::vector<std::string> names;
     std::error_code ec;
-    if (rest.find_first_of(" \t") != std::string::npos && fs::is_regular_file(folder_ / rest, ec))
-        names.push_back(rest);
-    else
-        names = text::tokens(rest);
+    if (rest.find_first_of(" \t") != std::string::npos) {
+        const fs::path whole = folder_ / rest;
+        obj_.dependencies.push_back(whole.lexically_normal().string());  // its existence decides
+        if (fs::is_regular_file(whole, ec)) names.push_back(rest);
+    }
+    if (names.empty()) names = text::tokens(rest);
     for (const std::string& name : names) {
         const std::string resolved = (fs::path(name).is_absolute() ? fs::path(name) : folder_ / name)
                                          .lexically_normal()
                                          .string();
         if (!loaded_mtl_.insert(resolved).second) continue;
+        obj_.dependencies.push_back(resolved);
         if (!fs::is_regular_file(resolved, ec)) {
             warn(line, "material library '" + name + "' not found (looked for " + resolved +
                            "); its materials fall back to the default material");
             missing_mtl_ = true;
             continue;
         }
-        for (Material& m : load_mtl(resolved, scene_.warnings)) {
+        std::shared_ptr<const MtlFile> mtl =
+            read_mtl_ ? read_mtl_(resolved) : std::make_shared<const MtlFile>(parse_mtl(resolved));
+        for (const std::string& w : mtl->warnings) push_warning(w);
+        for (const Material& m : mtl->materials) {
             if (defined_.count(m.name)) continue;  // the first library to define a name wins
-            defined_[m.name] = static_cast<std::uint32_t>(scene_.materials.size());
-            scene_.materials.push_back(std::move(m));
+            defined_[m.name] = obj_.materials.size();
+            obj_.materials.push_back(m);
         }
     }
 }
@@ -198,15 +205,15 @@ void ObjParser::parse_line(const text::Line& line) {
             double x = number(n, "v", t[1 + i]);
             if (i < 3) p[static_cast<int>(i)] = x;
         }
-        v_.push_back(p);
-        v_line_.push_back(n);
+        obj_.positions.push_back(p);
+        obj_.position_lines.push_back(n);
     } else if (key == "vn") {
         const size_t c = count_numbers();
         if (c != 3) fail(n, "vn: expected 3 numbers, got " + std::to_string(c));
         glm::dvec3 d;
         for (int i = 0; i < 3; ++i) d[i] = number(n, "vn", t[1 + static_cast<size_t>(i)]);
-        vn_.push_back(d);
-        vn_line_.push_back(n);
+        obj_.normals.push_back(d);
+        obj_.normal_lines.push_back(n);
     } else if (key == "vt") {
         const size_t c = count_numbers();
         if (c < 1 || c > 3) fail(n, "vt: expected 1 to 3 numbers, got " + std::to_string(c));
@@ -240,135 +247,173 @@ void ObjParser::parse_line(const text::Line& line) {
     }
 }
 
-std::vector<std::uint32_t> ObjParser::resolve_materials() {
-    std::vector<std::uint32_t> global(material_names_.size(), 0u);
+// slot (a `usemtl` name) -> index into obj_.materials, or ObjFile::kNone for the default.
+std::vector<size_t> ObjParser::resolve_materials() {
+    std::vector<size_t> local(material_names_.size(), ObjFile::kNone);
     for (size_t s = 0; s < material_names_.size(); ++s) {
         auto it = defined_.find(material_names_[s]);
         if (it != defined_.end()) {
-            global[s] = it->second;
+            local[s] = it->second;
         } else if (!missing_mtl_) {
             // With a library missing, its one warning already explains the default material.
             warn("material '" + material_names_[s] +
                  "' (usemtl) is defined by no material library; the default material is used");
         }
     }
-    return global;
+    return local;
 }
 
-size_t ObjParser::load(const glm::dmat4& transform) {
+// Ear clipping in object space: an affine map keeps which corners form ears, so the triangles
+// are the same wherever the mesh is placed.
+void ObjParser::triangulate(const std::vector<size_t>& slot_material) {
+    std::vector<glm::dvec3> polygon;
+    for (const Face& f : faces_) {
+        const size_t material = f.material_slot < 0 ? ObjFile::kNone : slot_material[static_cast<size_t>(f.material_slot)];
+        polygon.clear();
+        for (size_t k = 0; k < f.count; ++k)
+            polygon.push_back(obj_.positions[static_cast<size_t>(refs_[f.first_ref + k].v)]);
+        for (const auto& tri : triangulate_polygon(polygon)) {
+            ObjFile::Tri t;
+            t.material = material;
+            t.flat = f.flat;
+            for (int c = 0; c < 3; ++c) {
+                const FaceRef& r = refs_[f.first_ref + tri[static_cast<size_t>(c)]];
+                t.v[c] = static_cast<size_t>(r.v);
+                t.vn[c] = r.vn == kNone ? ObjFile::kNone : static_cast<size_t>(r.vn);
+            }
+            obj_.triangles.push_back(t);
+        }
+    }
+}
+
+ObjFile ObjParser::parse() {
     const std::string content = text::read_file(path_, "OBJ file");
     text::reject_binary(path_, content);
-    if (scene_.materials.empty()) scene_.materials.push_back(Material{});
 
     for (const text::Line& line : text::split_lines(content)) parse_line(line);
 
     // Forward references are legal OBJ; positive indices are checked against the final counts.
+    const size_t nv = obj_.positions.size(), nvn = obj_.normals.size();
     for (const Face& f : faces_) {
         for (size_t k = 0; k < f.count; ++k) {
             const FaceRef& r = refs_[f.first_ref + k];
-            if (r.v >= static_cast<long long>(v_.size()))
+            if (r.v >= static_cast<long long>(nv))
                 fail(f.line, "face vertex index " + std::to_string(r.v + 1) + " is out of range (the file has " +
-                                 std::to_string(v_.size()) + " vertices)");
-            if (r.vn >= static_cast<long long>(vn_.size()))
+                                 std::to_string(nv) + " vertices)");
+            if (r.vn >= static_cast<long long>(nvn))
                 fail(f.line, "face normal index " + std::to_string(r.vn + 1) + " is out of range (the file has " +
-                                 std::to_string(vn_.size()) + " normals)");
+                                 std::to_string(nvn) + " normals)");
             if (r.vt >= static_cast<long long>(vt_count_))
                 fail(f.line, "face texture index " + std::to_string(r.vt + 1) + " is out of range (the file has " +
                                  std::to_string(vt_count_) + " texture coordinates)");
         }
     }
     if (faces_.empty()) throw InputError(path_, "", "the OBJ holds no faces (nothing to render)");
+    triangulate(resolve_materials());
+    return std::move(obj_);
+}
+
+// Places one parsed file into the scene. The caller rolls the scene back if this throws.
+size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+    auto push_warning = [&](const std::string& w) {
+        // The same OBJ may be instanced by several meshes: say each thing once.
+        for (const std::string& old : scene.warnings)
+            if (old == w) return;
+        scene.warnings.push_back(w);
+    };
+    auto fail = [&](size_t line, const std::string& what) {
+        throw InputError(obj.path, "line " + std::to_string(line), what);
+    };
 
     const glm::dmat3 linear(transform);
     const double det = glm::determinant(linear);
     if (!std::isfinite(det) || std::abs(det) < 1e-300)
-        throw InputError(path_, "", "the mesh transform is singular (a zero scale?)");
+        throw InputError(obj.path, "", "the mesh transform is singular (a zero scale?)");
     const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(linear));
     const bool mirrored = det < 0.0;  // keep the winding consistent with the transformed normals
 
-    const std::vector<std::uint32_t> slot_material = resolve_materials();
+    if (scene.materials.empty()) scene.materials.push_back(Material{});
+    const size_t material_base = scene.materials.size();
+    scene.materials.insert(scene.materials.end(), obj.materials.begin(), obj.materials.end());
+    for (const std::string& w : obj.warnings) push_warning(w);
 
     // World-space vertices and normals. Only what faces use is appended.
-    std::vector<std::uint32_t> v_global(v_.size(), Triangle::kNoNormal);
-    std::vector<std::uint32_t> vn_global(vn_.size(), Triangle::kNoNormal);
-    std::vector<char> vn_zero(vn_.size(), 0);
+    std::vector<std::uint32_t> v_global(obj.positions.size(), Triangle::kNoNormal);
+    std::vector<std::uint32_t> vn_global(obj.normals.size(), Triangle::kNoNormal);
+    std::vector<char> vn_zero(obj.normals.size(), 0);
     constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
-    auto vertex = [&](long long i) {
-        std::uint32_t& g = v_global[static_cast<size_t>(i)];
+    auto vertex = [&](size_t i) {
+        std::uint32_t& g = v_global[i];
         if (g == Triangle::kNoNormal) {
-            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(v_[static_cast<size_t>(i)], 1.0));
+            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(obj.positions[i], 1.0));
             if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax && std::abs(w.z) <= kFloatMax))
-                fail(v_line_[static_cast<size_t>(i)], "vertex is outside the float range once transformed");
-            if (scene_.positions.size() >= Triangle::kNoNormal)
-                throw InputError(path_, "", "too many vertices in the scene");
-            g = static_cast<std::uint32_t>(scene_.positions.size());
-            scene_.positions.emplace_back(w);
-            scene_.bounds.extend(glm::vec3(w));
+                fail(obj.position_lines[i], "vertex is outside the float range once transformed");
+            if (scene.positions.size() >= Triangle::kNoNormal)
+                throw InputError(obj.path, "", "too many vertices in the scene");
+            g = static_cast<std::uint32_t>(scene.positions.size());
+            scene.positions.emplace_back(w);
+            scene.bounds.extend(glm::vec3(w));
         }
         return g;
     };
     bool warned_zero_normal = false;
-    auto normal = [&](long long i) {
-        const size_t k = static_cast<size_t>(i);
+    auto normal = [&](size_t k) {
         if (vn_global[k] == Triangle::kNoNormal && !vn_zero[k]) {
-            const glm::dvec3 w = normal_matrix * vn_[k];
+            const glm::dvec3 w = normal_matrix * obj.normals[k];
             const double len = glm::length(w);
             if (!(len > 1e-30) || !std::isfinite(len)) {
                 vn_zero[k] = 1;
                 if (!warned_zero_normal)
-                    warn(vn_line_[k], "zero-length normal: faces using it are shaded flat");
+                    push_warning(obj.path + ": line " + std::to_string(obj.normal_lines[k]) +
+                                 ": zero-length normal: faces using it are shaded flat");
                 warned_zero_normal = true;
             } else {
-                if (scene_.normals.size() >= Triangle::kNoNormal)
-                    throw InputError(path_, "", "too many normals in the scene");
-                vn_global[k] = static_cast<std::uint32_t>(scene_.normals.size());
-                scene_.normals.emplace_back(glm::vec3(w / len));
+                if (scene.normals.size() >= Triangle::kNoNormal)
+                    throw InputError(obj.path, "", "too many normals in the scene");
+                vn_global[k] = static_cast<std::uint32_t>(scene.normals.size());
+                scene.normals.emplace_back(glm::vec3(w / len));
             }
         }
         return vn_global[k];
     };
 
     size_t added = 0;
-    std::vector<glm::dvec3> polygon;
-    for (const Face& f : faces_) {
-        const std::uint32_t material = f.material_slot < 0 ? 0u : slot_material[static_cast<size_t>(f.material_slot)];
-        polygon.clear();
-        for (size_t k = 0; k < f.count; ++k) polygon.push_back(v_[static_cast<size_t>(refs_[f.first_ref + k].v)]);
-        // Triangulated in object space: an affine map keeps which corners form ears.
-        for (const auto& tri : triangulate_polygon(polygon)) {
-            Triangle t;
-            t.material = material;
-            bool flat = f.flat;
-            for (int c = 0; c < 3; ++c) {
-                const FaceRef& r = refs_[f.first_ref + tri[static_cast<size_t>(c)]];
-                t.vertex[c] = vertex(r.v);
-                t.normal[c] = flat ? Triangle::kNoNormal : normal(r.vn);
-                if (t.normal[c] == Triangle::kNoNormal) flat = true;
-            }
-            if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
-            if (mirrored) {
-                std::swap(t.vertex[1], t.vertex[2]);
-                std::swap(t.normal[1], t.normal[2]);
-            }
-            scene_.triangles.push_back(t);
-            ++added;
+    for (const ObjFile::Tri& ot : obj.triangles) {
+        Triangle t;
+        t.material = ot.material == ObjFile::kNone ? 0u : static_cast<std::uint32_t>(material_base + ot.material);
+        bool flat = ot.flat;
+        for (int c = 0; c < 3; ++c) {
+            t.vertex[c] = vertex(ot.v[c]);
+            t.normal[c] = flat ? Triangle::kNoNormal : normal(ot.vn[c]);
+            if (t.normal[c] == Triangle::kNoNormal) flat = true;
         }
+        if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+        if (mirrored) {
+            std::swap(t.vertex[1], t.vertex[2]);
+            std::swap(t.normal[1], t.normal[2]);
+        }
+        scene.triangles.push_back(t);
+        ++added;
     }
-    if (added == 0) throw InputError(path_, "", "the OBJ holds no triangles (every face is degenerate)");
-    ++scene_.mesh_count;
+    if (added == 0) throw InputError(obj.path, "", "the OBJ holds no triangles (every face is degenerate)");
+    ++scene.mesh_count;
     return added;
 }
 
 }  // namespace
 
-size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4& transform) {
-    // All or nothing: a bad file leaves the scene as it was.
+ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl) {
+    return ObjParser(obj_path, read_mtl).parse();
+}
+
+size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+    // All or nothing: a failure leaves the scene as it was.
     const size_t materials = scene.materials.size(), positions = scene.positions.size(),
                  normals = scene.normals.size(), triangles = scene.triangles.size(),
                  warnings = scene.warnings.size();
     const Bounds bounds = scene.bounds;
     try {
-        return ObjParser(scene, obj_path).load(transform);
+        return append(scene, obj, transform);
     } catch (...) {
         scene.materials.resize(materials);
         scene.positions.resize(positions);
@@ -378,6 +423,10 @@ size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4
         scene.bounds = bounds;
         throw;
     }
+}
+
+size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4& transform) {
+    return append_obj(scene, parse_obj(obj_path), transform);
 }
 
 }  // namespace clshade

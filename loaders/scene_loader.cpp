@@ -34,6 +34,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "loaders/asset_cache.h"
 #include "loaders/environment.h"
 #include "loaders/errors.h"
 #include "loaders/obj_loader.h"
@@ -454,21 +455,27 @@ void warn_default_camera(Scene& s, const char* why) {
                          std::to_string(c.width) + " x " + std::to_string(c.height));
 }
 
-Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts) {
+// One mesh, through the cache when there is one (the same arithmetic either way: obj_loader.h).
+void add_mesh(Scene& s, const std::string& obj, const glm::dmat4& transform, AssetCache* cache) {
+    if (cache) append_obj(s, *cache->obj(obj), transform);
+    else load_obj_into(s, obj, transform);
+}
+
+Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
     Scene s;
     s.path = path;
     Camera sized;
     sized.width = kDefaultWidth;
     sized.height = kDefaultHeight;
     apply_size(path, sized, opts);  // before the OBJ: a bad --width fails fast
-    load_obj_into(s, path, glm::dmat4(1.0));
+    add_mesh(s, path, glm::dmat4(1.0), cache);
     s.camera = frame_bounds(s.bounds, sized.width, sized.height);
     warn_default_camera(s, "bare OBJ");
     add_default_rig(s);
     return s;
 }
 
-Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts) {
+Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
     const std::string content = text::read_file(path, "scene file");
     const json doc = parse_json(path, content);
     const Reader r(path);
@@ -503,9 +510,9 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts) {
 
     for (size_t i = 0; i < s.lights.size(); ++i)
         if (s.lights[i].type == LightType::Environment)
-            s.lights[i].environment = load_environment(path, index_path("lights", i), s.lights[i], s.warnings);
+            s.lights[i].environment = load_environment(path, index_path("lights", i), s.lights[i], s.warnings, cache);
 
-    for (const MeshSpec& m : specs) load_obj_into(s, m.obj, m.transform);
+    for (const MeshSpec& m : specs) add_mesh(s, m.obj, m.transform, cache);
 
     if (!camera) {
         s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);
@@ -550,9 +557,9 @@ json read_json_file(const std::string& path, const char* kind) {
     return parse_json(path, text::read_file(path, kind));
 }
 
-Scene load_scene(const std::string& path, const SceneLoadOptions& opts) {
-    if (lower_extension(path) == ".obj") return load_bare_obj(path, opts);
-    return load_json_scene(path, opts);
+Scene load_scene(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
+    if (lower_extension(path) == ".obj") return load_bare_obj(path, opts, cache);
+    return load_json_scene(path, opts, cache);
 }
 
 }  // namespace clshade

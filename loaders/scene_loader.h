@@ -9,6 +9,8 @@
 
 namespace clshade {
 
+class AssetCache;  // loaders/asset_cache.h
+
 // Command-line overrides; 0 keeps the scene's value. Non-zero values are range-checked like the
 // scene's own (1..16384, at most 64 Mpixels).
 struct SceneLoadOptions {
@@ -19,7 +21,10 @@ struct SceneLoadOptions {
 // default light rig, each announced in scene.warnings). Any other extension is read as JSON.
 // Throws InputError naming the file and the place (a key path such as `lights[2].raduis`, or
 // `line L, column C` for malformed JSON) for every kind of bad input.
-Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {});
+// With a cache, the OBJ files (and their MTL libraries) and environment images are read through
+// it, so scenes that share them read them once; the scene, its warnings and its errors are the
+// same as without (loaders/asset_cache.h).
+Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {}, AssetCache* cache = nullptr);
 
 // The camera a bare OBJ gets: looks at the centre of `bounds` from direction
 // normalize(0, 0.35, 1), far enough that the bounding sphere fits both fields of view with a
