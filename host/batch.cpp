@@ -24,6 +24,7 @@
 #include "host/shader.h"
 #include "host/validate.h"
 #include "host/visibility.h"
+#include "loaders/asset_cache.h"
 #include "loaders/errors.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
@@ -94,6 +95,8 @@ struct Ready {
 };
 
 // Whole scenes, keyed by resolved path and size overrides; a failed load is cached as its error.
+// Below them, `assets` shares what different scene files name alike (OBJ meshes, MTL libraries,
+// environment images) for the whole batch.
 struct SceneCache {
     struct Entry {
         std::shared_ptr<const Scene> scene;
@@ -102,6 +105,7 @@ struct SceneCache {
     std::map<std::string, Entry> entries;
     std::map<std::string, size_t> last_use;  // key -> the last work index that needs it
     size_t loads = 0, hits = 0;
+    AssetCache assets;
 };
 
 std::string cache_key(const BatchJob& job) {
@@ -126,7 +130,7 @@ Ready prepare(const std::vector<Work>& work, size_t w, const BatchManifest& m, S
                 SceneLoadOptions lo;
                 lo.width = job.width;
                 lo.height = job.height;
-                auto s = std::make_shared<Scene>(load_scene(job.scene, lo));
+                auto s = std::make_shared<Scene>(load_scene(job.scene, lo, &cache.assets));
                 r.warnings = s->warnings;
                 e.scene = std::move(s);
             } catch (const InputError& ex) {
@@ -343,6 +347,8 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         job_list.push_back(std::move(js));
     }
     const double total_seconds = seconds_since(start);
+    const AssetCache::Stats assets = cache.assets.stats();
+    auto counts = [](const AssetCache::Counts& c) { return nlohmann::json{{"loaded", c.loaded}, {"reused", c.reused}}; };
     nlohmann::json report = {
         {"manifest", o.manifest},
         {"output_dir", o.out_dir},
@@ -358,6 +364,14 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
           {"validation_failed", validation_failed},
           {"scene_loads", cache.loads},
           {"scene_cache_hits", cache.hits},
+          {"assets_loaded", assets.files_loaded()},
+          {"assets_reused", assets.files_reused()},
+          {"assets",
+           {{"obj", counts(assets.obj)},
+            {"mtl", counts(assets.mtl)},
+            {"environment_image", counts(assets.environment_image)},
+            {"environment_reduced", counts(assets.environment_reduced)},
+            {"evicted", assets.evicted}}},
           {"program_build_ms", rt.build_ms()},
           {"seconds", total_seconds},
           {"frames_per_second", total_seconds > 0 ? rendered / total_seconds : 0.0}}},
@@ -370,7 +384,9 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             << failed << " failed, " << skipped << " skipped";
         if (o.validate) out << ", " << validation_failed << " failed validation";
         out << " in " << std::fixed << std::setprecision(2) << total_seconds << " s ("
-            << std::setprecision(1) << (total_seconds > 0 ? rendered / total_seconds : 0.0) << " frames/s); report "
+            << std::setprecision(1) << (total_seconds > 0 ? rendered / total_seconds : 0.0) << " frames/s; "
+            << cache.loads << " scene loads, " << assets.files_loaded() << " files read, " << assets.files_reused()
+            << " reused); report "
             << report_path.string() << "\n";
     }
     return failed > 0 || validation_failed > 0 ? 1 : 0;

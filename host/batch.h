@@ -3,10 +3,12 @@
 //
 // The pipeline: a loader thread walks this run's outputs in manifest order, loads each scene
 // (whole scenes are cached by resolved path + size overrides, and dropped after the last output
-// that needs them), sets the frame's camera and rasterizes, then hands the ready job to a bounded
-// queue; the calling thread shades, writes (atomically), optionally validates, and reports, in
-// the same order. One producer and one consumer over a FIFO: the output does not depend on
-// timing, and every image is bit-identical to `clshade render` of the same scene and camera.
+// that needs them; below them one AssetCache for the whole batch reads each OBJ, MTL and
+// environment image that several scene files name once), sets the frame's camera and
+// rasterizes, then hands the ready job to a bounded queue; the calling thread shades, writes
+// (atomically), optionally validates, and reports, in the same order. One producer and one
+// consumer over a FIFO: the output does not depend on timing, and every image is bit-identical
+// to `clshade render` of the same scene and camera.
 //
 // A job that fails (bad scene, missing file, a write error) is reported and the rest go on; the
 // exit status is then 1. Manifest errors are InputErrors raised before anything renders (exit 2).

@@ -86,6 +86,31 @@ TEST(BatchCli, OutputIsBitIdenticalToRenderAndValidates) {
     }
 }
 
+TEST(BatchCli, TwoSceneFilesSharingAnObjReadItOnceAndMatchRender) {
+    TempDir out, single;
+    // ball.json and ball_phong.json are different files that both name models/ball.obj (the
+    // second rotated 30 degrees); the OBJ and its MTL are read once for the batch.
+    const std::string m = out.write("m.json", R"({"jobs": [
+        {"scene": ")" + kData + R"(/ball.json", "output": "ball.exr"},
+        {"scene": ")" + kData + R"(/ball_phong.json", "output": "phong.png"}]})");
+    const auto r = clshade("batch " + q(m) + " -o " + q(out.file("o")));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("2 files read, 1 reused"), std::string::npos) << r.out;
+    const json j = report(out.file("o"));
+    EXPECT_EQ(j["summary"]["scene_loads"], 2);
+    EXPECT_EQ(j["summary"]["assets_loaded"], 2) << "ball.obj and ball.mtl";
+    EXPECT_EQ(j["summary"]["assets_reused"], 1) << "ball.obj, for the second scene";
+    EXPECT_EQ(j["summary"]["assets"]["obj"], json({{"loaded", 1}, {"reused", 1}}));
+    EXPECT_EQ(j["summary"]["assets"]["mtl"], json({{"loaded", 1}, {"reused", 0}}));
+    ASSERT_EQ(clshade("render " + q(kData + "/ball.json") + " -o " + q(single.file("ball.exr"))).status, 0);
+    ASSERT_EQ(clshade("render " + q(kData + "/ball_phong.json") + " -o " + q(single.file("phong.png"))).status, 0);
+    const std::string a = read_file(out.file("o/ball.exr")), b = read_file(out.file("o/phong.png"));
+    ASSERT_FALSE(a.empty());
+    ASSERT_FALSE(b.empty());
+    EXPECT_TRUE(a == read_file(single.file("ball.exr"))) << "batch EXR differs from clshade render's";
+    EXPECT_TRUE(b == read_file(single.file("phong.png"))) << "batch PNG differs from clshade render's";
+}
+
 TEST(BatchCli, CameraPathFramesMoveAndHitTheKeys) {
     TempDir out;
     const std::string k0 = "[0, 1.5, 3.5]", k1 = "[3, 1.2, 1.5]", k2 = "[2.5, 2.5, -2.5]";
