@@ -9,6 +9,7 @@
 
 #include "host/image_io.h"
 #include "loaders/errors.h"
+#include "loaders/json_reader.h"
 #include "loaders/scene_loader.h"
 
 namespace clshade {
@@ -20,22 +21,6 @@ using nlohmann::json;
 
 constexpr int kMaxImageSide = 16384;  // SPEC §2
 
-const char* type_name(const json& j) {
-    switch (j.type()) {
-        case json::value_t::null: return "null";
-        case json::value_t::boolean: return "a boolean";
-        case json::value_t::string: return "a string";
-        case json::value_t::array: return "an array";
-        case json::value_t::object: return "an object";
-        default: return "a number";
-    }
-}
-
-std::string key_path(const std::string& parent, const std::string& key) {
-    return parent.empty() ? key : parent + "." + key;
-}
-std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
-
 std::string fmt(double v) {
     std::string s = std::to_string(v);
     s.erase(s.find_last_not_of('0') + 1);
@@ -44,62 +29,8 @@ std::string fmt(double v) {
 }
 
 // Typed reads out of the manifest; every failure names its key path (as the scene loader does).
-class Reader {
-public:
-    explicit Reader(std::string file) : file_(std::move(file)) {}
-    [[noreturn]] void fail(const std::string& place, const std::string& what) const {
-        throw InputError(file_, place, what);
-    }
-    void object(const json& j, const std::string& at, std::initializer_list<const char*> allowed) const {
-        if (!j.is_object()) fail(at, std::string("expected an object, got ") + type_name(j));
-        for (auto it = j.begin(); it != j.end(); ++it) {
-            bool known = false;
-            for (const char* a : allowed) known = known || it.key() == a;
-            if (!known) {
-                std::string list;
-                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-                fail(key_path(at, it.key()), "unknown key (expected one of: " + list + ")");
-            }
-        }
-    }
-    const json& required(const json& obj, const std::string& at, const char* key) const {
-        auto it = obj.find(key);
-        if (it == obj.end()) fail(key_path(at, key), "required key is missing");
-        return *it;
-    }
-    static const json* optional(const json& obj, const char* key) {
-        auto it = obj.find(key);
-        return it == obj.end() ? nullptr : &*it;
-    }
-    double number(const json& j, const std::string& at) const {
-        if (!j.is_number()) fail(at, std::string("expected a number, got ") + type_name(j));
-        const double v = j.get<double>();
-        if (!std::isfinite(v)) fail(at, "must be finite");
-        return v;
-    }
-    int integer(const json& j, const std::string& at, long long lo, long long hi) const {
-        const double v = number(j, at);
-        if (v != std::floor(v)) fail(at, "expected an integer, got " + fmt(v));
-        if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
-            fail(at, "must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " + fmt(v));
-        return static_cast<int>(v);
-    }
-    std::string string(const json& j, const std::string& at) const {
-        if (!j.is_string()) fail(at, std::string("expected a string, got ") + type_name(j));
-        std::string s = j.get<std::string>();
-        if (s.empty()) fail(at, "must not be empty");
-        return s;
-    }
-    glm::dvec3 vec3(const json& j, const std::string& at) const {
-        if (!j.is_array() || j.size() != 3)
-            fail(at, std::string("expected an array of 3 numbers, got ") +
-                         (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
-        return {number(j[0], index_path(at, 0)), number(j[1], index_path(at, 1)), number(j[2], index_path(at, 2))};
-    }
-
-private:
-    std::string file_;
-};
+using Reader = JsonReader;
+const char* type_name(const json& j) { return json_type_name(j); }
 
 // An output path relative to DIR that cannot leave it: relative, no `..`, a file name at the end.
 std::string checked_output(const Reader& r, const std::string& name, const std::string& at) {
@@ -143,11 +74,11 @@ BatchJob read_job(const Reader& r, const json& j, const std::string& at, const f
                   std::string& output) {
     r.object(j, at, {"scene", "output", "width", "height", "exposure", "frames"});
     BatchJob job;
-    job.scene_name = r.string(r.required(j, at, "scene"), key_path(at, "scene"));
+    job.scene_name = r.non_empty_string(r.required(j, at, "scene"), key_path(at, "scene"));
     fs::path scene(job.scene_name);
     if (!scene.is_absolute()) scene = folder / scene;
     job.scene = scene.lexically_normal().string();
-    output = r.string(r.required(j, at, "output"), key_path(at, "output"));
+    output = r.non_empty_string(r.required(j, at, "output"), key_path(at, "output"));
     if (const json* w = Reader::optional(j, "width")) job.width = r.integer(*w, key_path(at, "width"), 1, kMaxImageSide);
     if (const json* h = Reader::optional(j, "height")) job.height = r.integer(*h, key_path(at, "height"), 1, kMaxImageSide);
     if (const json* e = Reader::optional(j, "exposure")) {

@@ -37,6 +37,7 @@
 #include "loaders/asset_cache.h"
 #include "loaders/environment.h"
 #include "loaders/errors.h"
+#include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
 
@@ -52,135 +53,11 @@ constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;   // SPEC §2: at most
 constexpr int kDefaultWidth = 640, kDefaultHeight = 480;
 constexpr float kDefaultFovY = 40.0f;
 
-std::string fmt(double x) {
-    std::ostringstream ss;
-    ss.precision(4);
-    ss << x;
-    return ss.str();
-}
+std::string fmt(double x) { return fmt_number(x); }
 std::string fmt(const glm::vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
 
-const char* type_name(const json& j) {
-    switch (j.type()) {
-        case json::value_t::null: return "null";
-        case json::value_t::boolean: return "a boolean";
-        case json::value_t::string: return "a string";
-        case json::value_t::array: return "an array";
-        case json::value_t::object: return "an object";
-        case json::value_t::binary: return "binary data";
-        case json::value_t::discarded: return "nothing";
-        default: return "a number";
-    }
-}
-
-std::string key_path(const std::string& parent, const std::string& key) {
-    return parent.empty() ? key : parent + "." + key;
-}
-std::string index_path(const std::string& parent, size_t i) { return parent + "[" + std::to_string(i) + "]"; }
-
-// Reads typed, validated values out of the parsed document; every failure names its key path.
-class Reader {
-public:
-    explicit Reader(std::string file) : file_(std::move(file)) {}
-
-    [[noreturn]] void fail(const std::string& place, const std::string& what) const {
-        throw InputError(file_, place, what);
-    }
-
-    void expect_object(const json& j, const std::string& place) const {
-        if (!j.is_object()) fail(place, std::string("expected an object, got ") + type_name(j));
-    }
-    // Unknown keys are errors (SPEC §2): a typo never silently renders something else.
-    void only_keys(const json& j, const std::string& place, std::initializer_list<const char*> allowed) const {
-        for (auto it = j.begin(); it != j.end(); ++it) {
-            bool known = false;
-            for (const char* a : allowed) known = known || it.key() == a;
-            if (!known) {
-                std::string list;
-                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-                fail(key_path(place, it.key()), "unknown key (expected one of: " + list + ")");
-            }
-        }
-    }
-    const json& required(const json& obj, const std::string& place, const char* key) const {
-        auto it = obj.find(key);
-        if (it == obj.end()) fail(key_path(place, key), "required key is missing");
-        return *it;
-    }
-    static const json* optional(const json& obj, const char* key) {
-        auto it = obj.find(key);
-        return it == obj.end() ? nullptr : &*it;
-    }
-
-    double number(const json& j, const std::string& place) const {
-        if (!j.is_number()) fail(place, std::string("expected a number, got ") + type_name(j));
-        const double v = j.get<double>();
-        if (!std::isfinite(v)) fail(place, "must be finite");
-        return v;
-    }
-    int integer(const json& j, const std::string& place, long long lo, long long hi) const {
-        const double v = number(j, place);
-        if (v != std::floor(v)) fail(place, "expected an integer, got " + fmt(v));
-        if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
-            fail(place, "must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " + fmt(v));
-        return static_cast<int>(v);
-    }
-    std::string string(const json& j, const std::string& place) const {
-        if (!j.is_string()) fail(place, std::string("expected a string, got ") + type_name(j));
-        return j.get<std::string>();
-    }
-    bool boolean(const json& j, const std::string& place) const {
-        if (!j.is_boolean()) fail(place, std::string("expected true or false, got ") + type_name(j));
-        return j.get<bool>();
-    }
-    glm::dvec3 vec3(const json& j, const std::string& place) const {
-        if (!j.is_array() || j.size() != 3)
-            fail(place, std::string("expected an array of 3 numbers, got ") +
-                            (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
-        return {number(j[0], index_path(place, 0)), number(j[1], index_path(place, 1)),
-                number(j[2], index_path(place, 2))};
-    }
-    glm::dvec3 direction(const json& j, const std::string& place) const {
-        const glm::dvec3 d = vec3(j, place);
-        if (d == glm::dvec3(0.0)) fail(place, "a direction must not be the zero vector");
-        return d;
-    }
-    // A number (grey) or an RGB triple, each >= 0 (SPEC §2).
-    glm::dvec3 colour(const json& j, const std::string& place) const {
-        if (j.is_number()) {
-            const double g = number(j, place);
-            if (g < 0.0) fail(place, "must be >= 0, got " + fmt(g));
-            return glm::dvec3(g);
-        }
-        if (!j.is_array())
-            fail(place, std::string("expected a number or an array of 3 numbers, got ") + type_name(j));
-        const glm::dvec3 c = vec3(j, place);
-        for (int i = 0; i < 3; ++i)
-            if (c[i] < 0.0) fail(index_path(place, static_cast<size_t>(i)), "must be >= 0, got " + fmt(c[i]));
-        return c;
-    }
-    double positive(const json& j, const std::string& place) const {
-        const double v = number(j, place);
-        if (!(v > 0.0)) fail(place, "must be > 0, got " + fmt(v));
-        return v;
-    }
-
-    // A file named by the scene: resolved against the scene's folder, and it must exist.
-    std::string existing_file(const json& j, const std::string& place) const {
-        const std::string name = string(j, place);
-        if (name.empty()) fail(place, "empty file name");
-        fs::path p(name);
-        if (!p.is_absolute()) p = fs::path(file_).parent_path() / p;
-        const std::string resolved = p.lexically_normal().string();
-        std::error_code ec;
-        if (!fs::exists(resolved, ec)) fail(place, "file not found: " + resolved);
-        if (!fs::is_regular_file(resolved, ec)) fail(place, "not a regular file: " + resolved);
-        return resolved;
-    }
-
-private:
-    std::string file_;
-};
+using Reader = JsonReader;
+const char* type_name(const json& j) { return json_type_name(j); }
 
 // JSON parse with positions: a parse error names its line and column, and a duplicate key its path.
 json parse_json(const std::string& path, const std::string& content) {
