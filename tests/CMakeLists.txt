@@ -7,8 +7,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(CLSHADE_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Tests keep PoCL's kernel cache and clshade's program-binary cache inside the build tree.
 set(CLSHADE_TEST_POCL_CACHE ${CMAKE_BINARY_DIR}/pocl-cache)
-file(MAKE_DIRECTORY ${CLSHADE_TEST_POCL_CACHE})
+set(CLSHADE_TEST_PROGRAM_CACHE ${CMAKE_BINARY_DIR}/clshade-cache)
+file(MAKE_DIRECTORY ${CLSHADE_TEST_POCL_CACHE} ${CLSHADE_TEST_PROGRAM_CACHE})
 
 file(GLOB CLSHADE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # tests/support/kernel_*.cpp need OpenCL (clshade_core); the rest only the Scene model.
@@ -23,7 +25,7 @@ target_link_libraries(clshade_test_kernel_support PUBLIC clshade_core clshade_te
 
 foreach(src IN LISTS CLSHADE_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_environment.cpp)
   if(name MATCHES "^loaders_")
     target_link_libraries(${name} PRIVATE clshade_loaders)
   elseif(name MATCHES "^reference_")
@@ -36,10 +38,11 @@ foreach(src IN LISTS CLSHADE_TEST_SOURCES)
   target_link_libraries(${name} PRIVATE clshade_test_support GTest::gtest GTest::gtest_main
                         GTest::gmock)
   target_compile_definitions(${name} PRIVATE CLSHADE_TEST_DATA="${CLSHADE_TEST_DATA}"
+                             CLSHADE_TEST_POCL_CACHE="${CLSHADE_TEST_POCL_CACHE}"
+                             CLSHADE_TEST_PROGRAM_CACHE="${CLSHADE_TEST_PROGRAM_CACHE}"
                              CLSHADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              CLSHADE_BINARY="$<TARGET_FILE:clshade>")
   target_compile_options(${name} PRIVATE ${CLSHADE_WARNINGS})
   add_dependencies(${name} clshade)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CLSHADE_TEST_POCL_CACHE}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()

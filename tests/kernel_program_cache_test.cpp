@@ -31,7 +31,7 @@ protected:
         setenv("CLSHADE_CACHE_DIR", dir_.c_str(), 1);
     }
     void TearDown() override {
-        unsetenv("CLSHADE_CACHE_DIR");
+        setenv("CLSHADE_CACHE_DIR", CLSHADE_TEST_PROGRAM_CACHE, 1);  // back to the suite's cache
         fs::remove_all(dir_);
     }
     fs::path dir_;
