@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "host/camera.h"
 #include "host/environment.h"
@@ -72,11 +73,13 @@ PackedLights pack_lights(const Scene& scene) {
     return out;
 }
 
-KernelShader::KernelShader(ClRuntime& runtime) : rt_(runtime) {
+KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtime) {
     // CPU (PoCL): 16 lanes a work-item, as AVX-512 holds 16 floats; GPUs vectorise across
     // work-items, so one lane each and a conventional work-group.
-    lanes_ = rt_.is_cpu() ? 16 : 1;
-    local_ = rt_.is_cpu() ? 8 : 64;
+    lanes_ = layout.lanes ? layout.lanes : rt_.is_cpu() ? 16 : 1;
+    local_ = layout.local ? layout.local : rt_.is_cpu() ? 8 : 64;
+    if (lanes_ != 1 && lanes_ != 4 && lanes_ != 8 && lanes_ != 16)
+        throw std::invalid_argument("KernelShader: lanes must be 1, 4, 8 or 16");
 }
 
 cl::Program& KernelShader::program(SpecularModel model) {

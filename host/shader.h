@@ -32,9 +32,17 @@ struct ShadedImage {
     double shade_ms = 0;  // device time of resolve + shade, with transfers
 };
 
+// How the shade kernel is laid out on the device; 0 = the device's default (16 lanes and
+// 8-work-item groups on a CPU, 1 lane and 64-work-item groups elsewhere). Tests force the GPU
+// layout on PoCL to check that the same kernels are right with one lane a work-item.
+struct ShaderLayout {
+    int lanes = 0;     // 1, 4, 8 or 16 (CLS_W)
+    size_t local = 0;  // work-group size of the shade kernel
+};
+
 class KernelShader {
 public:
-    explicit KernelShader(ClRuntime& runtime);
+    explicit KernelShader(ClRuntime& runtime, ShaderLayout layout = {});
 
     // SPEC §3 for every pixel of the visibility buffer, on the device.
     ShadedImage shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov = false);

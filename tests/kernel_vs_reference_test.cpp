@@ -116,6 +116,27 @@ TEST_P(KernelVsReference, RandomSceneWithinRelTolerance) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, KernelVsReference, ::testing::Range(1u, 13u));
 
+// The layout a GPU gets (one lane a work-item, 64-item groups) and the narrower vector widths,
+// run on PoCL: the same kernel source must be right whatever CLS_W the host picks.
+class KernelLayoutVsReference : public ::testing::TestWithParam<int> {};
+
+TEST_P(KernelLayoutVsReference, RandomScenesWithinRelTolerance) {
+    ShaderLayout layout;
+    layout.lanes = GetParam();
+    layout.local = GetParam() == 1 ? 64 : 4;
+    KernelShader shader(testing::test_runtime(), layout);
+    for (unsigned seed : {3u, 8u})
+        for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
+            Scene s = random_scene(seed, model);
+            VisibilityBuffer vis = rasterize(s);
+            ValidationMetrics m = compare_images(shader.shade(s, vis), reference::shade(s, vis), 1e-3);
+            EXPECT_TRUE(m.pass) << "lanes " << GetParam() << ", seed " << seed << ": max rel "
+                                << m.max_rel_err << ", " << m.failing_pixels << " failing";
+        }
+}
+
+INSTANTIATE_TEST_SUITE_P(Lanes, KernelLayoutVsReference, ::testing::Values(1, 4, 8));
+
 TEST(KernelVsReference, UncoveredPixelsShowTheBackground) {
     Scene s = random_scene(99, SpecularModel::BlinnPhong);
     VisibilityBuffer vis = rasterize(s);
