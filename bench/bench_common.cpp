@@ -409,6 +409,23 @@ double kernel_flops_per_eval(const Scene& scene) {
     return n > 0 ? total / n : 0;
 }
 
+namespace {
+struct SummaryRatio {
+    std::string label, num_case, num_impl, den_case, den_impl;
+    double target;
+};
+std::vector<SummaryRatio>& summary_ratios() {
+    static std::vector<SummaryRatio> ratios;
+    return ratios;
+}
+}  // namespace
+
+void register_summary_ratio(const std::string& label, const std::string& num_case,
+                            const std::string& num_impl, const std::string& den_case,
+                            const std::string& den_impl, double target) {
+    summary_ratios().push_back({label, num_case, num_impl, den_case, den_impl, target});
+}
+
 void SummaryReporter::ReportRuns(const std::vector<Run>& runs) {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
@@ -477,6 +494,14 @@ void SummaryReporter::Finalize() {
     for (const Row& r : rows_)
         if (!r.error.empty())
             std::fprintf(f, "FAILED %s/%s: %s\n", r.case_name.c_str(), r.impl.c_str(), r.error.c_str());
+    for (const SummaryRatio& q : summary_ratios()) {
+        const Row *a = find(q.num_case, q.num_impl), *b = find(q.den_case, q.den_impl);
+        if (!a || !b || !a->error.empty() || !b->error.empty() || b->items_per_second <= 0) continue;
+        const double ratio = a->items_per_second / b->items_per_second;
+        std::fprintf(f, "ratio %s: %.2fx", q.label.c_str(), ratio);
+        if (q.target > 0) std::fprintf(f, " (target >= %gx: %s)", q.target, ratio >= q.target ? "met" : "NOT met");
+        std::fprintf(f, "\n");
+    }
     std::fflush(f);
 }
 

@@ -83,6 +83,13 @@ void register_checked(const std::string& case_name, const std::string& impl,
 // `make` (shared by the four impls, made once).
 void register_shade_case(const std::string& name, std::function<ShadeCase()> make);
 
+// A line of the summary: items/s of <num_case>/<num_impl> over <den_case>/<den_impl>, with the
+// target it is compared to (0 = none). Printed when both ran without error; register beside the
+// cases (at static initialisation).
+void register_summary_ratio(const std::string& label, const std::string& num_case,
+                            const std::string& num_impl, const std::string& den_case,
+                            const std::string& den_impl, double target = 0);
+
 // Floating-point operations one lane of the shade kernel spends per light of each type
 // (counted from kernels/shade.cl, lights.h, brdf.h; see docs/performance.md).
 double kernel_flops_per_eval(const Scene& scene);
