@@ -4,7 +4,9 @@
 // instead of n, and load/raster overlapped with shading. items_per_second is frames per second.
 // The check runs both once and requires the same bytes in every output file; a timed run whose
 // process fails is counted in the counter failed_runs (0 in an honest result). The summary prints
-// the batch/render ratio (target: ≥ 5× at 16 scenes, docs/batch.md).
+// the batch/render ratio. Target ≥ 5× from 16 scenes up (docs/batch.md): at 4 scenes the one
+// PoCL start-up a batch cannot avoid (≈ 0.3 s: the driver loads LLVM) bounds the gain near 3×,
+// so batch/4 is reported without a target, to show that floor.
 #include <unistd.h>
 
 #include <cmath>
@@ -140,11 +142,11 @@ void register_batch(int n) {
         return impl;
     }, 0.5);
     register_summary_ratio(name + ": one batch / " + std::to_string(n) + " renders (frames/s)", name, "batch",
-                           name, "render", 5);
+                           name, "render", n >= 16 ? 5 : 0);
 }
 
 const bool registered = [] {
-    for (int n : {4, 16}) register_batch(n);
+    for (int n : {4, 16, 64}) register_batch(n);
     return true;
 }();
 
