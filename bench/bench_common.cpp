@@ -290,23 +290,27 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
                           {"points", double(c->stride)}};
         return impl;
     });
-    // peer_omp: the same shading as C++ with OpenMP (bench/peer_omp.cpp).
-    register_checked(name, "peer_omp", [name, make] {
-        auto c = get_case(name, make);
-        auto impl = std::make_shared<CheckedImpl>();
-        auto lights = std::make_shared<PeerLights>(peer_lights(c->scene));
-        auto out = std::make_shared<std::vector<float>>(3 * c->stride);
-        impl->run = [c, lights, out] {
-            peer_omp_shade(c->gbuf.data(), c->stride, c->stride, *lights, out->data());
-        };
-        impl->check = [c, out, run = impl->run] {
-            run();
-            return check_against_reference(*c, *out, c->stride, subset(*c, 16e6, 4096));
-        };
-        impl->items = double(c->stride) * double(c->lights());
-        impl->counters = {{"points", double(c->stride)}};
-        return impl;
-    });
+    // peer_omp: the same shading as C++ with OpenMP (bench/peer_omp.cpp); peer_omp_fastpow: the
+    // same with the kernel's kind of pow, to show how much of the gap is the pow.
+    for (bool poly_pow : {false, true}) {
+        register_checked(name, poly_pow ? "peer_omp_fastpow" : "peer_omp", [name, make, poly_pow] {
+            auto c = get_case(name, make);
+            auto impl = std::make_shared<CheckedImpl>();
+            auto lights = std::make_shared<PeerLights>(peer_lights(c->scene));
+            auto out = std::make_shared<std::vector<float>>(3 * c->stride);
+            impl->run = [c, lights, out, poly_pow] {
+                peer_omp_shade(c->gbuf.data(), c->stride, c->stride, *lights, out->data(), 0,
+                               poly_pow);
+            };
+            impl->check = [c, out, run = impl->run] {
+                run();
+                return check_against_reference(*c, *out, c->stride, subset(*c, 16e6, 4096));
+            };
+            impl->items = double(c->stride) * double(c->lights());
+            impl->counters = {{"points", double(c->stride)}};
+            return impl;
+        });
+    }
     // reference: reference::radiance per point, one thread, on a subset.
     register_checked(name, "reference", [name, make] {
         auto c = get_case(name, make);
@@ -380,15 +384,17 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
 }
 
 namespace {
-// Per lane and light; each named after the kernel function it counts.
-constexpr double kFlopsPointIncident = 0;
-constexpr double kFlopsSpotIncident = 0;
+// Per lane and light; each named after the kernel function it counts (docs/performance.md has
+// the tally line by line). The per-pixel work outside the light loop (N·V, the final sums) is
+// left out: at 256 lights it is under 0.1% of the total.
+constexpr double kFlopsPointIncident = 19;
+constexpr double kFlopsSpotIncident = 32;
 constexpr double kFlopsDirectionalIncident = 0;
-constexpr double kFlopsRangeWindow = 0;
-constexpr double kFlopsBlinnPhong = 0;
-constexpr double kFlopsPhong = 0;
-constexpr double kFlopsSpecPow = 0;
-constexpr double kFlopsAccumulate = 0;
+constexpr double kFlopsRangeWindow = 8;
+constexpr double kFlopsBlinnPhong = 18;
+constexpr double kFlopsPhong = 4;
+constexpr double kFlopsSpecPow = 29;
+constexpr double kFlopsAccumulate = 25;
 }  // namespace
 
 // Counted by hand from the kernel source, per lane and light: a floating-point add, subtract,
@@ -466,16 +472,18 @@ void SummaryReporter::Finalize() {
     FILE* f = stdout;
     std::fprintf(f, "\nSummary: items/s (evaluations: pixel x light for shading, pixels for frame/raster)\n");
     if (peak > 0) std::fprintf(f, "FMA peak (all cores, measured): %.1f GFLOP/s\n", peak * 1e-9);
-    std::fprintf(f, "%-24s", "case");
-    for (const std::string& i : impls) std::fprintf(f, " %13s", i.c_str());
+    std::vector<int> width;
+    for (const std::string& i : impls) width.push_back(std::max<int>(12, int(i.size())));
+    std::fprintf(f, "%-28s", "case");
+    for (size_t i = 0; i < impls.size(); ++i) std::fprintf(f, " %*s", width[i] + 1, impls[i].c_str());
     std::fprintf(f, " %12s %12s %10s\n", "kern/peer", "kern/ref", "kern%peak");
     for (const std::string& c : cases) {
-        std::fprintf(f, "%-24s", c.c_str());
-        for (const std::string& i : impls) {
-            const Row* r = find(c, i);
-            if (!r) std::fprintf(f, " %13s", "-");
-            else if (!r->error.empty()) std::fprintf(f, " %13s", "FAILED");
-            else std::fprintf(f, " %12.4gM", r->items_per_second * 1e-6);
+        std::fprintf(f, "%-28s", c.c_str());
+        for (size_t i = 0; i < impls.size(); ++i) {
+            const Row* r = find(c, impls[i]);
+            if (!r) std::fprintf(f, " %*s", width[i] + 1, "-");
+            else if (!r->error.empty()) std::fprintf(f, " %*s", width[i] + 1, "FAILED");
+            else std::fprintf(f, " %*.4gM", width[i], r->items_per_second * 1e-6);
         }
         const Row* k = find(c, "kernel");
         auto ratio = [&](const char* other) {

@@ -1,5 +1,6 @@
 // clshade-bench — frame/<example>: the whole path of `clshade render` for each examples/*.json at
-// 1920×1080, rasterizer + resolve + shade (items = pixels), against the reference path.
+// 1920×1080, rasterizer + resolve + shade (items = pixels), checked against the reference on
+// every 8th row of the frame.
 #include <algorithm>
 #include <filesystem>
 
@@ -13,6 +14,17 @@ namespace clshade::bench {
 namespace {
 
 constexpr int kWidth = 1920, kHeight = 1080;
+// The reference is slow (one thread, double precision, every environment texel a light): its
+// check and its timing use every kRowStep-th row of the frame, other pixels marked as misses.
+constexpr int kRowStep = 8;
+
+VisibilityBuffer every_kth_row(VisibilityBuffer vis, int k) {
+    for (int y = 0; y < vis.height; ++y)
+        if (y % k != 0)
+            std::fill(vis.prim.begin() + size_t(y) * vis.width,
+                      vis.prim.begin() + size_t(y + 1) * vis.width, VisibilityBuffer::kMiss);
+    return vis;
+}
 
 std::shared_ptr<Scene> load(const std::string& path) {
     SceneLoadOptions opts;
@@ -35,7 +47,7 @@ void register_frame(const std::string& name, const std::string& path) {
         // SPEC §3.3 does not define, so the check shades its exact form; the timed run is what
         // `clshade render` runs.
         impl->check = [scene] {
-            VisibilityBuffer vis = rasterize(*scene);
+            VisibilityBuffer vis = every_kth_row(rasterize(*scene), kRowStep);
             ShadedImage k = has_fast_environment(*scene)
                                 ? shader().shade(with_exact_environment(*scene), vis)
                                 : shader().shade(*scene, vis);
@@ -50,20 +62,22 @@ void register_frame(const std::string& name, const std::string& path) {
                           {"lights", double(scene->lights.size())}};
         return impl;
     });
+    // reference: reference::shade alone (the raster is done before), one thread, every
+    // kRowStep-th row; items = the pixels of those rows.
     register_checked(name, "reference", [path, pixels] {
         auto scene = load(path);
+        auto vis = std::make_shared<VisibilityBuffer>(every_kth_row(rasterize(*scene), kRowStep));
         auto impl = std::make_shared<CheckedImpl>();
-        impl->run = [scene] {
-            reference::Image img = reference::shade(*scene, rasterize(*scene), 1);
+        impl->run = [scene, vis] {
+            reference::Image img = reference::shade(*scene, *vis, 1);
             benchmark::DoNotOptimize(img.rgb.data());
         };
-        impl->check = [scene] {  // one thread gives what all threads give, bit for bit
-            VisibilityBuffer vis = rasterize(*scene);
-            return reference::shade(*scene, vis, 1).rgb == reference::shade(*scene, vis).rgb
+        impl->check = [scene, vis] {  // one thread gives what all threads give, bit for bit
+            return reference::shade(*scene, *vis, 1).rgb == reference::shade(*scene, *vis).rgb
                        ? std::string()
                        : std::string("reference is not deterministic");
         };
-        impl->items = pixels;
+        impl->items = pixels / kRowStep;
         return impl;
     });
 }

@@ -2,15 +2,17 @@
 // minded C++ programmer would, with the same algebra the kernel uses where it is plain algebra:
 // N·(vL + V) as N·vL + N·V, R·V as 2(N·vL)(N·V) − V·vL, Kd and Ks applied once per pixel after the
 // light sums, lights read as loop-invariant scalars. What it does not have is the kernel's
-// contract-sized pow: it calls the library's powf, which -ffast-math and `omp simd` let GCC vectorise through
-// glibc's libmvec (_ZGVeN16vv_powf). The C names matter: GCC 12 finds libmvec's SIMD clones
-// through <math.h>'s powf/sqrtf declarations, not through std::pow(float, float), whose loops
-// stay scalar.
+// contract-sized pow: it calls the library's expf and logf, which -ffast-math and `omp simd` let
+// GCC vectorise through glibc's libmvec (_ZGVeN16v_expf, _ZGVeN16v_logf). The C names matter:
+// GCC 12 finds libmvec's SIMD clones through <math.h>'s declarations, not through std::exp or
+// std::log(float), whose loops stay scalar.
 #include "bench/peer_omp.h"
 
 #include <math.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 
 #include <omp.h>
 
@@ -30,7 +32,29 @@ struct Block {
 };
 
 // S for one pixel: Blinn-Phong max(0,N·H)^Ns or Phong max(0,R·V)^Ns, 0 where N·vL ≤ 0.
-template <bool kPhong>
+// x^n for x in (0, 1] as exp2(n·log2 x) with short polynomials, written for this peer from the
+// same idea the kernel uses (a log2/exp2 pair sized to the 1e-3 contract): the peer_omp_fastpow
+// variant, to show what the library's expf/logf cost the C++ version.
+inline float poly_pow(float x, float n) {
+    std::int32_t bits;
+    std::memcpy(&bits, &x, 4);
+    std::int32_t e = (bits - 0x3f3504f3) >> 23;  // x = 2^e·m, m in [√½, √2)
+    std::int32_t mbits = bits - (e << 23);
+    float m;
+    std::memcpy(&m, &mbits, 4);
+    float t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
+    float log2x = float(e) + t * (2.8853900818f + t2 * (0.9617966939f + t2 * 0.5770780164f));
+    float y = fmaxf(n * log2x, -126.0f);
+    float k = nearbyintf(y);
+    float f = (y - k) * 0.6931471806f;
+    float p = 1.0f + f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
+    std::int32_t sbits = (std::int32_t(k) + 127) << 23;
+    float scale;
+    std::memcpy(&scale, &sbits, 4);
+    return p * scale;
+}
+
+template <bool kPhong, bool kPolyPow>
 inline float specular(float NoL, float NoV, float VoL, float HoH, float Ns) {
     float c;
     if (kPhong) {
@@ -38,11 +62,15 @@ inline float specular(float NoL, float NoV, float VoL, float HoH, float Ns) {
     } else {
         c = (NoL + NoV) / sqrtf(fmaxf(HoH, 1e-30f));  // N·H, H = vL + V
     }
-    float S = powf(fmaxf(c, 0.0f), Ns);
+    // x^Ns as expf(Ns·logf(x)) with the argument kept off the special cases: libmvec's
+    // vectorised powf hands every lane whose result underflows (most of them at Ns = 1000) or
+    // whose base is 0 to the scalar powf, which ran this peer at 170 M evaluations/s.
+    float S = kPolyPow ? poly_pow(fmaxf(c, 1e-30f), Ns)
+                       : expf(fmaxf(Ns * logf(fmaxf(c, 1e-30f)), -87.0f));
     return NoL > 0.0f && c > 0.0f ? S : 0.0f;
 }
 
-template <bool kPhong>
+template <bool kPhong, bool kPolyPow>
 void shade_block(Block& b, int n, const PeerLights& L) {
     // Local restrict copies: through `b`, a store to b.dr[i] could change b.Px itself as far
     // as GCC knows, and the loops would not vectorise.
@@ -70,7 +98,7 @@ void shade_block(Block& b, int n, const PeerLights& L) {
                 att *= fminf(fmaxf(1.0f - r2 * r2, 0.0f), 1.0f);
             }
             float ad = att * fmaxf(NoL, 0.0f);
-            float as = att * specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            float as = att * specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
             dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
             sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
         }
@@ -99,7 +127,7 @@ void shade_block(Block& b, int n, const PeerLights& L) {
             float d2 = delta * delta;
             att *= d2 * d2;
             float ad = att * fmaxf(NoL, 0.0f);
-            float as = att * specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            float as = att * specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
             dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
             sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
         }
@@ -114,7 +142,7 @@ void shade_block(Block& b, int n, const PeerLights& L) {
             float hx = x + Vx[i], hy = y + Vy[i], hz = z + Vz[i];
             float HoH = hx * hx + hy * hy + hz * hz;
             float ad = fmaxf(NoL, 0.0f);
-            float as = specular<kPhong>(NoL, NoV[i], VoL, HoH, Ns[i]);
+            float as = specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
             dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
             sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
         }
@@ -124,7 +152,7 @@ void shade_block(Block& b, int n, const PeerLights& L) {
 }  // namespace
 
 void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLights& lights,
-                    float* out, int threads) {
+                    float* out, int threads, bool poly_pow) {
     const long blocks = static_cast<long>((count + kBlock - 1) / kBlock);
     if (threads <= 0) threads = omp_get_num_procs();
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -142,8 +170,13 @@ void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLight
             b.NoV[i] = b.Nx[i] * b.Vx[i] + b.Ny[i] * b.Vy[i] + b.Nz[i] * b.Vz[i];
             b.dr[i] = b.dg[i] = b.db[i] = b.sr[i] = b.sg[i] = b.sb[i] = 0.0f;
         }
-        if (lights.phong) shade_block<true>(b, n, lights);
-        else shade_block<false>(b, n, lights);
+        if (lights.phong) {
+            if (poly_pow) shade_block<true, true>(b, n, lights);
+            else shade_block<true, false>(b, n, lights);
+        } else {
+            if (poly_pow) shade_block<false, true>(b, n, lights);
+            else shade_block<false, false>(b, n, lights);
+        }
         const float *Kdr = plane(CLS_PLANE_KDR), *Kdg = plane(CLS_PLANE_KDG),
                     *Kdb = plane(CLS_PLANE_KDB), *Ksr = plane(CLS_PLANE_KSR),
                     *Ksg = plane(CLS_PLANE_KSG), *Ksb = plane(CLS_PLANE_KSB),
