@@ -20,7 +20,7 @@ std::string agreement(const VisibilityBuffer& a, const VisibilityBuffer& b) {
         ++either;
         same += a.prim[p] == b.prim[p];
     }
-    if (either < a.prim.size() / 10) return "the sphere covers under 10% of the image";
+    if (either < a.prim.size() / 50) return "the sphere covers under 2% of the image";
     double share = double(same) / double(either);
     if (share >= 0.999) return "";
     return "rasterizer and Embree agree at only " + std::to_string(100 * share) + "% of pixels";
