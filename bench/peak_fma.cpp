@@ -2,6 +2,7 @@
 // every core runs independent chains of 16-lane fused multiply-adds that never leave registers.
 // Compiled with -O3 -march=native (bench/CMakeLists.txt).
 #include <immintrin.h>
+#include <cstring>
 #include <omp.h>
 
 #include "bench/bench_common.h"
@@ -18,13 +19,11 @@ float fma_loop(float seed) {
     constexpr int lanes = 16;
 #define CLS_FMA(a, b, c) _mm512_fmadd_ps(a, b, c)
 #define CLS_SET1(x) _mm512_set1_ps(x)
-#define CLS_SUM(v) _mm512_reduce_add_ps(v)
 #else
     using V = __m256;
     constexpr int lanes = 8;
 #define CLS_FMA(a, b, c) _mm256_fmadd_ps(a, b, c)
 #define CLS_SET1(x) _mm256_set1_ps(x)
-#define CLS_SUM(v) (v)[0]
 #endif
     (void)lanes;
     V acc[kChains];
@@ -33,7 +32,11 @@ float fma_loop(float seed) {
     for (long s = 0; s < kSteps; ++s)
         for (int i = 0; i < kChains; ++i) acc[i] = CLS_FMA(acc[i], a, b);
     float sum = 0;
-    for (int i = 0; i < kChains; ++i) sum += CLS_SUM(acc[i]);
+    for (int i = 0; i < kChains; ++i) {
+        alignas(64) float lane[sizeof(V) / sizeof(float)];
+        std::memcpy(lane, &acc[i], sizeof lane);
+        for (float x : lane) sum += x;
+    }
     return sum;
 }
 
