@@ -24,8 +24,8 @@ double texel_solid_angle(int j, int W, int H) {
 double luminance(const float* L) { return 0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2]; }
 
 ClsDirectionalLight directional(const glm::dvec3& to_light, const glm::dvec3& E) {
-    return {f4(float(to_light.x), float(to_light.y), float(to_light.z), 0),
-            f4(float(E.x), float(E.y), float(E.z), 0)};
+    return directional_light(to_light.x, to_light.y, to_light.z, float(E.x), float(E.y),
+                             float(E.z));
 }
 
 // A median-cut region: texel columns [x0, x1), rows [y0, y1).

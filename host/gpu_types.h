@@ -9,9 +9,9 @@ namespace clshade {
 static_assert(sizeof(cl_float4) == 16, "cl_float4 must be 16 bytes");
 static_assert(sizeof(ClsPointLight) == 32, "ClsPointLight layout changed");
 static_assert(sizeof(ClsSpotLight) == 48, "ClsSpotLight layout changed");
-static_assert(sizeof(ClsDirectionalLight) == 32, "ClsDirectionalLight layout changed");
+static_assert(sizeof(ClsDirectionalLight) == 48, "ClsDirectionalLight layout changed");
 static_assert(sizeof(ClsMaterial) == 64, "ClsMaterial layout changed");
-static_assert(sizeof(ClsCamera) == 64, "ClsCamera layout changed");
+static_assert(sizeof(ClsCamera) == 128, "ClsCamera layout changed");
 static_assert(sizeof(ClsSceneConstants) == 16, "ClsSceneConstants layout changed");
 static_assert(alignof(ClsSpotLight) == 16, "light structs must be float4-aligned");
 
@@ -22,6 +22,22 @@ inline cl_float4 f4(float x, float y, float z, float w) {
     v.s[2] = z;
     v.s[3] = w;
     return v;
+}
+
+// A double 3-vector (or 4-vector) as a float4 and the float4 of its residuals (value − float),
+// for the kernels' double-precision decisions (kernels/clshade_types.h).
+inline cl_float4 f4_hi(double x, double y, double z, double w = 0) {
+    return f4(float(x), float(y), float(z), float(w));
+}
+inline cl_float4 f4_lo(double x, double y, double z, double w = 0) {
+    return f4(float(x - double(float(x))), float(y - double(float(y))), float(z - double(float(z))),
+              float(w - double(float(w))));
+}
+
+// A directional light toward unit vL (double) with radiance E.
+inline ClsDirectionalLight directional_light(double vx, double vy, double vz, float r, float g,
+                                             float b) {
+    return {f4_hi(vx, vy, vz), f4(r, g, b, 0), f4_lo(vx, vy, vz)};
 }
 
 }  // namespace clshade

@@ -60,9 +60,9 @@ PackedLights pack_lights(const Scene& scene) {
                 break;
             }
             case LightType::Directional: {
-                glm::vec3 to_light = -glm::normalize(l.direction);
-                out.directionals.push_back({f4(to_light.x, to_light.y, to_light.z, 0),
-                                            f4(l.intensity.x, l.intensity.y, l.intensity.z, 0)});
+                glm::dvec3 to_light = -glm::normalize(glm::dvec3(l.direction));  // in double: the
+                out.directionals.push_back(directional_light(  // kernel's sign test uses the residual
+                    to_light.x, to_light.y, to_light.z, l.intensity.x, l.intensity.y, l.intensity.z));
                 break;
             }
             case LightType::Environment:  // texels (or median-cut regions) -> directionals
@@ -80,11 +80,16 @@ KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtim
     local_ = layout.local ? layout.local : rt_.is_cpu() ? 8 : 64;
     if (lanes_ != 1 && lanes_ != 4 && lanes_ != 8 && lanes_ != 16)
         throw std::invalid_argument("KernelShader: lanes must be 1, 4, 8 or 16");
+    // Doubles, where the device has them, for the decisions the model makes discontinuous
+    // (kernels/simd.h, CLS_FP64); a device without them decides in float.
+    const std::string ext = rt_.device().device.getInfo<CL_DEVICE_EXTENSIONS>();
+    fp64_ = layout.fp64 && ext.find("cl_khr_fp64") != std::string::npos;
 }
 
 cl::Program& KernelShader::program(SpecularModel model) {
     std::string options = "-DCLS_W=" + std::to_string(lanes_);
     if (model == SpecularModel::Phong) options += " -DCLS_SPECULAR_PHONG";
+    if (fp64_) options += " -DCLS_FP64";
     return rt_.program(kProgramFiles, options);
 }
 
@@ -171,10 +176,14 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
     }
     CameraFrame cf = make_camera_frame(scene.camera);
     ClsCamera cam;
-    cam.eye = f4(float(cf.eye.x), float(cf.eye.y), float(cf.eye.z), float(vis.width));
-    cam.forward = f4(float(cf.forward.x), float(cf.forward.y), float(cf.forward.z), float(vis.height));
-    cam.right = f4(float(cf.right.x), float(cf.right.y), float(cf.right.z), float(cf.tan_half_x));
-    cam.up = f4(float(cf.up.x), float(cf.up.y), float(cf.up.z), float(cf.tan_half_y));
+    cam.eye = f4_hi(cf.eye.x, cf.eye.y, cf.eye.z, vis.width);
+    cam.forward = f4_hi(cf.forward.x, cf.forward.y, cf.forward.z, vis.height);
+    cam.right = f4_hi(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
+    cam.up = f4_hi(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
+    cam.eye_lo = f4_lo(cf.eye.x, cf.eye.y, cf.eye.z);
+    cam.forward_lo = f4_lo(cf.forward.x, cf.forward.y, cf.forward.z);
+    cam.right_lo = f4_lo(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
+    cam.up_lo = f4_lo(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
     ClsSceneConstants constants;
     constants.ambient = f4(scene.ambient.x, scene.ambient.y, scene.ambient.z, 0);
 

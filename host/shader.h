@@ -38,6 +38,7 @@ struct ShadedImage {
 struct ShaderLayout {
     int lanes = 0;     // 1, 4, 8 or 16 (CLS_W)
     size_t local = 0;  // work-group size of the shade kernel
+    bool fp64 = true;  // use doubles for the discontinuous decisions where the device has them
 };
 
 class KernelShader {
@@ -49,6 +50,7 @@ public:
 
     // The lane width and work-group size used on this device.
     int lanes() const { return lanes_; }
+    bool uses_fp64() const { return fp64_; }
     size_t local_size() const { return local_; }
 
     // Points are padded to a multiple of this (lanes × work-group size).
@@ -75,6 +77,7 @@ private:
     ClRuntime& rt_;
     int lanes_;
     size_t local_;
+    bool fp64_ = false;
 };
 
 }  // namespace clshade

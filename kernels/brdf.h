@@ -39,26 +39,27 @@ inline floatW spec_pow(floatW x0, floatW n) {
 inline floatW diffuse_term(floatW NoL) { return fmax(NoL, 0.0f); }
 
 /* Both specular terms take the dot products the caller has anyway (N·V is per pixel, outside
- * the light loop) plus V and vL. */
+ * the light loop) plus V and vL, and `lit`: the lanes where N·vL > 0 (decided by the caller,
+ * kernels/shade.cl, lit_toward_*). */
 
 /* Blinn-Phong: S = max(0, N·vH)^Ns, vH = normalize(vL + V); S = 0 where N·vL ≤ 0.
  * N·(vL + V) = N·vL + N·V saves a dot product. |vL + V|² is summed from the vector itself, not
  * as 2 + 2·V·vL: near the highlight, where Ns = 1000 amplifies every error of N·vH a
  * thousandfold, the ratio of two separately rounded scalars lost validation on the benchmark's
  * spot case (rel 1.3e-3) while the vector form keeps N·vH's error second order. */
-inline floatW blinn_phong_specular(float3W V, float3W vL, floatW NoL, floatW NoV, floatW VoL,
-                                   floatW Ns) {
+inline floatW blinn_phong_specular(float3W V, float3W vL, floatW NoL, intW lit, floatW NoV,
+                                   floatW VoL, floatW Ns) {
     float3W H = {vL.x + V.x, vL.y + V.y, vL.z + V.z};
     floatW NoH = (NoL + NoV) * rsqrtW(fmax(dot3W(H, H), 1e-30f));
-    return select((floatW)0.0f, spec_pow(NoH, Ns), NoL > 0.0f);
+    return select((floatW)0.0f, spec_pow(NoH, Ns), lit);
 }
 
 /* Phong: S = max(0, vR·V)^Ns, vR = 2(N·vL)N − vL, so vR·V = 2(N·vL)(N·V) − V·vL;
  * S = 0 where N·vL ≤ 0. */
-inline floatW phong_specular(float3W V, float3W vL, floatW NoL, floatW NoV, floatW VoL,
+inline floatW phong_specular(float3W V, float3W vL, floatW NoL, intW lit, floatW NoV, floatW VoL,
                              floatW Ns) {
     floatW RoV = 2.0f * NoL * NoV - VoL;
-    return select((floatW)0.0f, spec_pow(RoV, Ns), NoL > 0.0f);
+    return select((floatW)0.0f, spec_pow(RoV, Ns), lit);
 }
 
 #ifdef CLS_SPECULAR_PHONG

@@ -32,8 +32,9 @@ typedef struct {
 
 /* A directional light: vL and E are the same at every surface point. */
 typedef struct {
-    CLS_FLOAT4 to_light;  /* xyz: vL = −normalize(direction); w: unused (0) */
-    CLS_FLOAT4 radiance;  /* xyz: E (RGB); w: unused (0) */
+    CLS_FLOAT4 to_light;     /* xyz: vL = −normalize(direction), rounded to float; w: unused (0) */
+    CLS_FLOAT4 radiance;     /* xyz: E (RGB); w: unused (0) */
+    CLS_FLOAT4 to_light_lo;  /* xyz: vL − to_light (the double-precision residual); w: unused */
 } ClsDirectionalLight;
 
 /* A material, as the resolve kernel needs it (SPEC §3.1, §3.2). */
@@ -51,6 +52,9 @@ typedef struct {
     CLS_FLOAT4 forward;  /* xyz: unit view direction; w: image height (as float) */
     CLS_FLOAT4 right;    /* xyz: unit right; w: tan(fov_x / 2) */
     CLS_FLOAT4 up;       /* xyz: unit up; w: tan(fov_y / 2) */
+    /* The double-precision residuals (value − its float) of the four above, xyz and w: with
+     * them a device with doubles rebuilds the host's double camera frame to ~1e-14. */
+    CLS_FLOAT4 eye_lo, forward_lo, right_lo, up_lo;
 } ClsCamera;
 
 /* The shading inputs of one scene, uniform over every pixel. */
@@ -83,6 +87,15 @@ typedef struct {
 #define CLS_PLANE_KAR 20   /* Ka, for the AOVs */
 #define CLS_PLANE_KAG 21
 #define CLS_PLANE_KAB 22
-#define CLS_PLANE_COUNT 23
+/* The double-precision residuals of P and N (value − its float), written where the device has
+ * doubles, else 0. The shade kernel reads them only to decide the sign of N·vL in the rare lanes
+ * where the float product is within rounding of 0 (kernels/shade.cl, lit_toward_*). */
+#define CLS_PLANE_PX_LO 23
+#define CLS_PLANE_PY_LO 24
+#define CLS_PLANE_PZ_LO 25
+#define CLS_PLANE_NX_LO 26
+#define CLS_PLANE_NY_LO 27
+#define CLS_PLANE_NZ_LO 28
+#define CLS_PLANE_COUNT 29
 
 #endif /* CLSHADE_TYPES_H */

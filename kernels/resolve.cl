@@ -6,7 +6,32 @@
  * N toward the eye, and looks up the material. The shade kernel then needs nothing but planes.
  */
 
-inline float3 load3(__global const float* a, uint i) { return vload3(i, a); }
+/* The geometry is computed in double where the device has doubles (CLS_FP64), else in float:
+ * P, N and the two-sided flip then come out as the double-precision reference has them, and
+ * the G-buffer keeps the residuals (value − float) for the shade kernel's sign decisions. */
+#ifdef CLS_FP64
+typedef double real;
+typedef double3 real3;
+#define convert_real3 convert_double3
+#define REAL(hi, lo) ((double)(hi) + (double)(lo))
+#else
+typedef float real;
+typedef float3 real3;
+#define convert_real3 convert_float3
+#define REAL(hi, lo) (hi)
+#endif
+
+inline real3 load3(__global const float* a, uint i) { return convert_real3(vload3(i, a)); }
+inline real3 real3_of(float4 hi, float4 lo) {
+    return (real3)(REAL(hi.x, lo.x), REAL(hi.y, lo.y), REAL(hi.z, lo.z));
+}
+
+/* Writes a real as its float and, for doubles, the residual (the value − that float). */
+inline void store_split(__global float* g, uint stride, int hi_plane, int lo_plane, real v) {
+    float hi = (float)v;
+    g[hi_plane * stride] = hi;
+    g[lo_plane * stride] = (float)(v - (real)hi);
+}
 
 __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x) per point */
                       __global const uint* prims,      /* triangle index per point */
@@ -21,48 +46,50 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
     if (i >= count) return;
     uint pixel = pixels[i];
     uint width = (uint)camera.eye.w;
-    float px = (float)(pixel % width) + 0.5f;
-    float py = (float)(pixel / width) + 0.5f;
-    float sx = (px / camera.eye.w * 2.0f - 1.0f) * camera.right.w;
-    float sy = (1.0f - py / camera.forward.w * 2.0f) * camera.up.w;
-    float3 eye = camera.eye.xyz;
-    float3 dir = normalize(camera.forward.xyz + sx * camera.right.xyz + sy * camera.up.xyz);
+    real px = (real)(pixel % width) + 0.5;
+    real py = (real)(pixel / width) + 0.5;
+    real sx = (px / (real)camera.eye.w * 2.0 - 1.0) * REAL(camera.right.w, camera.right_lo.w);
+    real sy = (1.0 - py / (real)camera.forward.w * 2.0) * REAL(camera.up.w, camera.up_lo.w);
+    real3 eye = real3_of(camera.eye, camera.eye_lo);
+    real3 dir = normalize(real3_of(camera.forward, camera.forward_lo) +
+                          sx * real3_of(camera.right, camera.right_lo) +
+                          sy * real3_of(camera.up, camera.up_lo));
 
     __global const uint* tri = triangles + 7 * prims[i];
-    float3 p0 = load3(positions, tri[0]);
-    float3 p1 = load3(positions, tri[1]);
-    float3 p2 = load3(positions, tri[2]);
-    float3 e1 = p1 - p0, e2 = p2 - p0;
+    real3 p0 = load3(positions, tri[0]);
+    real3 p1 = load3(positions, tri[1]);
+    real3 p2 = load3(positions, tri[2]);
+    real3 e1 = p1 - p0, e2 = p2 - p0;
 
     /* Möller–Trumbore: P = eye + t·dir = (1−b1−b2)·p0 + b1·p1 + b2·p2 */
-    float3 pvec = cross(dir, e2);
-    float det = dot(e1, pvec);
-    float3 tvec = eye - p0;
-    float3 qvec = cross(tvec, e1);
-    float inv_det = 1.0f / det;
-    float b1 = dot(tvec, pvec) * inv_det;
-    float b2 = dot(dir, qvec) * inv_det;
-    float t = dot(e2, qvec) * inv_det;
+    real3 pvec = cross(dir, e2);
+    real det = dot(e1, pvec);
+    real3 tvec = eye - p0;
+    real3 qvec = cross(tvec, e1);
+    real inv_det = 1.0 / det;
+    real b1 = dot(tvec, pvec) * inv_det;
+    real b2 = dot(dir, qvec) * inv_det;
+    real t = dot(e2, qvec) * inv_det;
     /* The rasterizer snaps vertices to 1/4096 pixel, so at grazing angles a covered centre's exact
      * ray may pass just outside the face: keep the plane intersection, barycentrics unclamped
      * (P stays on the ray). A ray parallel to the plane (|cos| < 1e-6), a hit behind the eye or
      * a degenerate face takes the centroid. docs/design.md, "Surface point". */
-    float area2 = length(cross(e1, e2));
-    if (!(fabs(det) > 1e-6f * area2) || !(t > 0.0f) || !isfinite(b1) || !isfinite(b2)) {
-        b1 = b2 = 1.0f / 3.0f;
+    real area2 = length(cross(e1, e2));
+    if (!(fabs(det) > 1e-6 * area2) || !(t > 0.0) || !isfinite(b1) || !isfinite(b2)) {
+        b1 = b2 = 1.0 / 3.0;
     }
-    float b0 = 1.0f - b1 - b2;
-    float3 P = b0 * p0 + b1 * p1 + b2 * p2;
+    real b0 = 1.0 - b1 - b2;
+    real3 P = b0 * p0 + b1 * p1 + b2 * p2;
 
-    float3 N;
+    real3 N;
     if (tri[3] == 0xFFFFFFFFu) {
         N = cross(e1, e2);
     } else {
         N = b0 * load3(normals, tri[3]) + b1 * load3(normals, tri[4]) + b2 * load3(normals, tri[5]);
     }
     N = normalize(N);
-    float3 V = normalize(eye - P);
-    if (dot(N, V) < 0.0f) N = -N; /* two-sided shading */
+    real3 V = normalize(eye - P);
+    if (dot(N, V) < 0.0) N = -N; /* two-sided shading */
 
     ClsMaterial m = materials[tri[6]];
     float illum = m.Kd.w;
@@ -70,15 +97,15 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
     float3 base = m.Ka.xyz * constants.ambient.xyz + m.Ke.xyz;
 
     __global float* g = gbuf + i;
-    g[CLS_PLANE_PX * stride] = P.x;
-    g[CLS_PLANE_PY * stride] = P.y;
-    g[CLS_PLANE_PZ * stride] = P.z;
-    g[CLS_PLANE_NX * stride] = N.x;
-    g[CLS_PLANE_NY * stride] = N.y;
-    g[CLS_PLANE_NZ * stride] = N.z;
-    g[CLS_PLANE_VX * stride] = V.x;
-    g[CLS_PLANE_VY * stride] = V.y;
-    g[CLS_PLANE_VZ * stride] = V.z;
+    store_split(g, stride, CLS_PLANE_PX, CLS_PLANE_PX_LO, P.x);
+    store_split(g, stride, CLS_PLANE_PY, CLS_PLANE_PY_LO, P.y);
+    store_split(g, stride, CLS_PLANE_PZ, CLS_PLANE_PZ_LO, P.z);
+    store_split(g, stride, CLS_PLANE_NX, CLS_PLANE_NX_LO, N.x);
+    store_split(g, stride, CLS_PLANE_NY, CLS_PLANE_NY_LO, N.y);
+    store_split(g, stride, CLS_PLANE_NZ, CLS_PLANE_NZ_LO, N.z);
+    g[CLS_PLANE_VX * stride] = (float)V.x;
+    g[CLS_PLANE_VY * stride] = (float)V.y;
+    g[CLS_PLANE_VZ * stride] = (float)V.z;
     g[CLS_PLANE_KDR * stride] = m.Kd.x;
     g[CLS_PLANE_KDG * stride] = m.Kd.y;
     g[CLS_PLANE_KDB * stride] = m.Kd.z;

@@ -2,7 +2,8 @@
  *
  * Each work-item shades CLS_W consecutive G-buffer points held in vectors; every light is
  * uniform across the lanes and is read once per work-item. L = Ka∘Ia + Ke + Σ E∘(Kd·max(0,N·vL)
- * + Ks·S), or Kd for illum 0, computed as base + Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. The point count is padded by the host to a multiple of CLS_W.
+ * + Ks·S), or Kd for illum 0, computed as base + Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. The point count
+ * is padded by the host to a multiple of CLS_W.
  */
 
 /* Per-pixel sums over the lights: Σ E·max(0,N·vL) and Σ E·S, RGB. Kd and Ks are the same for
@@ -11,13 +12,61 @@ typedef struct {
     float3W diffuse, specular;
 } LightSums;
 
-/* Adds one light's E·max(0,N·vL) and E·S, E = attenuation · colour (colour uniform). */
-inline void add_light(LightSums* sum, Incident in, float4 colour, float3W N, float3W V,
-                      floatW NoV, floatW Ns) {
-    floatW NoL = dot3W(N, in.vL);
+/* Which lanes have N·vL > 0. SPEC §3.2 sets S = 0 wherever N·vL ≤ 0, so L jumps there (by
+ * E·Ks·S, which need not be small) while every other term is continuous. Within float rounding
+ * of 0 (|N·vL| < 1e-5: N, P and vL each carry ~1e-7 of error) the float product can take the
+ * other sign than the double-precision reference; on a device with doubles those lanes — a few
+ * in a million — are decided again in double from the G-buffer's residual planes, so the jump
+ * falls where the reference puts it. Elsewhere the float sign is the answer. */
+#define CLS_SIGN_BAND 1e-5f
+
+#ifdef CLS_FP64
+typedef struct {
+    doubleW x, y, z;
+} double3W;
+
+/* hi + lo of a 3-vector held in planes (hi, hi+1, hi+2) and (lo, lo+1, lo+2). */
+inline double3W load_precise(__global const float* gbuf, uint stride, uint g, int hi, int lo) {
+    double3W v;
+    v.x = convert_doubleW(vloadW(g, gbuf + hi * stride)) +
+          convert_doubleW(vloadW(g, gbuf + lo * stride));
+    v.y = convert_doubleW(vloadW(g, gbuf + (hi + 1) * stride)) +
+          convert_doubleW(vloadW(g, gbuf + (lo + 1) * stride));
+    v.z = convert_doubleW(vloadW(g, gbuf + (hi + 2) * stride)) +
+          convert_doubleW(vloadW(g, gbuf + (lo + 2) * stride));
+    return v;
+}
+#endif
+
+#ifdef CLS_FP64
+/* The double-precision sign of N·(P_L − P) for point and spot lights, per lane. */
+inline intW lit_toward_point(float4 light_position, __global const float* gbuf, uint stride,
+                             uint g) {
+    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
+    double3W P = load_precise(gbuf, stride, g, CLS_PLANE_PX, CLS_PLANE_PX_LO);
+    return positiveW(N.x * ((double)light_position.x - P.x) +
+                     N.y * ((double)light_position.y - P.y) +
+                     N.z * ((double)light_position.z - P.z));
+}
+
+/* The double-precision sign of N·vL for directional lights (and environment texels),
+ * vL = to_light + to_light_lo. */
+inline intW lit_toward_direction(ClsDirectionalLight light, __global const float* gbuf,
+                                 uint stride, uint g) {
+    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
+    return positiveW(N.x * ((double)light.to_light.x + (double)light.to_light_lo.x) +
+                     N.y * ((double)light.to_light.y + (double)light.to_light_lo.y) +
+                     N.z * ((double)light.to_light.z + (double)light.to_light_lo.z));
+}
+#endif
+
+/* Adds one light's E·max(0,N·vL) and E·S, E = attenuation · colour (colour uniform); `lit` holds
+ * the lanes taken as N·vL > 0 (the float sign; correct_sign fixes the rare lane it gets wrong). */
+inline void add_light(LightSums* sum, Incident in, floatW NoL, intW lit, float4 colour,
+                      float3W V, floatW NoV, floatW Ns) {
     floatW VoL = dot3W(V, in.vL);
     floatW d = in.attenuation * diffuse_term(NoL);
-    floatW s = in.attenuation * specular_term(V, in.vL, NoL, NoV, VoL, Ns);
+    floatW s = in.attenuation * specular_term(V, in.vL, NoL, lit, NoV, VoL, Ns);
     sum->diffuse.x += d * colour.x;
     sum->diffuse.y += d * colour.y;
     sum->diffuse.z += d * colour.z;
@@ -25,6 +74,23 @@ inline void add_light(LightSums* sum, Incident in, float4 colour, float3W N, flo
     sum->specular.y += s * colour.y;
     sum->specular.z += s * colour.z;
 }
+
+#ifdef CLS_FP64
+/* For the `near` lanes whose double-precision sign `lit` differs from the float one (NoL > 0),
+ * adds (now lit) or removes (now unlit) the light's E·S that add_light did or did not add. */
+inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, intW lit,
+                         float4 colour, float3W V, floatW NoV, floatW Ns) {
+    intW float_lit = NoL > 0.0f;
+    intW flip = near & (lit ^ float_lit);
+    if (!anyW(flip)) return;
+    floatW VoL = dot3W(V, in.vL);
+    floatW S = in.attenuation * specular_term(V, in.vL, NoL, flip, NoV, VoL, Ns); /* 0 off flip */
+    floatW s = select(-S, S, lit);
+    sum->specular.x += s * colour.x;
+    sum->specular.y += s * colour.y;
+    sum->specular.z += s * colour.z;
+}
+#endif
 
 __kernel void shade(__global const float* gbuf, uint stride,
                     __global const ClsPointLight* points, uint point_count,
@@ -44,19 +110,64 @@ __kernel void shade(__global const float* gbuf, uint stride,
     LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
                      {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
 
+    intW near_any = (intW)0; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
     for (uint l = 0; l < point_count; ++l) {
         ClsPointLight light = points[l];
-        add_light(&sum, point_incident(light.position_inv_range, P), light.intensity, N, V, NoV,
-                  Ns);
+        Incident in = point_incident(light.position_inv_range, P);
+        floatW NoL = dot3W(N, in.vL);
+        near_any |= fabs(NoL) < CLS_SIGN_BAND;
+        add_light(&sum, in, NoL, NoL > 0.0f, light.intensity, V, NoV, Ns);
     }
     for (uint l = 0; l < spot_count; ++l) {
         ClsSpotLight light = spots[l];
-        add_light(&sum, spot_incident(light, P), light.intensity, N, V, NoV, Ns);
+        Incident in = spot_incident(light, P);
+        floatW NoL = dot3W(N, in.vL);
+        near_any |= fabs(NoL) < CLS_SIGN_BAND;
+        add_light(&sum, in, NoL, NoL > 0.0f, light.intensity, V, NoV, Ns);
     }
     for (uint l = 0; l < directional_count; ++l) {
         ClsDirectionalLight light = directionals[l];
-        add_light(&sum, directional_incident(light), light.radiance, N, V, NoV, Ns);
+        Incident in = directional_incident(light);
+        floatW NoL = dot3W(N, in.vL);
+        near_any |= fabs(NoL) < CLS_SIGN_BAND;
+        add_light(&sum, in, NoL, NoL > 0.0f, light.radiance, V, NoV, Ns);
     }
+#ifdef CLS_FP64
+    /* Rare (a work-item whose lanes came within rounding of a terminator): go over the lights
+     * again and, where the double sign of N·vL differs from the float one, move that light's
+     * E·S in or out of the sum. Kept out of the main loops, where a branch would cost 2×. */
+    if (anyW(near_any)) {
+        for (uint l = 0; l < point_count; ++l) {
+            ClsPointLight light = points[l];
+            Incident in = point_incident(light.position_inv_range, P);
+            floatW NoL = dot3W(N, in.vL);
+            intW near = fabs(NoL) < CLS_SIGN_BAND;
+            if (anyW(near))
+                correct_sign(&sum, in, NoL, near,
+                             lit_toward_point(light.position_inv_range, gbuf, stride, g),
+                             light.intensity, V, NoV, Ns);
+        }
+        for (uint l = 0; l < spot_count; ++l) {
+            ClsSpotLight light = spots[l];
+            Incident in = spot_incident(light, P);
+            floatW NoL = dot3W(N, in.vL);
+            intW near = fabs(NoL) < CLS_SIGN_BAND;
+            if (anyW(near))
+                correct_sign(&sum, in, NoL, near,
+                             lit_toward_point(light.position_inv_range, gbuf, stride, g),
+                             light.intensity, V, NoV, Ns);
+        }
+        for (uint l = 0; l < directional_count; ++l) {
+            ClsDirectionalLight light = directionals[l];
+            Incident in = directional_incident(light);
+            floatW NoL = dot3W(N, in.vL);
+            intW near = fabs(NoL) < CLS_SIGN_BAND;
+            if (anyW(near))
+                correct_sign(&sum, in, NoL, near, lit_toward_direction(light, gbuf, stride, g),
+                             light.radiance, V, NoV, Ns);
+        }
+    }
+#endif
 
     /* illum 0: L = Kd, no lighting; otherwise the light-independent base plus
      * Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. */

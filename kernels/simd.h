@@ -35,6 +35,30 @@ typedef CLS_CAT(int, CLS_W) intW;
 #error "CLS_W must be 1, 4, 8 or 16"
 #endif
 
+/* anyW(c): some lane of the comparison result c is true. (OpenCL's any() of a scalar tests its
+ * sign bit, and a scalar comparison gives 1, not −1.) */
+#if CLS_W == 1
+#define anyW(c) (c)
+#else
+#define anyW(c) any(c)
+#endif
+
+/* Doubles, where the device has them (the host passes -DCLS_FP64): used only for decisions that
+ * the SPEC's model makes discontinuous (the two-sided flip, S = 0 at N·vL ≤ 0), so that the
+ * kernels decide them as the double-precision reference does. */
+#ifdef CLS_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#if CLS_W == 1
+typedef double doubleW;
+#define convert_doubleW(x) convert_double(x)
+#define positiveW(x) ((x) > 0.0)
+#else
+typedef CLS_CAT(double, CLS_W) doubleW;
+#define convert_doubleW(x) CLS_CAT(convert_double, CLS_W)(x)
+#define positiveW(x) convert_intW((x) > 0.0) /* −1 / 0 per lane */
+#endif
+#endif
+
 /* Three lanes-wide floats: a W-wide bundle of 3-vectors, in SoA form. */
 typedef struct {
     floatW x, y, z;

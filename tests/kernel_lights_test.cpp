@@ -96,6 +96,36 @@ TEST(KernelSpecular, HighExponentStaysAccurate) {
     EXPECT_NEAR(L[0].x / expected, 1.0, 1e-4);
 }
 
+TEST(KernelSpecular, SignOfNoLWithinFloatRoundingIsDecidedInDouble) {
+    // S jumps at N·vL = 0 (SPEC §3.2). Here float(N)·vL is exactly 0 but N = float(N) + residual
+    // has N·vL = ±1e-9: the kernel must take the double's sign, as the reference does.
+    // vL = +Y, V = +X: N·H = (N·vL + N·V)/|vL + V| = 1/√2, so a lit lane gets Ks·E·0.70710678.
+    ASSERT_TRUE(testing::test_shader().uses_fp64()) << "PoCL's CPU device has doubles";
+    Scene s;
+    Light d;
+    d.type = LightType::Directional;
+    d.direction = {0, -1, 0};
+    d.intensity = glm::vec3(1.0f);
+    s.lights = {d};
+    GPoint p;
+    p.N = {1, 0, 0};
+    p.V = {1, 0, 0};
+    p.Ks = glm::vec3(1.0f);
+    p.Ns = 1;
+    GPoint above = p, below = p;
+    above.N_lo = {0, 1e-9f, 0};
+    below.N = {1, 1e-12f, 0};  // float N·vL = +1e-12 > 0, but with the residual it is < 0
+    below.N_lo = {0, -1e-9f, 0};
+    auto L = shade_points({above, below}, s);
+    EXPECT_NEAR(L[0].x, 0.70710678f, 1e-5f);
+    EXPECT_EQ(L[1].x, 0.0f);
+    // The same decision for a point light straight above (vL = +Y as well).
+    s.lights = {point_light({0, 1, 0}, 1)};
+    L = shade_points({above, below}, s);
+    EXPECT_NEAR(L[0].x, 0.70710678f, 1e-5f);
+    EXPECT_EQ(L[1].x, 0.0f);
+}
+
 Light spot_light() {
     Light l;
     l.type = LightType::Spot;

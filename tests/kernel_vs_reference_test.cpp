@@ -12,6 +12,7 @@
 #include "host/raster.h"
 #include "host/shader.h"
 #include "host/validate.h"
+#include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"
 #include "tests/support/meshes.h"
@@ -118,12 +119,15 @@ INSTANTIATE_TEST_SUITE_P(Seeds, KernelVsReference, ::testing::Range(1u, 13u));
 
 // The layout a GPU gets (one lane a work-item, 64-item groups) and the narrower vector widths,
 // run on PoCL: the same kernel source must be right whatever CLS_W the host picks.
+// A negative lane count stands for 16 lanes without doubles: the path of a device without
+// cl_khr_fp64, which decides the discontinuities in float.
 class KernelLayoutVsReference : public ::testing::TestWithParam<int> {};
 
 TEST_P(KernelLayoutVsReference, RandomScenesWithinRelTolerance) {
     ShaderLayout layout;
-    layout.lanes = GetParam();
-    layout.local = GetParam() == 1 ? 64 : 4;
+    layout.lanes = std::abs(GetParam());
+    layout.local = layout.lanes == 1 ? 64 : 4;
+    layout.fp64 = GetParam() > 0;
     KernelShader shader(testing::test_runtime(), layout);
     for (unsigned seed : {3u, 8u})
         for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
@@ -135,7 +139,19 @@ TEST_P(KernelLayoutVsReference, RandomScenesWithinRelTolerance) {
         }
 }
 
-INSTANTIATE_TEST_SUITE_P(Lanes, KernelLayoutVsReference, ::testing::Values(1, 4, 8));
+INSTANTIATE_TEST_SUITE_P(Lanes, KernelLayoutVsReference, ::testing::Values(1, 4, 8, -16));
+
+TEST(KernelVsReference, FullHdExampleHasNoTerminatorMismatch) {
+    // At 1920×1080 the lecture's spheres put pixels within float rounding of N·vL = 0, where S
+    // jumps; before the double-precision decisions one of them differed from the reference by
+    // 5.5%. Every pixel must now agree.
+    Scene s = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture_spheres.json",
+                         {1920, 1080});
+    VisibilityBuffer vis = rasterize(s);
+    ValidationMetrics m = compare_images(testing::test_shader().shade(s, vis), reference::shade(s, vis), 1e-3);
+    EXPECT_TRUE(m.pass) << "max rel " << m.max_rel_err << " at [" << m.worst_x << ", " << m.worst_y
+                        << "], " << m.failing_pixels << " failing pixels";
+}
 
 TEST(KernelVsReference, UncoveredPixelsShowTheBackground) {
     Scene s = random_scene(99, SpecularModel::BlinnPhong);

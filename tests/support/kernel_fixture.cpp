@@ -30,6 +30,8 @@ std::vector<glm::vec3> shade_points(const std::vector<GPoint>& points, const Sce
         g[CLS_PLANE_NS * stride + i] = p.Ns;
         set3(CLS_PLANE_BASER, p.base);
         g[CLS_PLANE_UNLIT * stride + i] = p.unlit ? 1.0f : 0.0f;
+        set3(CLS_PLANE_PX_LO, p.P_lo);
+        set3(CLS_PLANE_NX_LO, p.N_lo);
     }
     cl::Context& ctx = sh.runtime().context();
     cl::Buffer gbuf(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, g.size() * sizeof(float), g.data());

@@ -16,6 +16,7 @@ struct GPoint {
     float Ns = 1.0f;
     glm::vec3 base{0.0f};  // Ka∘Ia + Ke
     bool unlit = false;    // illum 0
+    glm::vec3 P_lo{0.0f}, N_lo{0.0f};  // double-precision residuals (CLS_PLANE_*_LO)
 };
 
 // The process-wide runtime on the default (PoCL CPU) device, created once.
