@@ -197,10 +197,10 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
         cl::Buffer b_nrm = upload_vector(ctx, normals);
         cl::Buffer b_tris = upload_vector(ctx, tris);
         cl::Buffer b_mats = upload_vector(ctx, mats);
-        // Zero-filled so that padding points shade to harmless zeros.
-        std::vector<float> zeros(CLS_PLANE_COUNT * stride, 0.0f);
-        cl::Buffer b_gbuf = make_buffer(ctx, CL_MEM_READ_WRITE, zeros.size() * sizeof(float),
-                                        zeros.data());
+        // Written whole by resolve: its points [count, stride) are the zeros that pad the
+        // shade kernel's last work-items, so the host neither fills nor uploads anything.
+        const size_t gbuf_floats = CLS_PLANE_COUNT * stride;
+        cl::Buffer b_gbuf(ctx, CL_MEM_READ_WRITE, gbuf_floats * sizeof(float));
         cl::Buffer b_out(ctx, CL_MEM_WRITE_ONLY, out_host.size() * sizeof(float));
 
         if (count > 0) {
@@ -216,13 +216,13 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
             resolve.setArg(8, constants);
             resolve.setArg(9, b_gbuf);
             resolve.setArg(10, static_cast<cl_uint>(stride));
-            rt_.queue().enqueueNDRangeKernel(resolve, cl::NullRange, cl::NDRange(count),
+            rt_.queue().enqueueNDRangeKernel(resolve, cl::NullRange, cl::NDRange(stride),
                                              cl::NullRange);
             shade_gbuffer(b_gbuf, stride, pack_lights(scene), scene.specular, b_out);
             rt_.queue().enqueueReadBuffer(b_out, CL_TRUE, 0, out_host.size() * sizeof(float),
                                           out_host.data());
             if (want_aov) {
-                gbuf_host.resize(zeros.size());
+                gbuf_host.resize(gbuf_floats);
                 rt_.queue().enqueueReadBuffer(b_gbuf, CL_TRUE, 0, gbuf_host.size() * sizeof(float),
                                               gbuf_host.data());
             }

@@ -35,7 +35,7 @@ inline void store_split(__global float* g, uint stride, int hi_plane, int lo_pla
 
 __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x) per point */
                       __global const uint* prims,      /* triangle index per point */
-                      uint count,                      /* points to resolve */
+                      uint count,                      /* points to resolve; [count, stride) pad */
                       __global const float* positions, /* xyz per vertex */
                       __global const float* normals,   /* xyz per normal */
                       __global const uint* triangles,  /* v0 v1 v2 n0 n1 n2 material */
@@ -43,7 +43,11 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
                       ClsCamera camera, ClsSceneConstants constants,
                       __global float* gbuf, uint stride) {
     uint i = get_global_id(0);
-    if (i >= count) return;
+    if (i >= stride) return;
+    if (i >= count) { /* padding: zeros, which shade to harmless zeros */
+        for (int p = 0; p < CLS_PLANE_COUNT; ++p) gbuf[p * stride + i] = 0.0f;
+        return;
+    }
     uint pixel = pixels[i];
     uint width = (uint)camera.eye.w;
     real px = (real)(pixel % width) + 0.5;
