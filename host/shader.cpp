@@ -19,7 +19,7 @@ const std::vector<std::string> kProgramFiles = {"clshade_types.h", "simd.h",   "
                                                 "lights.h",        "resolve.cl", "shade.cl"};
 
 cl::Buffer make_buffer(cl::Context& ctx, cl_mem_flags flags, size_t bytes, const void* data) {
-    // A zero-size buffer is invalid in OpenCL; a one-float placeholder keeps kernels' args valid.
+    // A zero-size buffer is invalid in OpenCL: one float stands in so kernel args stay valid.
     if (bytes == 0) {
         static const float zero = 0;
         return cl::Buffer(ctx, flags | CL_MEM_COPY_HOST_PTR, sizeof zero, const_cast<float*>(&zero));
