@@ -13,8 +13,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <thread>
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#endif
 
 namespace clshade {
 namespace {
@@ -43,6 +46,17 @@ enum : std::uint8_t {
     kOutNear = 1, kOutLeft = 2, kOutRight = 4, kOutTop = 8, kOutBottom = 16, kOutInvalid = 32,
     kClipPlaneCount = 5,
 };
+
+// lrint() in the default rounding mode (to nearest, ties to even), inlined: GCC calls libm's
+// lrint unless -fno-math-errno, and this runs twice per vertex. cvtsd2si rounds by MXCSR, whose
+// default is the same mode; the argument is always clamped far inside the int32 range.
+inline std::int32_t round_to_int(double v) {
+#if defined(__SSE2__) || defined(_M_X64)
+    return _mm_cvtsd_si32(_mm_set_sd(v));
+#else
+    return static_cast<std::int32_t>(std::lrint(v));
+#endif
+}
 
 struct ClipSpace {
     double kx, ky;          // view -> homogeneous pixel scale
@@ -76,8 +90,7 @@ struct ClipSpace {
     Snapped snap(const Hom& v) const {
         double px = std::clamp(v.hx / v.w, half_w - kGuardPixels - 1.0, half_w + kGuardPixels + 1.0);
         double py = std::clamp(v.hy / v.w, half_h - kGuardPixels - 1.0, half_h + kGuardPixels + 1.0);
-        return {static_cast<std::int32_t>(std::lrint(px * static_cast<double>(kSub))),
-                static_cast<std::int32_t>(std::lrint(py * static_cast<double>(kSub)))};
+        return {round_to_int(px * static_cast<double>(kSub)), round_to_int(py * static_cast<double>(kSub))};
     }
 };
 
@@ -91,7 +104,8 @@ struct DepthPlane {
     double at(double px, double py) const { return std::clamp(a * px + b * py + c, lo, hi); }
 };
 
-bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, DepthPlane& out) {
+// inv_w: the corners' 1/w, computed once per vertex (only used unclipped: all w > 0).
+inline bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, const double inv_w[3], DepthPlane& out) {
     glm::dvec3 p0(h0.hx, h0.hy, h0.w), p1(h1.hx, h1.hy, h1.w), p2(h2.hx, h2.hy, h2.w);
     glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
     double k = glm::dot(n, p0);  // 0: the plane passes through the eye (seen edge-on)
@@ -100,8 +114,8 @@ bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, DepthPlane& out) {
     out.a = n.x * inv_k;
     out.b = n.y * inv_k;
     out.c = n.z * inv_k;
-    out.lo = std::min({1.0 / h0.w, 1.0 / h1.w, 1.0 / h2.w});  // only used unclipped: all w > 0
-    out.hi = std::max({1.0 / h0.w, 1.0 / h1.w, 1.0 / h2.w});
+    out.lo = std::min({inv_w[0], inv_w[1], inv_w[2]});
+    out.hi = std::max({inv_w[0], inv_w[1], inv_w[2]});
     return std::isfinite(out.a) && std::isfinite(out.b) && std::isfinite(out.c);
 }
 
@@ -167,7 +181,8 @@ inline Edge make_edge(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::in
     // Top-left rule: a centre exactly on the edge is inside when nudging it by (+eps, +eps^2)
     // moves it inside, i.e. when dy < 0, or dy == 0 and dx > 0 (y grows down): the top and left
     // edges of a shape are in, its bottom and right edges out.
-    std::int64_t bias = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1;
+    std::int64_t bias = static_cast<std::int64_t>(dy < 0) | (static_cast<std::int64_t>(dy == 0) & (dx > 0));
+    bias -= 1;  // branchless: 0 for a top or left edge, else -1 (the branch mispredicts on dense meshes)
     std::int64_t cx = static_cast<std::int64_t>(px) * kSub + kHalfSub;
     std::int64_t cy = static_cast<std::int64_t>(py) * kSub + kHalfSub;
     return {dx * (cy - ay) - dy * (cx - ax) + bias, -dy * kSub, dx * kSub};
@@ -193,8 +208,10 @@ struct TileBin {
 
 // The depth plane of the triangle being set up, computed only once something needs it.
 struct LazyPlane {
-    LazyPlane(const Hom* a, const Hom* b, const Hom* c) : h{a, b, c} {}
+    LazyPlane(const Hom* a, const Hom* b, const Hom* c, double inv_a, double inv_b, double inv_c)
+        : h{a, b, c}, inv_w{inv_a, inv_b, inv_c} {}
     const Hom* h[3];
+    double inv_w[3];
     bool done = false, ok = false;
     bool clipped = false;  // then [lo, hi] comes from the clipped polygon's corners
     double clipped_lo = 0, clipped_hi = 0;
@@ -202,7 +219,7 @@ struct LazyPlane {
 
     bool get(DepthPlane& out) {
         if (!done) {
-            ok = depth_plane(*h[0], *h[1], *h[2], plane);
+            ok = depth_plane(*h[0], *h[1], *h[2], inv_w, plane);
             if (clipped) {
                 plane.lo = clipped_lo;
                 plane.hi = clipped_hi;
@@ -383,6 +400,22 @@ inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, in
     }
 }
 
+// Per-vertex and per-tile buffers, kept by the calling thread from one call to the next: at a
+// million triangles, fresh allocations cost more in page faults and vector regrowth than the
+// work they hold. Only capacity is carried over; every call overwrites or clears what it uses.
+struct Workspace {
+    std::vector<Hom> hom;
+    std::vector<Snapped> snapped;
+    std::vector<std::uint8_t> code;
+    std::vector<double> inv_w;
+    std::vector<std::vector<TileBin>> bins;  // [thread][tile]
+};
+
+Workspace& workspace() {
+    thread_local Workspace ws;
+    return ws;
+}
+
 double elapsed_ms(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
@@ -429,15 +462,26 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
 
     // 1. Vertices to homogeneous pixel space, outcodes, snapped pixel positions.
     const std::size_t nv = scene.positions.size();
-    std::unique_ptr<Hom[]> hom(new Hom[nv]);
-    std::unique_ptr<Snapped[]> snapped(new Snapped[nv]);
-    std::unique_ptr<std::uint8_t[]> code(new std::uint8_t[nv]);
+    Workspace& ws = workspace();
+    if (ws.hom.size() < nv) {
+        ws.hom.resize(nv);
+        ws.snapped.resize(nv);
+        ws.code.resize(nv);
+        ws.inv_w.resize(nv);  // 1/w, for the unclipped depth range
+    }
+    Hom* const hom = ws.hom.data();
+    Snapped* const snapped = ws.snapped.data();
+    std::uint8_t* const code = ws.code.data();
+    double* const inv_w = ws.inv_w.data();
     parallel_run(threads, [&](int t) {
         std::size_t begin = nv * t / threads, end = nv * (t + 1) / threads;
         for (std::size_t i = begin; i < end; ++i) {
-            hom[i] = cs.to_hom(scene.positions[i], f);
-            code[i] = cs.outcode(hom[i]);
-            snapped[i] = code[i] == 0 ? cs.snap(hom[i]) : Snapped{0, 0};
+            Hom h = cs.to_hom(scene.positions[i], f);
+            std::uint8_t c = cs.outcode(h);
+            hom[i] = h;
+            code[i] = c;
+            snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
+            inv_w[i] = 1.0 / h.w;
         }
     });
     if (stats) stats->transform_ms = elapsed_ms(clock);
@@ -446,26 +490,108 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     // 2. Triangle setup, clipping and binning, per thread over contiguous triangle ranges.
     const std::size_t nt = scene.triangles.size();
     const std::size_t ntiles = static_cast<std::size_t>(img.tiles_x) * img.tiles_y;
-    std::vector<std::vector<TileBin>> bins(static_cast<std::size_t>(threads));
+    std::vector<std::vector<TileBin>>& bins = ws.bins;
+    bins.resize(static_cast<std::size_t>(threads));  // exactly: stage 3 reads every thread's bins
+    // Triangles in chunks handed out dynamically (the result does not depend on which thread
+    // bins which triangle: the depth test is a total order on (1/w, index)).
+    constexpr std::size_t kChunk = 4096;
+    std::atomic<std::size_t> next_chunk{0};
+    const Triangle* tris = scene.triangles.data();
+    const Snapped* snap = snapped;
+    const std::uint8_t* codes = code;
     parallel_run(threads, [&](int t) {
-        std::size_t begin = nt * t / threads, end = nt * (t + 1) / threads;
         std::vector<TileBin>& b = bins[static_cast<std::size_t>(t)];
         b.resize(ntiles);
-        for (std::size_t i = begin; i < end; ++i) {
-            const std::uint32_t* v = scene.triangles[i].vertex;
-            if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
-            std::uint8_t c0 = code[v[0]], c1 = code[v[1]], c2 = code[v[2]];
-            if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid)) continue;  // wholly outside
-            LazyPlane z(&hom[v[0]], &hom[v[1]], &hom[v[2]]);
-            const auto prim = static_cast<std::uint32_t>(i);
-            if ((c0 | c1 | c2) == 0) {
-                TriSetup s;
-                if (!setup_triangle(snapped[v[0]], snapped[v[1]], snapped[v[2]], img, s)) continue;
-                s.prim = prim;
-                emit_triangle<kCount>(s, z, img, b);
-            } else {
-                clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom.get(), snapped.get(),
-                                      cs, z, prim, img, b);
+        for (TileBin& tb : b) {
+            tb.fragments.clear();
+            tb.triangles.clear();
+        }
+        for (;;) {
+            const std::size_t begin = next_chunk.fetch_add(kChunk, std::memory_order_relaxed);
+            if (begin >= nt) break;
+            const std::size_t end = std::min(begin + kChunk, nt);
+            for (std::size_t i = begin; i < end; ++i) {
+                const std::uint32_t* v = tris[i].vertex;
+                const std::uint32_t v0 = v[0], v1 = v[1], v2 = v[2];
+                if (v0 >= nv || v1 >= nv || v2 >= nv) continue;
+                const std::uint8_t c0 = codes[v0], c1 = codes[v1], c2 = codes[v2];
+                const auto prim = static_cast<std::uint32_t>(i);
+                if ((c0 | c1 | c2) == 0) {
+                    // The common case, inline: the pixel-centre bounding box first (most triangles
+                    // of a dense mesh hold no centre), then the orientation; the same tests as
+                    // setup_triangle, in the other order.
+                    Snapped sa = snap[v0], sb = snap[v1], sc = snap[v2];
+                    const std::int64_t minx = std::min({sa.x, sb.x, sc.x}), maxx = std::max({sa.x, sb.x, sc.x});
+                    const std::int64_t miny = std::min({sa.y, sb.y, sc.y}), maxy = std::max({sa.y, sb.y, sc.y});
+                    const std::int64_t x0 = std::max<std::int64_t>((minx - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
+                    const std::int64_t x1 = std::min<std::int64_t>((maxx - kHalfSub) >> kSubpixelBits, W - 1);
+                    const std::int64_t y0 = std::max<std::int64_t>((miny - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
+                    const std::int64_t y1 = std::min<std::int64_t>((maxy - kHalfSub) >> kSubpixelBits, H - 1);
+                    if (x0 > x1 || y0 > y1) continue;
+                    const std::int64_t area = static_cast<std::int64_t>(sb.x - sa.x) * (sc.y - sa.y) -
+                                              static_cast<std::int64_t>(sb.y - sa.y) * (sc.x - sa.x);
+                    if (area == 0) continue;
+                    if (area < 0) std::swap(sb, sc);
+                    if (x1 - x0 <= 1 && y1 - y0 <= 1) {
+                        // At most 2x2 pixel centres in the box (nearly every triangle of a dense
+                        // mesh that is not rejected above): emit_triangle's tiny path, inline and
+                        // with the coverage of the (up to) four centres found without branches.
+                        const int px = static_cast<int>(x0), py = static_cast<int>(y0);
+                        const Edge e0 = make_edge(sa.x, sa.y, sb.x, sb.y, px, py);
+                        const Edge e1 = make_edge(sb.x, sb.y, sc.x, sc.y, px, py);
+                        const Edge e2 = make_edge(sc.x, sc.y, sa.x, sa.y, px, py);
+                        const bool wide = x1 > x0, tall = y1 > y0;
+                        unsigned mask = static_cast<unsigned>((e0.value | e1.value | e2.value) >= 0);
+                        mask |= static_cast<unsigned>(wide & (((e0.value + e0.step_x) | (e1.value + e1.step_x) |
+                                                               (e2.value + e2.step_x)) >= 0)) << 1;
+                        mask |= static_cast<unsigned>(tall & (((e0.value + e0.step_y) | (e1.value + e1.step_y) |
+                                                               (e2.value + e2.step_y)) >= 0)) << 2;
+                        mask |= static_cast<unsigned>(
+                                    wide & tall &
+                                    (((e0.value + e0.step_x + e0.step_y) | (e1.value + e1.step_x + e1.step_y) |
+                                      (e2.value + e2.step_x + e2.step_y)) >= 0))
+                                << 3;
+                        if (mask == 0) continue;
+                        DepthPlane zp;
+                        if constexpr (!kCount) {
+                            const double iw[3] = {inv_w[v0], inv_w[v1], inv_w[v2]};
+                            if (!depth_plane(hom[v0], hom[v1], hom[v2], iw, zp)) continue;
+                        }
+                        do {
+                            const int bit = (mask & 1u) ? 0 : (mask & 2u) ? 1 : (mask & 4u) ? 2 : 3;
+                            mask &= mask - 1;
+                            const int x = px + (bit & 1), y = py + (bit >> 1);
+                            Fragment fr;
+                            if constexpr (!kCount) {
+                                fr.z = zp.at(x + 0.5, y + 0.5);
+                            } else {
+                                fr.z = 0.0;
+                            }
+                            fr.prim = prim;
+                            fr.pixel = static_cast<std::uint32_t>(((y & (kRasterTileSize - 1)) << kTileShift) |
+                                                                  (x & (kRasterTileSize - 1)));
+                            b[static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift)]
+                                .fragments.push_back(fr);
+                        } while (mask != 0);
+                        continue;
+                    }
+                    TriSetup ts;
+                    ts.x[0] = sa.x; ts.y[0] = sa.y;
+                    ts.x[1] = sb.x; ts.y[1] = sb.y;
+                    ts.x[2] = sc.x; ts.y[2] = sc.y;
+                    ts.xmin = static_cast<std::uint16_t>(x0);
+                    ts.xmax = static_cast<std::uint16_t>(x1);
+                    ts.ymin = static_cast<std::uint16_t>(y0);
+                    ts.ymax = static_cast<std::uint16_t>(y1);
+                    ts.prim = prim;
+                    LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
+                    emit_triangle<kCount>(ts, z, img, b);
+                    continue;
+                }
+                if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid)) continue;  // wholly outside
+                LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
+                clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom, snapped, cs,
+                                      z, prim, img, b);
             }
         }
     });

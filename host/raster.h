@@ -7,8 +7,12 @@
 //   2. triangles crossing the near plane (w = near, a tiny fraction of the scene's extent) or the
 //      guard band (2^15 pixels around the image centre) are clipped in that space, everything behind
 //      the eye is culled; vertices snap to 1/4096 pixel (kSubpixelBits);
-//   3. a triangle whose bounding box holds at most 2x2 pixel centres (the common case in dense
-//      meshes) is resolved at once into per-pixel fragments; larger ones are binned to 32x32 tiles;
+//   3. a triangle whose bounding box holds no pixel centre is dropped before any other work; one
+//      whose box holds at most 2x2 centres (the common case in dense meshes) is resolved at once
+//      into per-pixel fragments, in the setup loop itself; larger ones are binned to 32x32 tiles.
+//      Setup takes triangles in chunks handed out to std::threads; the per-vertex arrays and the
+//      tile bins are kept by the calling thread from one call to the next (thread_local), so a
+//      repeated call reuses their memory instead of page-faulting in fresh buffers;
 //      then the tiles are shaded by std::threads, with 64-bit
 //      incremental edge functions and the top-left fill rule, so a shared edge or vertex is
 //      covered exactly once;
