@@ -204,6 +204,7 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
         cl::Buffer b_out(ctx, CL_MEM_WRITE_ONLY, out_host.size() * sizeof(float));
 
         if (count > 0) {
+            // Geometry and material planes in two kernels (kernels/resolve.cl says why).
             cl::Kernel resolve(program(scene.specular), "resolve");
             resolve.setArg(0, b_pixels);
             resolve.setArg(1, b_prims);
@@ -211,12 +212,20 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
             resolve.setArg(3, b_pos);
             resolve.setArg(4, b_nrm);
             resolve.setArg(5, b_tris);
-            resolve.setArg(6, b_mats);
-            resolve.setArg(7, cam);
-            resolve.setArg(8, constants);
-            resolve.setArg(9, b_gbuf);
-            resolve.setArg(10, static_cast<cl_uint>(stride));
+            resolve.setArg(6, cam);
+            resolve.setArg(7, b_gbuf);
+            resolve.setArg(8, static_cast<cl_uint>(stride));
             rt_.queue().enqueueNDRangeKernel(resolve, cl::NullRange, cl::NDRange(stride),
+                                             cl::NullRange);
+            cl::Kernel resolve_material(program(scene.specular), "resolve_material");
+            resolve_material.setArg(0, b_prims);
+            resolve_material.setArg(1, static_cast<cl_uint>(count));
+            resolve_material.setArg(2, b_tris);
+            resolve_material.setArg(3, b_mats);
+            resolve_material.setArg(4, constants);
+            resolve_material.setArg(5, b_gbuf);
+            resolve_material.setArg(6, static_cast<cl_uint>(stride));
+            rt_.queue().enqueueNDRangeKernel(resolve_material, cl::NullRange, cl::NDRange(stride),
                                              cl::NullRange);
             shade_gbuffer(b_gbuf, stride, pack_lights(scene), scene.specular, b_out);
             rt_.queue().enqueueReadBuffer(b_out, CL_TRUE, 0, out_host.size() * sizeof(float),
