@@ -139,6 +139,18 @@ struct Image {
     int width, height, tiles_x, tiles_y;
 };
 
+// The corners (counter-clockwise) and the clamped pixel box of a triangle setup.
+inline void fill_setup(TriSetup& out, Snapped a, Snapped b, Snapped c, std::int64_t x0,
+                       std::int64_t x1, std::int64_t y0, std::int64_t y1) {
+    out.x[0] = a.x; out.y[0] = a.y;
+    out.x[1] = b.x; out.y[1] = b.y;
+    out.x[2] = c.x; out.y[2] = c.y;
+    out.xmin = static_cast<std::uint16_t>(x0);
+    out.xmax = static_cast<std::uint16_t>(x1);
+    out.ymin = static_cast<std::uint16_t>(y0);
+    out.ymax = static_cast<std::uint16_t>(y1);
+}
+
 // Sets up one (possibly sub-)triangle; false when its bounding box holds no pixel centre.
 bool setup_triangle(Snapped a, Snapped b, Snapped c, const Image& img, TriSetup& out) {
     std::int64_t area = static_cast<std::int64_t>(b.x - a.x) * (c.y - a.y) -
@@ -158,13 +170,7 @@ bool setup_triangle(Snapped a, Snapped b, Snapped c, const Image& img, TriSetup&
     x1 = std::min<std::int64_t>(x1, img.width - 1);
     y1 = std::min<std::int64_t>(y1, img.height - 1);
     if (x0 > x1 || y0 > y1) return false;
-    out.x[0] = a.x; out.y[0] = a.y;
-    out.x[1] = b.x; out.y[1] = b.y;
-    out.x[2] = c.x; out.y[2] = c.y;
-    out.xmin = static_cast<std::uint16_t>(x0);
-    out.xmax = static_cast<std::uint16_t>(x1);
-    out.ymin = static_cast<std::uint16_t>(y0);
-    out.ymax = static_cast<std::uint16_t>(y1);
+    fill_setup(out, a, b, c, x0, x1, y0, y1);
     return true;
 }
 
@@ -576,13 +582,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                         continue;
                     }
                     TriSetup ts;
-                    ts.x[0] = sa.x; ts.y[0] = sa.y;
-                    ts.x[1] = sb.x; ts.y[1] = sb.y;
-                    ts.x[2] = sc.x; ts.y[2] = sc.y;
-                    ts.xmin = static_cast<std::uint16_t>(x0);
-                    ts.xmax = static_cast<std::uint16_t>(x1);
-                    ts.ymin = static_cast<std::uint16_t>(y0);
-                    ts.ymax = static_cast<std::uint16_t>(y1);
+                    fill_setup(ts, sa, sb, sc, x0, x1, y0, y1);
                     ts.prim = prim;
                     LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
                     emit_triangle<kCount>(ts, z, img, b);
