@@ -40,23 +40,36 @@ set(CLSHADE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-paramet
 
 # --- kernels: OpenCL C sources embedded at build time (a real dependency on every .cl/.h) -----
 file(GLOB CLSHADE_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
-     ${CMAKE_SOURCE_DIR}/kernels/*.h)
+     ${CMAKE_SOURCE_DIR}/kernels/*.h ${CMAKE_SOURCE_DIR}/kernels/lights/*.h)
 list(SORT CLSHADE_KERNEL_FILES)
 string(REPLACE ";" "|" CLSHADE_KERNEL_FILES_ARG "${CLSHADE_KERNEL_FILES}")
 set(CLSHADE_EMBEDDED ${CMAKE_BINARY_DIR}/generated/kernels_embedded.cpp)
 add_custom_command(
   OUTPUT ${CLSHADE_EMBEDDED}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${CLSHADE_EMBEDDED} "-DFILES=${CLSHADE_KERNEL_FILES_ARG}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CLSHADE_EMBEDDED} -DROOT=${CMAKE_SOURCE_DIR}/kernels
+          "-DFILES=${CLSHADE_KERNEL_FILES_ARG}"
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   DEPENDS ${CLSHADE_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
-# --- loaders: OBJ/MTL and scene JSON -> Scene ----------------------------------------------------
-file(GLOB CLSHADE_LOADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/loaders/*.cpp)
+# The layout tells the data flow; arrows point down only (docs/design.md, "Layout"):
+#   host/app (pipeline, commands) -> host/validate, host/gpu, host/raster -> reference, loaders
+#   -> common. The reference reads loaders' types and nothing of host.
+
+# --- common: errors, constants, files, parallel loops, timers (below everything) ----------------
+file(GLOB CLSHADE_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/common/*.cpp)
+add_library(clshade_common STATIC ${CLSHADE_COMMON_SOURCES})
+target_include_directories(clshade_common PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_common PUBLIC Threads::Threads)
+target_compile_options(clshade_common PRIVATE ${CLSHADE_WARNINGS})
+
+# --- loaders: OBJ/MTL, scene JSON, light units, images -> Scene ----------------------------------
+file(GLOB CLSHADE_LOADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/loaders/*.cpp
+     ${CMAKE_SOURCE_DIR}/loaders/lights/*.cpp)
 add_library(clshade_loaders STATIC ${CLSHADE_LOADER_SOURCES})
 target_include_directories(clshade_loaders PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(clshade_loaders PUBLIC glm::glm tinyobjloader::tinyobjloader
+target_link_libraries(clshade_loaders PUBLIC clshade_common glm::glm tinyobjloader::tinyobjloader
                       nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
 
@@ -67,27 +80,36 @@ target_include_directories(clshade_reference PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm Threads::Threads)
 target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
 
-# --- host: rasterizer, OpenCL runtime, dispatch, images, commands ------------------------------
-# The rasterizer and its Embree cross-check (host/raster*.cpp) stand alone: no OpenCL needed.
-file(GLOB CLSHADE_RASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/raster*.cpp)
+# --- host/raster: the visibility buffer, and its Embree cross-check (no OpenCL) -----------------
+file(GLOB CLSHADE_RASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/raster/*.cpp)
 add_library(clshade_raster STATIC ${CLSHADE_RASTER_SOURCES})
 target_include_directories(clshade_raster PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_raster PUBLIC clshade_loaders glm::glm embree Threads::Threads)
 target_compile_options(clshade_raster PRIVATE ${CLSHADE_WARNINGS})
 
-file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp ${CLSHADE_RASTER_SOURCES})
+# --- host/validate: SPEC §6 metrics, approximation errors, heatmap, HTML report (no OpenCL) -----
+file(GLOB CLSHADE_VALIDATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/validate/*.cpp)
+add_library(clshade_validate STATIC ${CLSHADE_VALIDATE_SOURCES})
+target_include_directories(clshade_validate PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(clshade_validate PUBLIC clshade_reference clshade_loaders glm::glm
+                      nlohmann_json::nlohmann_json)
+target_compile_options(clshade_validate PRIVATE ${CLSHADE_WARNINGS})
+
+# --- host/gpu + host/app: OpenCL runtime, passes, the frame pipeline, commands ------------------
+file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/gpu/*.cpp
+     ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
+list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/app/main.cpp)
 add_library(clshade_core STATIC ${CLSHADE_HOST_SOURCES} ${CLSHADE_EMBEDDED})
 target_include_directories(clshade_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(clshade_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120
                            CL_HPP_ENABLE_EXCEPTIONS)
-target_link_libraries(clshade_core PUBLIC clshade_loaders clshade_reference clshade_raster OpenCL::OpenCL
-                      glm::glm OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json embree
-                      Threads::Threads OpenMP::OpenMP_CXX)
+target_link_libraries(clshade_core PUBLIC clshade_validate clshade_loaders clshade_reference
+                      clshade_raster OpenCL::OpenCL glm::glm OpenImageIO::OpenImageIO
+                      nlohmann_json::nlohmann_json embree Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_options(clshade_core PRIVATE ${CLSHADE_WARNINGS})
 
-add_executable(clshade host/main.cpp)
+add_executable(clshade host/app/main.cpp)
 target_link_libraries(clshade PRIVATE clshade_core CLI11::CLI11)
 target_compile_options(clshade PRIVATE ${CLSHADE_WARNINGS})
 set_target_properties(clshade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -10,7 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "bench/peer_omp.h"
-#include "host/validate.h"
+#include "host/validate/validate.h"
 #include "reference/reference.h"
 
 namespace clshade::bench {

@@ -18,8 +18,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "host/cl_runtime.h"
-#include "host/shader.h"
+#include "host/gpu/cl_runtime.h"
+#include "host/gpu/shader.h"
 #include "loaders/scene.h"
 
 namespace clshade::bench {

@@ -26,8 +26,8 @@
 
 #include "bench/bench_common.h"
 #include "bench/peer_omp.h"
-#include "host/environment.h"
-#include "host/validate.h"
+#include "host/gpu/environment.h"
+#include "host/validate/validate.h"
 #include "loaders/environment.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"

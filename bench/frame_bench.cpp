@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "bench/bench_common.h"
-#include "host/environment.h"
-#include "host/validate.h"
+#include "host/gpu/environment.h"
+#include "host/validate/validate.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 

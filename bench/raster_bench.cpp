@@ -4,8 +4,8 @@
 // 16-ray packets (host/raster_embree.h), all cores, BVH built before the timed loop (build_ms).
 // Each is checked against the other: the same triangle at ≥ 99.9% of the pixels either covers.
 #include "bench/bench_common.h"
-#include "host/raster.h"
-#include "host/raster_embree.h"
+#include "host/raster/raster.h"
+#include "host/raster/raster_embree.h"
 #include "tests/support/meshes.h"
 
 namespace clshade::bench {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "loaders/environment.h"
-#include "loaders/errors.h"
+#include "common/errors.h"
 
 namespace clshade {
 

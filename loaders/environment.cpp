@@ -7,7 +7,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "loaders/asset_cache.h"
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/scene.h"
 
 namespace clshade {

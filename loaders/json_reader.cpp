@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 
 namespace clshade {
 

@@ -13,7 +13,7 @@
 
 #include <tiny_obj_loader.h>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/text_lines.h"
 
 namespace clshade {

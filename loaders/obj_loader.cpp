@@ -19,7 +19,7 @@
 #include <map>
 #include <set>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/mtl_loader.h"
 #include "loaders/text_lines.h"
 #include "loaders/triangulate.h"

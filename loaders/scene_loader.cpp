@@ -36,7 +36,7 @@
 
 #include "loaders/asset_cache.h"
 #include "loaders/environment.h"
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 
 namespace clshade {
 namespace text {

@@ -6,7 +6,7 @@
 
 #include <glm/glm.hpp>
 
-#include "host/visibility.h"
+#include "loaders/visibility.h"
 #include "loaders/scene.h"
 
 namespace clshade::reference {

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "host/batch.h"
-#include "host/batch_manifest.h"
-#include "host/camera_path.h"
-#include "loaders/errors.h"
+#include "host/app/batch.h"
+#include "host/app/batch_manifest.h"
+#include "host/app/camera_path.h"
+#include "common/errors.h"
 #include "tests/support/process.h"
 
 namespace clshade {

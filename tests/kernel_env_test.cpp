@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "env_test_util.h"
-#include "host/environment.h"
-#include "host/shader.h"
-#include "host/validate.h"
+#include "host/gpu/environment.h"
+#include "host/gpu/shader.h"
+#include "host/validate/validate.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"

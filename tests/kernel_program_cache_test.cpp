@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "host/cl_runtime.h"
+#include "host/gpu/cl_runtime.h"
 
 namespace clshade {
 namespace {

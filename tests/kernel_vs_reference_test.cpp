@@ -9,9 +9,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/raster.h"
-#include "host/shader.h"
-#include "host/validate.h"
+#include "host/raster/raster.h"
+#include "host/gpu/shader.h"
+#include "host/validate/validate.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"

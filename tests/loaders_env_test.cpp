@@ -8,7 +8,7 @@
 
 #include "env_test_util.h"
 #include "loaders/environment.h"
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/scene_loader.h"
 #include "loaders_test_util.h"
 

@@ -6,7 +6,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include "host/camera.h"
+#include "loaders/camera.h"
 #include "loaders/scene_loader.h"
 #include "loaders_test_util.h"
 

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 
 namespace clshade::testing_loaders {
 

@@ -8,8 +8,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/raster.h"
-#include "host/raster_embree.h"
+#include "host/raster/raster.h"
+#include "host/raster/raster_embree.h"
 #include "tests/support/meshes.h"
 
 namespace clshade {

@@ -16,7 +16,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/raster.h"
+#include "host/raster/raster.h"
 #include "tests/support/meshes.h"
 
 namespace clshade {

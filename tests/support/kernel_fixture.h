@@ -5,7 +5,7 @@
 
 #include <glm/glm.hpp>
 
-#include "host/shader.h"
+#include "host/gpu/shader.h"
 
 namespace clshade::testing {
 

@@ -1,12 +1,12 @@
-#include "host/validate.h"
+#include "host/validate/validate.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
-#include "host/image_io.h"
-#include "loaders/errors.h"
+#include "loaders/image_io.h"
+#include "common/errors.h"
 
 namespace clshade {
 

@@ -18,13 +18,4 @@ struct VisibilityBuffer {
     std::uint32_t at(int x, int y) const { return prim[static_cast<size_t>(y) * width + x]; }
 };
 
-struct RasterOptions {
-    int threads = 0;  // 0 = all hardware threads
-};
-
-// Software rasterizer (host/raster.cpp): perspective-correct, depth-tested, near-plane clipped,
-// watertight (top-left fill rule on fixed-point edge functions), multi-threaded over tiles.
-// Samples exactly the pixel centres (x+0.5, y+0.5) of the SPEC §1 camera.
-VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options = {});
-
 }  // namespace clshade

@@ -5,8 +5,8 @@
 
 #include <embree3/rtcore.h>
 
-#include "host/camera.h"
-#include "host/visibility.h"
+#include "loaders/camera.h"
+#include "host/raster/raster.h"
 
 namespace clshade {
 

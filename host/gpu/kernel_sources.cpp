@@ -1,4 +1,4 @@
-#include "host/kernel_sources.h"
+#include "host/gpu/kernel_sources.h"
 
 #include <cstdlib>
 #include <fstream>

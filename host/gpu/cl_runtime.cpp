@@ -1,4 +1,4 @@
-#include "host/cl_runtime.h"
+#include "host/gpu/cl_runtime.h"
 
 #include <unistd.h>
 
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "host/kernel_sources.h"
+#include "host/gpu/kernel_sources.h"
 
 namespace clshade {
 

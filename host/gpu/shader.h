@@ -4,9 +4,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "host/cl_runtime.h"
-#include "host/gpu_types.h"
-#include "host/visibility.h"
+#include "host/gpu/cl_runtime.h"
+#include "host/gpu/gpu_types.h"
+#include "host/raster/raster.h"
+#include "loaders/image.h"
 #include "loaders/scene.h"
 
 namespace clshade {
@@ -22,15 +23,6 @@ struct PackedLights {
 // region for "median-cut".
 PackedLights pack_lights(const Scene& scene);
 
-struct ShadedImage {
-    int width = 0, height = 0;
-    std::vector<float> rgb;               // width·height·3, linear; background where uncovered
-    std::vector<unsigned char> covered;   // 1 where a triangle covers the pixel centre
-    // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks) or 1 (Ns).
-    std::vector<float> P, N, Ka, Kd, Ks, Ns;
-    std::vector<std::int32_t> primid;
-    double shade_ms = 0;  // device time of resolve + shade, with transfers
-};
 
 // How the shade kernel is laid out on the device; 0 = the device's default (16 lanes and
 // 8-work-item groups on a CPU, 1 lane and 64-work-item groups elsewhere). Tests force the GPU

@@ -13,7 +13,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
-#include "host/gpu_types.h"
+#include "host/gpu/gpu_types.h"
 #include "loaders/environment.h"
 #include "loaders/scene.h"
 

@@ -1,4 +1,4 @@
-#include "host/image_io.h"
+#include "loaders/image_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include "loaders/errors.h"
+#include "common/errors.h"
 
 namespace clshade {
 

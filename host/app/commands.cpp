@@ -1,4 +1,4 @@
-#include "host/commands.h"
+#include "host/app/commands.h"
 
 #include <chrono>
 #include <cmath>
@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/cl_runtime.h"
-#include "host/environment.h"
-#include "host/image_io.h"
-#include "host/shader.h"
-#include "host/validate.h"
-#include "host/visibility.h"
-#include "loaders/errors.h"
+#include "host/gpu/cl_runtime.h"
+#include "host/gpu/environment.h"
+#include "loaders/image_io.h"
+#include "host/gpu/shader.h"
+#include "host/validate/validate.h"
+#include "host/raster/raster.h"
+#include "common/errors.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 

@@ -7,7 +7,7 @@
 // top-left rule (a pixel centre exactly on an edge belongs to the triangle for which the centre,
 // nudged by (+eps, +eps^2), is inside) gives every pixel centre on a shared edge or vertex to
 // exactly one triangle of a closed fan.
-#include "host/raster.h"
+#include "host/raster/raster.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,5 +1,5 @@
 // clshade — the Embree 3 cross-check caster. See raster_embree.h.
-#include "host/raster_embree.h"
+#include "host/raster/raster_embree.h"
 
 #include <algorithm>
 #include <atomic>

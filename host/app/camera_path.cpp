@@ -1,4 +1,4 @@
-#include "host/camera_path.h"
+#include "host/app/camera_path.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "host/shader.h"
+#include "loaders/image.h"
 
 namespace clshade {
 

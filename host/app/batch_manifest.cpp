@@ -1,4 +1,4 @@
-#include "host/batch_manifest.h"
+#include "host/app/batch_manifest.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/image_io.h"
-#include "loaders/errors.h"
+#include "loaders/image_io.h"
+#include "common/errors.h"
 #include "loaders/json_reader.h"
 #include "loaders/scene_loader.h"
 

@@ -1,4 +1,4 @@
-#include "host/batch.h"
+#include "host/app/batch.h"
 
 #include <unistd.h>
 
@@ -17,15 +17,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/batch_manifest.h"
-#include "host/cl_runtime.h"
-#include "host/image_io.h"
-#include "host/progress.h"
-#include "host/shader.h"
-#include "host/validate.h"
-#include "host/visibility.h"
+#include "host/app/batch_manifest.h"
+#include "host/gpu/cl_runtime.h"
+#include "loaders/image_io.h"
+#include "host/app/progress.h"
+#include "host/gpu/shader.h"
+#include "host/validate/validate.h"
+#include "host/raster/raster.h"
 #include "loaders/asset_cache.h"
-#include "loaders/errors.h"
+#include "common/errors.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 

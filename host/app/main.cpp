@@ -7,10 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "host/batch.h"
-#include "host/cl_runtime.h"
-#include "host/commands.h"
-#include "loaders/errors.h"
+#include "host/app/batch.h"
+#include "host/gpu/cl_runtime.h"
+#include "host/app/commands.h"
+#include "common/errors.h"
 
 namespace {
 

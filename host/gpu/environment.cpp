@@ -1,13 +1,13 @@
 // clshade — environment lights on the kernel path: texel expansion, median cut, the visible
 // background and the fast-vs-exact error block (host/environment.h).
-#include "host/environment.h"
+#include "host/gpu/environment.h"
 
 #include <algorithm>
 #include <cmath>
 #include <queue>
 
-#include "host/camera.h"
-#include "host/shader.h"
+#include "loaders/camera.h"
+#include "host/gpu/shader.h"
 
 namespace clshade {
 

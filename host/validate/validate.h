@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/shader.h"
+#include "loaders/image.h"
 #include "reference/reference.h"
 
 namespace clshade {

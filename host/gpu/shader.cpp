@@ -1,11 +1,11 @@
-#include "host/shader.h"
+#include "host/gpu/shader.h"
 
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 
-#include "host/camera.h"
-#include "host/environment.h"
+#include "loaders/camera.h"
+#include "host/gpu/environment.h"
 
 namespace clshade {
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "host/camera_path.h"
+#include "host/app/camera_path.h"
 
 namespace clshade {
 

@@ -1,5 +1,4 @@
-// clshade — the software rasterizer's full interface (rasterize() itself is declared in
-// host/visibility.h; this header adds the camera-frame overloads and the debug entries).
+// clshade — the software rasterizer: scene + camera -> visibility buffer (loaders/visibility.h).
 //
 // How it works (host/raster.cpp):
 //   1. every vertex goes to homogeneous pixel space (hx, hy, w): pixel = (hx / w, hy / w), w the
@@ -25,8 +24,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "host/camera.h"
-#include "host/visibility.h"
+#include "loaders/camera.h"
+#include "loaders/visibility.h"
 
 namespace clshade {
 
@@ -43,6 +42,15 @@ struct RasterStats {
     std::size_t fragments = 0;  // pixels emitted directly by tiny triangles
     std::size_t tile_triangles = 0;  // (triangle, tile) pairs rasterized by the tile loop
 };
+
+struct RasterOptions {
+    int threads = 0;  // 0 = all hardware threads
+};
+
+// Software rasterizer (host/raster.cpp): perspective-correct, depth-tested, near-plane clipped,
+// watertight (top-left fill rule on fixed-point edge functions), multi-threaded over tiles.
+// Samples exactly the pixel centres (x+0.5, y+0.5) of the SPEC §1 camera.
+VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options = {});
 
 // Rasterizes `scene`'s triangles as seen by `frame` (its width/height give the buffer's size).
 VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame, const RasterOptions& options = {},
