@@ -1,4 +1,5 @@
 // clshade — environment maps (SPEC §3.3): loading, texel checks, the power-preserving reduction.
+#include "common/math.h"
 #include "loaders/environment.h"
 
 #include <cmath>
@@ -14,7 +15,6 @@ namespace clshade {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The largest map read: 8192 × 4096 texels (384 MiB as float RGB). Larger maps are rejected
 // rather than risking an out-of-memory abort.
 constexpr long long kMaxTexels = 8192LL * 4096;

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include "common/errors.h"
+#include "common/files.h"
 
 namespace clshade {
 
@@ -21,39 +21,23 @@ using OIIO::TypeDesc;
 
 namespace {
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    return ext;
-}
-
 bool is_exr(const std::string& path) { return lower_extension(path) == ".exr"; }
 
-// A temporary name beside `path` that keeps its extension (OpenImageIO picks the format by it).
-std::string temp_name(const std::string& path) {
-    fs::path p(path);
-    fs::path dir = p.parent_path();
-    std::string name = "." + p.stem().string() + ".clshade-tmp-" + std::to_string(::getpid()) +
-                       p.extension().string();
-    return (dir / name).string();
-}
-
-void write_atomically(const std::string& path, const ImageSpec& spec, TypeDesc data_type,
-                      const void* data) {
-    std::string tmp = temp_name(path);
-    auto fail = [&](const std::string& why) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw InputError(path, "", "cannot write image: " + why);
-    };
-    std::unique_ptr<ImageOutput> out = ImageOutput::create(tmp);
-    if (!out) fail(OIIO::geterror());
-    if (!out->open(tmp, spec)) fail(out->geterror());
-    if (!out->write_image(data_type, data)) fail(out->geterror());
-    if (!out->close()) fail(out->geterror());
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) fail(ec.message());
+void write_image_atomically(const std::string& path, const ImageSpec& spec, TypeDesc data_type,
+                            const void* data) {
+    write_atomically(
+        path,
+        [&](const std::string& tmp) {
+            auto fail = [&](const std::string& why) {
+                throw InputError(path, "", "cannot write image: " + why);
+            };
+            std::unique_ptr<ImageOutput> out = ImageOutput::create(tmp);
+            if (!out) fail(OIIO::geterror());
+            if (!out->open(tmp, spec)) fail(out->geterror());
+            if (!out->write_image(data_type, data)) fail(out->geterror());
+            if (!out->close()) fail(out->geterror());
+        },
+        "cannot write image");
 }
 
 }  // namespace
@@ -109,7 +93,7 @@ void write_image(const std::string& path, const ShadedImage& img, const WriteOpt
         // OpenImageIO stamps EXRs with the current time (capDate) unless DateTime is set; an
         // empty one keeps renders of the same input bit-identical.
         spec.attribute("DateTime", "");
-        write_atomically(path, spec, TypeDesc::FLOAT, data.data());
+        write_image_atomically(path, spec, TypeDesc::FLOAT, data.data());
         return;
     }
     const float scale = std::exp2(options.exposure);
@@ -119,7 +103,7 @@ void write_image(const std::string& path, const ShadedImage& img, const WriteOpt
     ImageSpec spec(img.width, img.height, 3, TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
     if (lower_extension(path) != ".png") spec.attribute("CompressionQuality", 95);
-    write_atomically(path, spec, TypeDesc::UINT8, data.data());
+    write_image_atomically(path, spec, TypeDesc::UINT8, data.data());
 }
 
 void write_rgb(const std::string& path, int width, int height, const std::vector<float>& rgb) {

@@ -37,6 +37,7 @@
 #include "loaders/asset_cache.h"
 #include "loaders/environment.h"
 #include "common/errors.h"
+#include "common/files.h"
 #include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
@@ -399,11 +400,6 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
     return s;
 }
 
-std::string lower_extension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    return ext;
-}
 
 }  // namespace
 

@@ -17,23 +17,20 @@
 //     the pixel's ray and N extends linearly. A ray parallel to the plane (|cos| < 1e-6), a hit
 //     behind the eye, or a degenerate triangle uses the centroid. (docs/design.md, "Surface
 //     point"; the kernels follow the same convention.)
+#include "common/math.h"
+#include "common/parallel.h"
 #include "reference/reference.h"
 
 #include "loaders/environment.h"
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 namespace clshade::reference {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-double radians(double deg) { return deg * (kPi / 180.0); }
 
 glm::dvec3 d3(const glm::vec3& v) { return glm::dvec3(v); }
 
@@ -371,30 +368,12 @@ Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
         }
     };
 
-    int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-    n = std::max(1, std::min(n, vis.height));
-    if (n == 1) {
-        shade_rows(0, vis.height);
-        return img;
-    }
-    // One slot per thread, rethrown lowest first, so a failure is reported deterministically.
-    std::vector<std::exception_ptr> errors(n);
-    std::vector<std::thread> pool;
-    pool.reserve(n);
-    for (int t = 0; t < n; ++t) {
-        const int y0 = static_cast<int>(static_cast<long long>(vis.height) * t / n);
-        const int y1 = static_cast<int>(static_cast<long long>(vis.height) * (t + 1) / n);
-        pool.emplace_back([&, t, y0, y1] {
-            try {
-                shade_rows(y0, y1);
-            } catch (...) {
-                errors[t] = std::current_exception();
-            }
-        });
-    }
-    for (auto& th : pool) th.join();
-    for (const auto& e : errors)
-        if (e) std::rethrow_exception(e);
+    const int n = std::max(1, std::min(resolve_threads(threads), vis.height));
+    // Row bands, one a thread; a failure is rethrown lowest band first (deterministic).
+    parallel_run(n, [&](int t) {
+        shade_rows(static_cast<int>(static_cast<long long>(vis.height) * t / n),
+                   static_cast<int>(static_cast<long long>(vis.height) * (t + 1) / n));
+    });
     return img;
 }
 

@@ -2,6 +2,7 @@
 // OpenImageIO, and SPEC §3.3's texel direction and solid angle restated for the checks.
 #pragma once
 
+#include "common/math.h"
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -12,7 +13,6 @@
 
 namespace clshade::env_testing {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Writes linear float RGB (w·h·3, row 0 on top) as EXR, or 8-bit values as PNG (rgb8 non-empty).
 inline void write_image(const std::string& path, int w, int h, const std::vector<float>& rgb,

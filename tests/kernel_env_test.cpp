@@ -45,7 +45,7 @@ TEST(KernelEnvironment, UniformRadianceOneGivesKdTimesTheCosineSumAndPi) {
         for (int c = 0; c < 3; ++c) {
             EXPECT_NEAR(img.rgb[p * 3 + c], Kd[c] * sum, 2e-5 * Kd[c] * sum) << "pixel " << p;
             // π up to the 32×16 midpoint sum's discretisation (< 1.2% here).
-            EXPECT_NEAR(img.rgb[p * 3 + c], Kd[c] * et::kPi, 0.012 * Kd[c] * et::kPi) << "pixel " << p;
+            EXPECT_NEAR(img.rgb[p * 3 + c], Kd[c] * kPi, 0.012 * Kd[c] * kPi) << "pixel " << p;
         }
         ++checked;
     }

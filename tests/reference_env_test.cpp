@@ -52,16 +52,16 @@ TEST(EnvironmentLight, UniformRadianceOneGivesKdTimesTheCosineSumWhichIsNearPi) 
         const glm::dvec3 L = radiance(p, scene);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], p.Kd[c] * sum, 1e-12 * sum) << "N " << N.x;
         // The midpoint sum's discretisation error: O((π/H)²); at 64×32 it is below 0.3%.
-        EXPECT_NEAR(sum, et::kPi, 3e-3 * et::kPi) << "N " << N.x;
+        EXPECT_NEAR(sum, kPi, 3e-3 * kPi) << "N " << N.x;
     }
 }
 
 TEST(EnvironmentLight, CosineSumConvergesToPiAsTheMapGrows) {
     const glm::dvec3 N = glm::normalize(glm::dvec3(0.3, 0.9, -0.3));
-    const double coarse = std::abs(et::cosine_sum(N, 16, 8) - et::kPi);
-    const double fine = std::abs(et::cosine_sum(N, 64, 32) - et::kPi);
+    const double coarse = std::abs(et::cosine_sum(N, 16, 8) - kPi);
+    const double fine = std::abs(et::cosine_sum(N, 64, 32) - kPi);
     EXPECT_LT(fine, coarse / 4);  // second order: ×4 the resolution, ~1/16 the error
-    EXPECT_LT(fine, 3e-3 * et::kPi);
+    EXPECT_LT(fine, 3e-3 * kPi);
 }
 
 TEST(EnvironmentLight, OneBrightTexelIsTheDirectionalLightOfItsDirection) {
@@ -69,7 +69,7 @@ TEST(EnvironmentLight, OneBrightTexelIsTheDirectionalLightOfItsDirection) {
     std::vector<float> rgb(W * H * 3, 0.0f);
     rgb[(j * W + i) * 3 + 0] = 3.0f, rgb[(j * W + i) * 3 + 1] = 2.0f, rgb[(j * W + i) * 3 + 2] = 1.0f;
     const float scale = 1.5f, rotation_deg = 30.0f;
-    const glm::dvec3 w = et::omega(i, j, W, H, rotation_deg * et::kPi / 180);
+    const glm::dvec3 w = et::omega(i, j, W, H, rotation_deg * kPi / 180);
     for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
         Scene env = scene_with_env(make_map(W, H, rgb), scale, rotation_deg);
         env.specular = model;

@@ -6,12 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include "common/math.h"
 #include "reference/reference.h"
 
 namespace clshade::reference {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // A surface point at the origin facing +Y, seen from +Y; diffuse white unless a test says so.
 SurfacePoint up_facing_point() {

@@ -26,6 +26,7 @@
 #include "host/raster/raster.h"
 #include "loaders/asset_cache.h"
 #include "common/errors.h"
+#include "common/files.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -168,26 +169,6 @@ bool inside(const fs::path& root, const fs::path& p) {
     for (; r != root.end(); ++r, ++c)
         if (c == canon.end() || *r != *c) return false;
     return true;
-}
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-    const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << text;
-        f.flush();
-        if (!f) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw InputError(path.string(), "", "cannot write the batch report");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw InputError(path.string(), "", "cannot write the batch report: " + ec.message());
-    }
 }
 
 }  // namespace
@@ -378,7 +359,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         {"jobs", std::move(job_list)},
         {"outputs", std::move(entries)}};
     const fs::path report_path = dir / batch_report_name(shard);
-    write_text_atomically(report_path, report.dump(2) + "\n");
+    write_file_atomically((report_path).string(), report.dump(2) + "\n", "cannot write the batch report");
     if (!o.quiet) {
         out << "clshade batch: " << work.size() << " outputs of " << jobs_in_run << " jobs: " << ok << " ok, "
             << failed << " failed, " << skipped << " skipped";

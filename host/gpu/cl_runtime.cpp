@@ -1,5 +1,7 @@
 #include "host/gpu/cl_runtime.h"
 
+#include "common/files.h"
+
 #include <unistd.h>
 
 #include <atomic>
@@ -171,28 +173,19 @@ std::string read_cached_binary(const std::filesystem::path& file) {
 }
 
 void write_cached_binary(const std::filesystem::path& file, const std::string& binary) {
-    static std::atomic<unsigned> counter{0};
     std::error_code ec;
     std::filesystem::create_directories(file.parent_path(), ec);
     if (ec) return;  // the cache is an optimisation: an unwritable folder just means no cache
-    std::filesystem::path tmp = file;
-    tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) return;
-        std::uint64_t size = binary.size(), sum = fnv1a(binary, 0xcbf29ce484222325ull);
-        out.write(kCacheMagic, sizeof kCacheMagic - 1);
-        out.write(reinterpret_cast<const char*>(&size), 8);
-        out.write(reinterpret_cast<const char*>(&sum), 8);
-        out.write(binary.data(), static_cast<std::streamsize>(binary.size()));
-        out.close();
-        if (!out) {
-            std::filesystem::remove(tmp, ec);
-            return;
-        }
+    std::uint64_t size = binary.size(), sum = fnv1a(binary, 0xcbf29ce484222325ull);
+    std::string data(kCacheMagic, sizeof kCacheMagic - 1);
+    data.append(reinterpret_cast<const char*>(&size), 8);
+    data.append(reinterpret_cast<const char*>(&sum), 8);
+    data += binary;
+    try {
+        write_file_atomically(file.string(), data);  // whole file or none
+    } catch (const std::exception&) {
+        // as above: a cache that cannot be written is no cache, not an error
     }
-    std::filesystem::rename(tmp, file, ec);  // atomic on POSIX: whole file or none
-    if (ec) std::filesystem::remove(tmp, ec);
 }
 
 }  // namespace

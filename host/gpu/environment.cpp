@@ -1,5 +1,6 @@
 // clshade — environment lights on the kernel path: texel expansion, median cut, the visible
 // background and the fast-vs-exact error block (host/environment.h).
+#include "common/math.h"
 #include "host/gpu/environment.h"
 
 #include <algorithm>
@@ -13,7 +14,6 @@ namespace clshade {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // SPEC §3.3: Δω = (2π/W)(π/H)·sinθ with θ = π(j+0.5)/H.
 double texel_solid_angle(int j, int W, int H) {

@@ -1,3 +1,4 @@
+#include "common/math.h"
 #include "host/gpu/shader.h"
 
 #include <chrono>
@@ -11,7 +12,6 @@ namespace clshade {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
 
 // Every program is the shared types, the lane-width helpers, the model's terms, the lights
 // and the kernels, in this order (kernels/ files are concatenated, not #included).
@@ -47,8 +47,8 @@ PackedLights pack_lights(const Scene& scene) {
                                       f4(l.intensity.x, l.intensity.y, l.intensity.z, 0)});
                 break;
             case LightType::Spot: {
-                double cos_total = std::cos(l.total_width_deg * kPi / 180.0);
-                double cos_falloff = std::cos(l.falloff_start_deg * kPi / 180.0);
+                double cos_total = std::cos(l.total_width_deg * kPiF / 180.0);
+                double cos_falloff = std::cos(l.falloff_start_deg * kPiF / 180.0);
                 double band = cos_falloff - cos_total;
                 // falloff_start == total_width: a hard edge, δ jumps from 0 to 1.
                 float inv_band = band > 1e-12 ? static_cast<float>(1.0 / band) : 1e30f;

@@ -9,6 +9,8 @@
 // exactly one triangle of a closed fan.
 #include "host/raster/raster.h"
 
+#include "common/parallel.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -289,20 +291,6 @@ void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<Tile
             }
         }
     }
-}
-
-template <typename Fn>
-void parallel_run(int threads, Fn&& fn) {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(threads - 1));
-    for (int t = 1; t < threads; ++t) pool.emplace_back([&fn, t] { fn(t); });
-    fn(0);
-    for (auto& th : pool) th.join();
-}
-
-int resolve_threads(int requested) {
-    if (requested > 0) return std::min(requested, 256);
-    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 // A clipped polygon's vertex: its homogeneous position and, for an original vertex, its index

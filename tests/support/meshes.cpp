@@ -1,4 +1,5 @@
 // clshade — test and benchmark scenes built in code. See meshes.h.
+#include "common/math.h"
 #include "tests/support/meshes.h"
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 namespace clshade::meshes {
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
 
 // Appends one mesh's local vertices and faces to the scene, in world space.
 class MeshBuilder {
@@ -75,9 +75,9 @@ void add_uv_sphere(Scene& scene, int target_triangles, const glm::mat4& transfor
     MeshBuilder mb(scene, transform);
     std::uint32_t north = mb.vertex({0, 1, 0}, {0, 1, 0});
     for (int r = 1; r < rings; ++r) {
-        float theta = kPi * static_cast<float>(r) / static_cast<float>(rings);
+        float theta = kPiF * static_cast<float>(r) / static_cast<float>(rings);
         for (int s = 0; s < segments; ++s) {
-            float phi = 2.0f * kPi * static_cast<float>(s) / static_cast<float>(segments);
+            float phi = 2.0f * kPiF * static_cast<float>(s) / static_cast<float>(segments);
             glm::vec3 p(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
             mb.vertex(p, p);
         }
@@ -142,10 +142,10 @@ void add_torus(Scene& scene, int target_triangles, float major, float minor, con
     int nu = std::max(3, static_cast<int>(std::lround(target_triangles / (2.0 * nv))));
     MeshBuilder mb(scene, transform);
     for (int i = 0; i < nu; ++i) {
-        float u = 2.0f * kPi * static_cast<float>(i) / static_cast<float>(nu);
+        float u = 2.0f * kPiF * static_cast<float>(i) / static_cast<float>(nu);
         glm::vec3 centre(major * std::cos(u), 0.0f, major * std::sin(u));
         for (int j = 0; j < nv; ++j) {
-            float w = 2.0f * kPi * static_cast<float>(j) / static_cast<float>(nv);
+            float w = 2.0f * kPiF * static_cast<float>(j) / static_cast<float>(nv);
             glm::vec3 n(std::cos(w) * std::cos(u), std::sin(w), std::cos(w) * std::sin(u));
             mb.vertex(centre + minor * n, n);
         }
@@ -239,8 +239,8 @@ glm::mat4 random_rotation(std::mt19937& rng) {
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     float u1 = u(rng), u2 = u(rng), u3 = u(rng);
     float a = std::sqrt(1.0f - u1), b = std::sqrt(u1);
-    glm::quat q(a * std::sin(2 * kPi * u2), a * std::cos(2 * kPi * u2), b * std::sin(2 * kPi * u3),
-                b * std::cos(2 * kPi * u3));  // glm::quat(w, x, y, z)
+    glm::quat q(a * std::sin(2 * kPiF * u2), a * std::cos(2 * kPiF * u2), b * std::sin(2 * kPiF * u3),
+                b * std::cos(2 * kPiF * u3));  // glm::quat(w, x, y, z)
     return glm::mat4_cast(glm::normalize(q));
 }
 

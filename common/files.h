@@ -1,0 +1,31 @@
+// clshade — file helpers shared by every writer: lower-case extensions and atomic writes.
+//
+// Every file clshade writes (images, reports, the batch report, the program-binary cache)
+// appears whole or not at all (SPEC §4): it is written to a temporary name beside its target,
+//   .<stem>.clshade-tmp-<pid>-<n><ext>
+// (same folder, so the rename cannot cross file systems; same extension, so format-by-extension
+// writers such as OpenImageIO still pick the right format), then renamed over the target.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace clshade {
+
+// ".exr" for "a/B.EXR"; empty when there is none.
+std::string lower_extension(const std::string& path);
+
+// The temporary name beside `path` that this process uses for its next atomic write.
+std::string temp_path_beside(const std::string& path);
+
+// Calls write(tmp) to produce the file under a temporary name, then renames it over `path`.
+// If write throws, or the rename fails, the temporary is removed, `path` is left as it was, and
+// the error propagates (a failed rename: InputError naming `path`, with `what` as its subject).
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write,
+                      const std::string& what = "cannot write");
+
+// write_atomically for a text or binary blob. Throws InputError naming `path` on failure.
+void write_file_atomically(const std::string& path, const std::string& bytes,
+                           const std::string& what = "cannot write");
+
+}  // namespace clshade
