@@ -10,7 +10,8 @@
 #include <glm/glm.hpp>
 
 #include "bench/peer_omp.h"
-#include "host/validate/validate.h"
+#include "host/validate/metrics.h"
+#include "host/validate/report.h"
 #include "reference/reference.h"
 
 namespace clshade::bench {

@@ -6,7 +6,8 @@
 
 #include "bench/bench_common.h"
 #include "host/gpu/environment.h"
-#include "host/validate/validate.h"
+#include "host/validate/metrics.h"
+#include "host/validate/report.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 

@@ -11,7 +11,8 @@
 
 #include "host/raster/raster.h"
 #include "host/gpu/shader.h"
-#include "host/validate/validate.h"
+#include "host/validate/metrics.h"
+#include "host/validate/report.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"
@@ -103,10 +104,16 @@ TEST_P(KernelVsReference, RandomSceneWithinRelTolerance) {
         VisibilityBuffer vis = rasterize(s);
         ShadedImage k = testing::test_shader().shade(s, vis);
         reference::Image r = reference::shade(s, vis);
-        if (const char* dir = std::getenv("CLSHADE_TEST_DUMP"))  // look at the scenes
-            write_report(std::string(dir) + "/seed" + std::to_string(GetParam()), k, r,
-                         compare_images(k, r, 1e-3));
         ValidationMetrics m = compare_images(k, r, 1e-3);
+        if (const char* dir = std::getenv("CLSHADE_TEST_DUMP")) {  // look at the scenes
+            ReportInputs in;
+            in.kernel = &k;
+            in.reference = &r;
+            in.metrics = &m;
+            in.scene = &s;
+            in.vis = &vis;
+            write_report(std::string(dir) + "/seed" + std::to_string(GetParam()), in);
+        }
         ASSERT_GT(m.covered, m.pixels / 10) << "the scene should cover the image";
         EXPECT_TRUE(m.pass) << "seed " << GetParam() << (model == SpecularModel::Phong ? " phong" : " blinn")
                             << ": max rel " << m.max_rel_err << " at [" << m.worst_x << ", "

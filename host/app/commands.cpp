@@ -11,7 +11,8 @@
 #include "host/gpu/environment.h"
 #include "loaders/image_io.h"
 #include "host/gpu/shader.h"
-#include "host/validate/validate.h"
+#include "host/validate/metrics.h"
+#include "host/validate/report.h"
 #include "host/raster/raster.h"
 #include "common/errors.h"
 #include "loaders/scene_loader.h"
@@ -177,7 +178,15 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
     reference::Image rimg = reference::shade(scene, vis);
     double ref_ms = ms_since(t0);
     ValidationMetrics m = compare_images(kimg, rimg, o.rel_tol);
-    if (!o.report_dir.empty()) write_report(o.report_dir, kimg, rimg, m);
+    if (!o.report_dir.empty()) {
+        ReportInputs in;
+        in.kernel = &kimg;
+        in.reference = &rimg;
+        in.metrics = &m;
+        in.scene = &scene;
+        in.vis = &vis;
+        write_report(o.report_dir, in);
+    }
     if (o.json) {
         nlohmann::json j = metrics_json(m);
         j["scene"] = scene.path;

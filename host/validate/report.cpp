@@ -1,107 +1,14 @@
-#include "host/validate/validate.h"
+#include "host/validate/report.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
-#include "loaders/image_io.h"
 #include "common/errors.h"
+#include "loaders/image_io.h"
 
 namespace clshade {
-
-namespace {
-
-double rel_floor(const reference::Image& ref) {
-    double max_r = 0;
-    for (size_t p = 0; p < ref.covered.size(); ++p)
-        if (ref.covered[p])
-            for (int c = 0; c < 3; ++c) max_r = std::max(max_r, std::abs(ref.rgb[p * 3 + c]));
-    return max_r;
-}
-
-void check_same_size(const ShadedImage& k, const reference::Image& r) {
-    if (k.width != r.width || k.height != r.height)
-        throw std::logic_error("validate: kernel and reference images differ in size");
-}
-
-}  // namespace
-
-std::vector<double> relative_error_map(const ShadedImage& k, const reference::Image& r) {
-    check_same_size(k, r);
-    const double floor = 1e-3 * rel_floor(r);
-    std::vector<double> map(static_cast<size_t>(k.width) * k.height, 0.0);
-    for (size_t p = 0; p < map.size(); ++p) {
-        if (!r.covered[p]) continue;
-        for (int c = 0; c < 3; ++c) {
-            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
-            double denom = std::max(std::abs(rv), floor);
-            double rel = denom > 0 ? std::abs(kv - rv) / denom : (kv == rv ? 0.0 : INFINITY);
-            if (std::isnan(kv)) rel = INFINITY;
-            map[p] = std::max(map[p], rel);
-        }
-    }
-    return map;
-}
-
-ValidationMetrics compare_images(const ShadedImage& k, const reference::Image& r, double rel_tol) {
-    check_same_size(k, r);
-    ValidationMetrics m;
-    m.rel_tol = rel_tol;
-    m.pixels = static_cast<size_t>(k.width) * k.height;
-    m.max_r = rel_floor(r);
-    const double floor = 1e-3 * m.max_r;
-    double sum_rel = 0, sum_sq = 0;
-    for (size_t p = 0; p < m.pixels; ++p) {
-        if (!r.covered[p]) continue;
-        ++m.covered;
-        bool failing = false;
-        for (int c = 0; c < 3; ++c) {
-            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
-            double abs_err = std::abs(kv - rv);
-            if (std::isnan(kv)) abs_err = INFINITY;
-            double denom = std::max(std::abs(rv), floor);
-            double rel = denom > 0 ? abs_err / denom : (abs_err == 0 ? 0.0 : INFINITY);
-            sum_rel += rel;
-            sum_sq += abs_err * abs_err;
-            m.max_abs_err = std::max(m.max_abs_err, abs_err);
-            if (m.worst_x < 0 || rel > m.max_rel_err) {
-                m.max_rel_err = rel;
-                m.worst_x = static_cast<int>(p % k.width);
-                m.worst_y = static_cast<int>(p / k.width);
-            }
-            if (!(rel <= rel_tol)) failing = true;
-        }
-        if (failing) ++m.failing_pixels;
-    }
-    // Kernel coverage must match too: a pixel only one side covers is a failure of its own.
-    for (size_t p = 0; p < m.pixels; ++p)
-        if (bool(k.covered[p]) != bool(r.covered[p])) ++m.failing_pixels;
-    const double n = 3.0 * static_cast<double>(m.covered);
-    m.mean_rel_err = n > 0 ? sum_rel / n : 0;
-    m.rmse = n > 0 ? std::sqrt(sum_sq / n) : 0;
-    m.psnr_db = m.rmse > 0 ? 20.0 * std::log10(m.max_r / m.rmse) : INFINITY;
-    m.pass = m.failing_pixels == 0 && m.max_rel_err <= rel_tol;
-    return m;
-}
-
-nlohmann::json metrics_json(const ValidationMetrics& m) {
-    auto finite_or_null = [](double v) -> nlohmann::json {
-        return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-    };
-    return {{"pixels", m.pixels},
-            {"covered", m.covered},
-            {"max_rel_err", finite_or_null(m.max_rel_err)},
-            {"mean_rel_err", finite_or_null(m.mean_rel_err)},
-            {"max_abs_err", finite_or_null(m.max_abs_err)},
-            {"rmse", finite_or_null(m.rmse)},
-            {"psnr_db", finite_or_null(m.psnr_db)},  // null: identical images (infinite PSNR)
-            {"failing_pixels", m.failing_pixels},
-            {"worst_pixel", {m.worst_x, m.worst_y}},
-            {"rel_tol", m.rel_tol},
-            {"max_reference_value", m.max_r},
-            {"pass", m.pass}};
-}
 
 // --- the heatmap ----------------------------------------------------------------------------
 
@@ -167,8 +74,10 @@ glm::vec3 false_colour(double t) {
 
 }  // namespace
 
-void write_report(const std::string& dir, const ShadedImage& kernel, const reference::Image& ref,
-                  const ValidationMetrics& m) {
+void write_report(const std::string& dir, const ReportInputs& in) {
+    const ShadedImage& kernel = *in.kernel;
+    const reference::Image& ref = *in.reference;
+    const ValidationMetrics& m = *in.metrics;
     namespace fs = std::filesystem;
     std::error_code ec;
     fs::create_directories(dir, ec);

@@ -1,7 +1,12 @@
-// clshade — kernel vs reference comparison (SPEC §6) and the --report folder.
+// clshade — the SPEC §6 judge: kernel image vs reference image, pixel by pixel.
+//
+//   rel = |k − r| / max(|r|, 1e-3 · max_r) per covered pixel and channel, max_r the largest
+//   reference value over covered pixels. A NaN kernel value is infinitely wrong; a pixel that only
+//   one side covers is a failing pixel of its own.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -33,10 +38,5 @@ ValidationMetrics compare_images(const ShadedImage& kernel, const reference::Ima
 std::vector<double> relative_error_map(const ShadedImage& kernel, const reference::Image& ref);
 
 nlohmann::json metrics_json(const ValidationMetrics& m);
-
-// Writes DIR/kernel.exr, DIR/reference.exr, DIR/kernel.png, DIR/reference.png and
-// DIR/error_heatmap.png (log-scale false colour of rel, with a legend). Creates DIR.
-void write_report(const std::string& dir, const ShadedImage& kernel, const reference::Image& ref,
-                  const ValidationMetrics& m);
 
 }  // namespace clshade
