@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "common/errors.h"
+#include "host/validate/html_report.h"
 #include "loaders/image_io.h"
 
 namespace clshade {
@@ -139,6 +140,7 @@ void write_report(const std::string& dir, const ReportInputs& in) {
                 for (int k = 0; k < 3; ++k) img[(size_t(y) * w + x) * 3 + k] = 1.0f;
     }
     write_rgb((fs::path(dir) / "error_heatmap.png").string(), w, H, img);
+    write_html_report(dir, in, rel);
 }
 
 }  // namespace clshade
