@@ -74,7 +74,8 @@ target_link_libraries(clshade_loaders PUBLIC clshade_common glm::glm tinyobjload
 target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
 
 # --- reference: scalar double-precision shading, written from SPEC §3 alone ---------------------
-file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp)
+file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp
+     ${CMAKE_SOURCE_DIR}/reference/lights/*.cpp)
 add_library(clshade_reference STATIC ${CLSHADE_REFERENCE_SOURCES})
 target_include_directories(clshade_reference PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm Threads::Threads)
@@ -97,7 +98,7 @@ target_compile_options(clshade_validate PRIVATE ${CLSHADE_WARNINGS})
 
 # --- host/gpu + host/app: OpenCL runtime, passes, the frame pipeline, commands ------------------
 file(GLOB CLSHADE_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/gpu/*.cpp
-     ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
+     ${CMAKE_SOURCE_DIR}/host/gpu/lights/*.cpp ${CMAKE_SOURCE_DIR}/host/app/*.cpp)
 list(REMOVE_ITEM CLSHADE_HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/app/main.cpp)
 add_library(clshade_core STATIC ${CLSHADE_HOST_SOURCES} ${CLSHADE_EMBEDDED})
 target_include_directories(clshade_core PUBLIC ${CMAKE_SOURCE_DIR})

@@ -57,12 +57,12 @@ reference::SurfacePoint surface_point(const ShadeCase& c, size_t i) {
 PeerLights peer_lights(const Scene& scene) {
     PackedLights packed = pack_lights(scene);  // the host's own conversion (cosines, 1/band)
     PeerLights L;
-    for (const ClsPointLight& p : packed.points) {
+    for (const ClsPointLight& p : packed.point) {
         L.px.push_back(p.position_inv_range.s[0]); L.py.push_back(p.position_inv_range.s[1]);
         L.pz.push_back(p.position_inv_range.s[2]); L.p_inv_range.push_back(p.position_inv_range.s[3]);
         L.pr.push_back(p.intensity.s[0]); L.pg.push_back(p.intensity.s[1]); L.pb.push_back(p.intensity.s[2]);
     }
-    for (const ClsSpotLight& s : packed.spots) {
+    for (const ClsSpotLight& s : packed.spot) {
         L.sx.push_back(s.position_inv_range.s[0]); L.sy.push_back(s.position_inv_range.s[1]);
         L.sz.push_back(s.position_inv_range.s[2]); L.s_inv_range.push_back(s.position_inv_range.s[3]);
         L.sr.push_back(s.intensity.s[0]); L.sg.push_back(s.intensity.s[1]); L.sb.push_back(s.intensity.s[2]);
@@ -70,7 +70,7 @@ PeerLights peer_lights(const Scene& scene) {
         L.sdx.push_back(s.direction.s[0]); L.sdy.push_back(s.direction.s[1]);
         L.sdz.push_back(s.direction.s[2]); L.s_inv_band.push_back(s.direction.s[3]);
     }
-    for (const ClsDirectionalLight& d : packed.directionals) {
+    for (const ClsDirectionalLight& d : packed.directional) {
         L.dx.push_back(d.to_light.s[0]); L.dy.push_back(d.to_light.s[1]); L.dz.push_back(d.to_light.s[2]);
         L.dr.push_back(d.radiance.s[0]); L.dg.push_back(d.radiance.s[1]); L.db.push_back(d.radiance.s[2]);
     }
@@ -131,7 +131,9 @@ std::vector<float> read_planes(const cl::Buffer& out, size_t stride) {
 // kernels/naive.cl: one work-item a point, a plain loop over the lights (the baseline).
 cl::Program& naive_program(SpecularModel model) {
     std::string options = model == SpecularModel::Phong ? "-DCLS_SPECULAR_PHONG" : "";
-    return runtime().program({"clshade_types.h", "naive.cl"}, options);
+    std::vector<std::string> files = common_kernel_files();
+    files.push_back("naive.cl");
+    return runtime().program(files, options);
 }
 
 }  // namespace
@@ -166,16 +168,14 @@ ShadeCase make_shade_case(const std::string& name, size_t count, LightMix mix, S
     auto shell_point = [&] { return random_unit(rng) * (2.0f + 2.0f * u01(rng)); };
     auto maybe_range = [&] { return u01(rng) < 0.25f ? 2.0f + 4.0f * u01(rng) : 0.0f; };
     for (int i = 0; i < mix.points; ++i) {
-        Light l;
-        l.type = LightType::Point;
+        PointLight l;
         l.position = shell_point();
         l.intensity = glm::vec3(1 + 9 * u01(rng), 1 + 9 * u01(rng), 1 + 9 * u01(rng));
         l.range = maybe_range();
         s.lights.push_back(l);
     }
     for (int i = 0; i < mix.spots; ++i) {
-        Light l;
-        l.type = LightType::Spot;
+        SpotLight l;
         l.position = shell_point();
         glm::vec3 target(u01(rng) - 0.5f, u01(rng) - 0.5f, u01(rng) - 0.5f);
         l.direction = glm::normalize(target - l.position);
@@ -186,10 +186,9 @@ ShadeCase make_shade_case(const std::string& name, size_t count, LightMix mix, S
         s.lights.push_back(l);
     }
     for (int i = 0; i < mix.directionals; ++i) {
-        Light l;
-        l.type = LightType::Directional;
+        DirectionalLight l;
         l.direction = random_unit(rng);
-        l.intensity = glm::vec3(0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng));
+        l.radiance = glm::vec3(0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng));
         s.lights.push_back(l);
     }
     return c;
@@ -268,7 +267,7 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
         auto impl = std::make_shared<CheckedImpl>();
         struct State {
             cl::Buffer gbuf, out;
-            KernelShader::DeviceLights lights;
+            DeviceLights lights;
         };
         auto s = std::make_shared<State>();
         impl->prepare = [c, s] {
@@ -347,7 +346,7 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
         const size_t n = subset(*c, 16e6);
         struct State {
             cl::Buffer gbuf, out;
-            KernelShader::DeviceLights lights;
+            DeviceLights lights;
             cl::Kernel kernel;
         };
         auto s = std::make_shared<State>();
@@ -361,11 +360,11 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
             s->kernel.setArg(0, s->gbuf);
             s->kernel.setArg(1, static_cast<cl_uint>(c->stride));
             s->kernel.setArg(2, static_cast<cl_uint>(n));
-            s->kernel.setArg(3, s->lights.points);
+            s->kernel.setArg(3, s->lights.point);
             s->kernel.setArg(4, s->lights.point_count);
-            s->kernel.setArg(5, s->lights.spots);
+            s->kernel.setArg(5, s->lights.spot);
             s->kernel.setArg(6, s->lights.spot_count);
-            s->kernel.setArg(7, s->lights.directionals);
+            s->kernel.setArg(7, s->lights.directional);
             s->kernel.setArg(8, s->lights.directional_count);
             s->kernel.setArg(9, s->out);
         };
@@ -388,10 +387,6 @@ namespace {
 // Per lane and light; each named after the kernel function it counts (docs/performance.md has
 // the tally line by line). The per-pixel work outside the light loop (N·V, the final sums) is
 // left out: at 256 lights it is under 0.1% of the total.
-constexpr double kFlopsPointIncident = 19;
-constexpr double kFlopsSpotIncident = 32;
-constexpr double kFlopsDirectionalIncident = 0;
-constexpr double kFlopsRangeWindow = 8;
 constexpr double kFlopsBlinnPhong = 18;
 constexpr double kFlopsPhong = 4;
 constexpr double kFlopsSpecPow = 29;
@@ -406,10 +401,7 @@ double kernel_flops_per_eval(const Scene& scene) {
     const double specular = phong ? kFlopsPhong : kFlopsBlinnPhong;
     double total = 0, n = 0;
     for (const Light& l : scene.lights) {
-        double incident = l.type == LightType::Point ? kFlopsPointIncident
-                          : l.type == LightType::Spot ? kFlopsSpotIncident
-                                                      : kFlopsDirectionalIncident;
-        if (l.type != LightType::Directional && l.range > 0) incident += kFlopsRangeWindow;
+        const double incident = std::visit([](const auto& t) { return t.kernel_flops(); }, l.params);
         total += incident + specular + kFlopsSpecPow + kFlopsAccumulate;
         n += 1;
     }
@@ -442,7 +434,14 @@ void SummaryReporter::ReportRuns(const std::vector<Run>& runs) {
         Row row;
         row.case_name = slash == std::string::npos ? name : name.substr(0, slash);
         row.impl = slash == std::string::npos ? "" : name.substr(slash + 1);
-        if (r.error_occurred) row.error = r.error_message;
+        if (r.error_occurred) {
+            row.error = r.error_message;
+            // Kept apart from rows_ (where a later run of the same name replaces an earlier one):
+            // a failure is never overwritten.
+            const std::string failure = name + ": " + r.error_message;
+            if (std::find(failures_.begin(), failures_.end(), failure) == failures_.end())
+                failures_.push_back(failure);
+        }
         if (auto it = r.counters.find("items_per_second"); it != r.counters.end())
             row.items_per_second = it->second.value;
         if (auto it = r.counters.find("flops_per_eval"); it != r.counters.end())

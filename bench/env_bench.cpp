@@ -27,6 +27,9 @@
 #include "bench/bench_common.h"
 #include "bench/peer_omp.h"
 #include "host/gpu/environment.h"
+#include "host/raster/raster.h"
+#include "host/validate/approximations.h"
+#include "loaders/lights/light.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
 #include "loaders/environment.h"
@@ -69,18 +72,17 @@ std::shared_ptr<const EnvironmentMap> synthetic_sky(int W, int H) {
 }
 
 Light environment_light(int W, int H) {
-    Light l;
-    l.type = LightType::Environment;
+    EnvironmentLight l;
     l.image = kHdri;
     l.scale = 0.5f;  // as examples/env_courtyard.json
     l.env_width = W;
     l.env_height = H;
     if (have_hdri()) {
         std::vector<std::string> warnings;
-        l.environment = load_environment("env_bench", "lights[0]", l, warnings);
+        l.map = load_environment("env_bench", "lights[0]", l, warnings);
     } else {
         l.image = "synthetic sky";
-        l.environment = synthetic_sky(W, H);
+        l.map = synthetic_sky(W, H);
     }
     return l;
 }
@@ -121,19 +123,19 @@ void register_env(int W, int H) {
         auto impl = std::make_shared<CheckedImpl>();
         struct State {
             cl::Buffer gbuf, out;
-            KernelShader::DeviceLights lights;
+            DeviceLights lights;
             size_t texels = 0;
             double expand_ms = 0;
         };
         auto s = std::make_shared<State>();
-        const size_t texels = nonzero_texels(*c->scene.lights[0].environment);
+        const size_t texels = nonzero_texels(*c->scene.lights[0].as<EnvironmentLight>()->map);
         impl->prepare = [c, s] {
             cl::Context& ctx = runtime().context();
             s->gbuf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                  c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
             s->out = cl::Buffer(ctx, CL_MEM_WRITE_ONLY, 3 * c->stride * sizeof(float));
             PackedLights packed = pack_lights(c->scene);  // texels -> directionals
-            s->texels = packed.directionals.size();
+            s->texels = packed.directional.size();
             s->lights = shader().upload(packed);
         };
         impl->check = [c, s, texels] {
@@ -156,19 +158,20 @@ void register_env(int W, int H) {
     register_checked(name, "peer_omp", [name, W, H] {
         auto c = env_case(name, W, H);
         auto impl = std::make_shared<CheckedImpl>();
-        // What a user of the peer writes: expand the texels with host/environment's function, then
-        // hand them to the peer's directional-light loop.
+        // What a user of the peer writes: expand the texels with the environment light's own
+        // packing (host/gpu/lights/environment.cpp), then hand them to the peer's
+        // directional-light loop.
         auto lights = std::make_shared<PeerLights>();
-        std::vector<ClsDirectionalLight> dirs;
-        append_environment_lights(c->scene.lights[0], dirs);
-        for (const ClsDirectionalLight& d : dirs) {
+        PackedLights packed;
+        c->scene.lights[0].as<EnvironmentLight>()->pack(packed);
+        for (const ClsDirectionalLight& d : packed.directional) {
             lights->dx.push_back(d.to_light.s[0]); lights->dy.push_back(d.to_light.s[1]);
             lights->dz.push_back(d.to_light.s[2]);
             lights->dr.push_back(d.radiance.s[0]); lights->dg.push_back(d.radiance.s[1]);
             lights->db.push_back(d.radiance.s[2]);
         }
         lights->phong = c->scene.specular == SpecularModel::Phong;
-        const size_t texels = dirs.size();
+        const size_t texels = packed.directional.size();
         auto out = std::make_shared<std::vector<float>>(3 * c->stride);
         impl->run = [c, lights, out] {
             peer_omp_shade(c->gbuf.data(), c->stride, c->count, *lights, out->data());
@@ -185,7 +188,7 @@ void register_env(int W, int H) {
     register_checked(name, "reference", [name, W, H] {
         auto c = env_case(name, W, H);
         auto impl = std::make_shared<CheckedImpl>();
-        const size_t texels = nonzero_texels(*c->scene.lights[0].environment);
+        const size_t texels = nonzero_texels(*c->scene.lights[0].as<EnvironmentLight>()->map);
         const size_t n = points_for(*c, texels, 4e6, 128);
         impl->run = [c, n] {
             std::vector<double> rgb = reference_rgb(*c, n, 1);  // reference::radiance, one thread
@@ -223,23 +226,27 @@ std::shared_ptr<const EnvFrame> env_frame() {
     opts.height = kFrameH;
     Scene scene = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/env_courtyard.json", opts);
     for (size_t i = 0; i < scene.lights.size(); ++i) {
-        Light& l = scene.lights[i];
-        if (l.type != LightType::Environment) continue;
-        l.env_width = l.env_height = 0;  // the full map: the file's "resolution" dropped
+        EnvironmentLight* l = scene.lights[i].as<EnvironmentLight>();
+        if (!l) continue;
+        l->env_width = l->env_height = 0;  // the full map: the file's "resolution" dropped
         std::vector<std::string> warnings;
-        l.environment = load_environment("examples/env_courtyard.json", "lights[" + std::to_string(i) + "]",
-                                         l, warnings);
+        const std::string place = "lights[" + std::to_string(i) + "]";
+        l->load_assets({"examples/env_courtyard.json", place, warnings, nullptr});
     }
     f->fast = scene;
-    for (Light& l : f->fast.lights)
-        if (l.type == LightType::Environment) {
-            l.method = "median-cut";
-            l.median_cut_lights = 256;
+    for (size_t i = 0; i < f->fast.lights.size(); ++i)
+        if (EnvironmentLight* l = f->fast.lights[i].as<EnvironmentLight>()) {
+            l->method = "median-cut";
+            l->median_cut_lights = 256;
+            std::vector<std::string> warnings;
+            const std::string place = "lights[" + std::to_string(i) + "]";
+            l->load_assets({"examples/env_courtyard.json", place, warnings, nullptr});
         }
     // Exact on the sample: the same scene, its environment not drawn as background (the
     // background lookup of the unsampled pixels is not exact's per-pixel cost).
-    f->exact = with_exact_environment(scene);
-    for (Light& l : f->exact.lights) l.visible = false;
+    f->exact = exact_scene(scene);
+    for (Light& l : f->exact.lights)
+        if (EnvironmentLight* e = l.as<EnvironmentLight>()) e->visible = false;
 
     VisibilityBuffer vis = rasterize(scene);
     f->sample = vis;
@@ -303,11 +310,12 @@ void register_env_frame() {
         impl->check = [f, self] {
             ShadedImage exact = shader().shade(f->exact, f->sample, true);
             ShadedImage fast = shader().shade(f->fast, f->sample);
-            nlohmann::json e = fast_vs_exact_errors(fast, exact);
-            const double mean = e["all"].value("mean_rel_err", 0.0);
+            nlohmann::json e = approximation_errors(fast, exact, exact);
+            const double mean = e.value("mean_rel_err", 0.0);
             self->counters.push_back({"mean_rel_vs_exact", mean});
-            self->counters.push_back({"p99_rel_vs_exact", e["all"].value("p99_rel_err", 0.0)});
-            self->counters.push_back({"diffuse_mean_rel_vs_exact", e["diffuse_dominated"].value("mean_rel_err", 0.0)});
+            self->counters.push_back({"p99_rel_vs_exact", e.value("p99_rel_err", 0.0)});
+            self->counters.push_back({"diffuse_mean_rel_vs_exact",
+                                      e["by_material"]["diffuse_dominated"].value("mean_rel_err", 0.0)});
             if (!(mean <= 0.05)) {
                 char msg[160];
                 std::snprintf(msg, sizeof msg, "median cut is wildly off exact: mean rel %.3g over %zu sampled pixels",

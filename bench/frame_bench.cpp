@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "bench/bench_common.h"
-#include "host/gpu/environment.h"
+#include "host/raster/raster.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
 #include "loaders/scene_loader.h"
@@ -44,14 +44,11 @@ void register_frame(const std::string& name, const std::string& path) {
             ShadedImage img = shader().shade(*scene, vis);
             benchmark::DoNotOptimize(img.rgb.data());
         };
-        // As `clshade validate` does: a fast environment method (median cut) is an approximation
-        // SPEC §3.3 does not define, so the check shades its exact form; the timed run is what
-        // `clshade render` runs.
+        // As `clshade validate` does: the reference evaluates the same approximation (median
+        // cut's lights are data), so the kernel is checked against it as the scene stands.
         impl->check = [scene] {
             VisibilityBuffer vis = every_kth_row(rasterize(*scene), kRowStep);
-            ShadedImage k = has_fast_environment(*scene)
-                                ? shader().shade(with_exact_environment(*scene), vis)
-                                : shader().shade(*scene, vis);
+            ShadedImage k = shader().shade(*scene, vis);
             ValidationMetrics m = compare_images(k, reference::shade(*scene, vis), 1e-3);
             return m.pass ? std::string()
                           : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err) +

@@ -17,25 +17,7 @@
 #define CLS_UINT cl_uint
 #endif
 
-/* A point light (SPEC §3.2): E = I / d², times the glTF range window. */
-typedef struct {
-    CLS_FLOAT4 position_inv_range; /* xyz: P_L (world); w: 1/range, 0 = no range window */
-    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: unused (0) */
-} ClsPointLight;
-
-/* A spot light: a point light times pbrt-v3's SpotLight::Falloff. */
-typedef struct {
-    CLS_FLOAT4 position_inv_range; /* xyz: P_L; w: 1/range, 0 = no range window */
-    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: cos(total_width) */
-    CLS_FLOAT4 direction;          /* xyz: normalize(D), where the spot points; w: 1/(cosF − cosT) */
-} ClsSpotLight;
-
-/* A directional light: vL and E are the same at every surface point. */
-typedef struct {
-    CLS_FLOAT4 to_light;     /* xyz: vL = −normalize(direction), rounded to float; w: unused (0) */
-    CLS_FLOAT4 radiance;     /* xyz: E (RGB); w: unused (0) */
-    CLS_FLOAT4 to_light_lo;  /* xyz: vL − to_light (the double-precision residual); w: unused */
-} ClsDirectionalLight;
+/* The light records are declared with their types, in kernels/lights/<type>.h. */
 
 /* A material, as the resolve kernel needs it (SPEC §3.1, §3.2). */
 typedef struct {
@@ -61,6 +43,16 @@ typedef struct {
 typedef struct {
     CLS_FLOAT4 ambient;  /* xyz: Ia; w: unused (0) */
 } ClsSceneConstants;
+
+/* A triangle as the resolve kernels read it: CLS_TRI_UINTS uints a triangle, in Scene order.
+ * Vertex k's position index at CLS_TRI_V0 + k, its normal index at CLS_TRI_N0 + k (all three
+ * CLS_TRI_NO_NORMAL for a face without `vn`: it shades with its geometric normal), then the
+ * material index. Packed by host/gpu/device_scene.cpp. */
+#define CLS_TRI_V0 0
+#define CLS_TRI_N0 3
+#define CLS_TRI_MATERIAL 6
+#define CLS_TRI_UINTS 7
+#define CLS_TRI_NO_NORMAL 0xFFFFFFFFu
 
 /* G-buffer planes: the resolve kernel writes one float per shading point per plane, plane p of
  * point i at gbuf[p * stride + i]. The shade kernel reads them W lanes at a time. */

@@ -43,7 +43,7 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
                       uint count,                      /* points to resolve; [count, stride) pad */
                       __global const float* positions, /* xyz per vertex */
                       __global const float* normals,   /* xyz per normal */
-                      __global const uint* triangles,  /* v0 v1 v2 n0 n1 n2 material */
+                      __global const uint* triangles,  /* CLS_TRI_UINTS a triangle */
                       ClsCamera camera, __global float* gbuf, uint stride) {
     uint i = get_global_id(0);
     if (i >= stride) return;
@@ -63,10 +63,10 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
                           sx * real3_of(camera.right, camera.right_lo) +
                           sy * real3_of(camera.up, camera.up_lo));
 
-    __global const uint* tri = triangles + 7 * prims[i];
-    real3 p0 = load3(positions, tri[0]);
-    real3 p1 = load3(positions, tri[1]);
-    real3 p2 = load3(positions, tri[2]);
+    __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
+    real3 p0 = load3(positions, tri[CLS_TRI_V0]);
+    real3 p1 = load3(positions, tri[CLS_TRI_V0 + 1]);
+    real3 p2 = load3(positions, tri[CLS_TRI_V0 + 2]);
     real3 e1 = p1 - p0, e2 = p2 - p0;
 
     /* Möller–Trumbore: P = eye + t·dir = (1−b1−b2)·p0 + b1·p1 + b2·p2 */
@@ -90,10 +90,11 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
     real3 P = b0 * p0 + b1 * p1 + b2 * p2;
 
     real3 N;
-    if (tri[3] == 0xFFFFFFFFu) {
+    if (tri[CLS_TRI_N0] == CLS_TRI_NO_NORMAL) {
         N = cross(e1, e2);
     } else {
-        N = b0 * load3(normals, tri[3]) + b1 * load3(normals, tri[4]) + b2 * load3(normals, tri[5]);
+        N = b0 * load3(normals, tri[CLS_TRI_N0]) + b1 * load3(normals, tri[CLS_TRI_N0 + 1]) +
+            b2 * load3(normals, tri[CLS_TRI_N0 + 2]);
     }
     N = normalize(N);
     real3 V = normalize(eye - P);
@@ -123,8 +124,8 @@ __kernel void resolve_material(__global const uint* prims, /* triangle index per
         for (int p = CLS_PLANE_KDR; p <= CLS_PLANE_KAB; ++p) gbuf[p * stride + i] = 0.0f;
         return;
     }
-    __global const uint* tri = triangles + 7 * prims[i];
-    ClsMaterial m = materials[tri[6]];
+    __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
+    ClsMaterial m = materials[tri[CLS_TRI_MATERIAL]];
     float illum = m.Kd.w;
     float3 Ks = illum == 1.0f ? (float3)(0.0f) : m.Ks.xyz; /* illum 1: no specular */
     float3 base = m.Ka.xyz * constants.ambient.xyz + m.Ke.xyz;

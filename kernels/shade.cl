@@ -17,48 +17,9 @@ typedef struct {
  * of 0 (|N·vL| < 1e-5: N, P and vL each carry ~1e-7 of error) the float product can take the
  * other sign than the double-precision reference; on a device with doubles those lanes — a few
  * in a million — are decided again in double from the G-buffer's residual planes, so the jump
- * falls where the reference puts it. Elsewhere the float sign is the answer. */
+ * falls where the reference puts it (kernels/lights/<type>.h, <type>_lit_precise). Elsewhere
+ * the float sign is the answer. */
 #define CLS_SIGN_BAND 1e-5f
-
-#ifdef CLS_FP64
-typedef struct {
-    doubleW x, y, z;
-} double3W;
-
-/* hi + lo of a 3-vector held in planes (hi, hi+1, hi+2) and (lo, lo+1, lo+2). */
-inline double3W load_precise(__global const float* gbuf, uint stride, uint g, int hi, int lo) {
-    double3W v;
-    v.x = convert_doubleW(vloadW(g, gbuf + hi * stride)) +
-          convert_doubleW(vloadW(g, gbuf + lo * stride));
-    v.y = convert_doubleW(vloadW(g, gbuf + (hi + 1) * stride)) +
-          convert_doubleW(vloadW(g, gbuf + (lo + 1) * stride));
-    v.z = convert_doubleW(vloadW(g, gbuf + (hi + 2) * stride)) +
-          convert_doubleW(vloadW(g, gbuf + (lo + 2) * stride));
-    return v;
-}
-#endif
-
-#ifdef CLS_FP64
-/* The double-precision sign of N·(P_L − P) for point and spot lights, per lane. */
-inline intW lit_toward_point(float4 light_position, __global const float* gbuf, uint stride,
-                             uint g) {
-    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
-    double3W P = load_precise(gbuf, stride, g, CLS_PLANE_PX, CLS_PLANE_PX_LO);
-    return positiveW(N.x * ((double)light_position.x - P.x) +
-                     N.y * ((double)light_position.y - P.y) +
-                     N.z * ((double)light_position.z - P.z));
-}
-
-/* The double-precision sign of N·vL for directional lights (and environment texels),
- * vL = to_light + to_light_lo. */
-inline intW lit_toward_direction(ClsDirectionalLight light, __global const float* gbuf,
-                                 uint stride, uint g) {
-    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
-    return positiveW(N.x * ((double)light.to_light.x + (double)light.to_light_lo.x) +
-                     N.y * ((double)light.to_light.y + (double)light.to_light_lo.y) +
-                     N.z * ((double)light.to_light.z + (double)light.to_light_lo.z));
-}
-#endif
 
 /* Adds one light's E·max(0,N·vL) and E·S, E = attenuation · colour (colour uniform); `lit` holds
  * the lanes taken as N·vL > 0 (the float sign; correct_sign fixes the rare lane it gets wrong). */
@@ -92,10 +53,33 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 }
 #endif
 
-__kernel void shade(__global const float* gbuf, uint stride,
-                    __global const ClsPointLight* points, uint point_count,
-                    __global const ClsSpotLight* spots, uint spot_count,
-                    __global const ClsDirectionalLight* directionals, uint directional_count,
+/* The kernel's light arguments: a record array and its length for each type of CLS_LIGHT_TYPES. */
+#define CLS_LIGHT_ARGS(name, Record) __global const Record *name##_lights, uint name##_count,
+
+/* One light type's loop: every record adds its E·max(0,N·vL) and E·S to the sums. */
+#define CLS_LIGHT_LOOP(name, Record)                                                      \
+    for (uint l = 0; l < name##_count; ++l) {                                             \
+        Record light = name##_lights[l];                                                  \
+        Incident in = name##_incident(light, P);                                          \
+        floatW NoL = dot3W(N, in.vL);                                                     \
+        near_any |= fabs(NoL) < CLS_SIGN_BAND;                                            \
+        add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns);           \
+    }
+
+/* The same type's correction loop (CLS_FP64): where the double sign of N·vL differs from the
+ * float one, that light's E·S moves in or out of the sum. */
+#define CLS_LIGHT_CORRECTION_LOOP(name, Record)                                           \
+    for (uint l = 0; l < name##_count; ++l) {                                             \
+        Record light = name##_lights[l];                                                  \
+        Incident in = name##_incident(light, P);                                          \
+        floatW NoL = dot3W(N, in.vL);                                                     \
+        intW near = fabs(NoL) < CLS_SIGN_BAND;                                            \
+        if (anyW(near))                                                                   \
+            correct_sign(&sum, in, NoL, near, name##_lit_precise(light, gbuf, stride, g), \
+                         name##_colour(light), V, NoV, Ns);                               \
+    }
+
+__kernel void shade(__global const float* gbuf, uint stride, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
                     __global float* out /* 3 planes of `stride` floats: R, G, B */) {
     uint g = get_global_id(0); /* points g·W … g·W+W−1 */
     if (g * CLS_W >= stride) return;
@@ -111,61 +95,12 @@ __kernel void shade(__global const float* gbuf, uint stride,
                      {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
 
     intW near_any = (intW)0; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
-    for (uint l = 0; l < point_count; ++l) {
-        ClsPointLight light = points[l];
-        Incident in = point_incident(light.position_inv_range, P);
-        floatW NoL = dot3W(N, in.vL);
-        near_any |= fabs(NoL) < CLS_SIGN_BAND;
-        add_light(&sum, in, NoL, NoL > 0.0f, light.intensity, V, NoV, Ns);
-    }
-    for (uint l = 0; l < spot_count; ++l) {
-        ClsSpotLight light = spots[l];
-        Incident in = spot_incident(light, P);
-        floatW NoL = dot3W(N, in.vL);
-        near_any |= fabs(NoL) < CLS_SIGN_BAND;
-        add_light(&sum, in, NoL, NoL > 0.0f, light.intensity, V, NoV, Ns);
-    }
-    for (uint l = 0; l < directional_count; ++l) {
-        ClsDirectionalLight light = directionals[l];
-        Incident in = directional_incident(light);
-        floatW NoL = dot3W(N, in.vL);
-        near_any |= fabs(NoL) < CLS_SIGN_BAND;
-        add_light(&sum, in, NoL, NoL > 0.0f, light.radiance, V, NoV, Ns);
-    }
+    CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)
 #ifdef CLS_FP64
     /* Rare (a work-item whose lanes came within rounding of a terminator): go over the lights
-     * again and, where the double sign of N·vL differs from the float one, move that light's
-     * E·S in or out of the sum. Kept out of the main loops, where a branch would cost 2×. */
+     * again and fix the sign decisions. Kept out of the main loops, where a branch would cost 2×. */
     if (anyW(near_any)) {
-        for (uint l = 0; l < point_count; ++l) {
-            ClsPointLight light = points[l];
-            Incident in = point_incident(light.position_inv_range, P);
-            floatW NoL = dot3W(N, in.vL);
-            intW near = fabs(NoL) < CLS_SIGN_BAND;
-            if (anyW(near))
-                correct_sign(&sum, in, NoL, near,
-                             lit_toward_point(light.position_inv_range, gbuf, stride, g),
-                             light.intensity, V, NoV, Ns);
-        }
-        for (uint l = 0; l < spot_count; ++l) {
-            ClsSpotLight light = spots[l];
-            Incident in = spot_incident(light, P);
-            floatW NoL = dot3W(N, in.vL);
-            intW near = fabs(NoL) < CLS_SIGN_BAND;
-            if (anyW(near))
-                correct_sign(&sum, in, NoL, near,
-                             lit_toward_point(light.position_inv_range, gbuf, stride, g),
-                             light.intensity, V, NoV, Ns);
-        }
-        for (uint l = 0; l < directional_count; ++l) {
-            ClsDirectionalLight light = directionals[l];
-            Incident in = directional_incident(light);
-            floatW NoL = dot3W(N, in.vL);
-            intW near = fabs(NoL) < CLS_SIGN_BAND;
-            if (anyW(near))
-                correct_sign(&sum, in, NoL, near, lit_toward_direction(light, gbuf, stride, g),
-                             light.radiance, V, NoV, Ns);
-        }
+        CLS_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
     }
 #endif
 

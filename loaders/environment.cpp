@@ -198,7 +198,8 @@ EnvironmentImage decode_environment_image(const std::string& path) {
 }
 
 std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_file,
-                                                       const std::string& place, const Light& light,
+                                                       const std::string& place,
+                                                       const EnvironmentLight& light,
                                                        std::vector<std::string>& warnings,
                                                        AssetCache* cache) {
     const std::string image_at = place + ".image";

@@ -22,7 +22,7 @@
 
 namespace clshade {
 
-struct Light;
+struct EnvironmentLight;
 class AssetCache;
 
 // A latitude-longitude radiance map, row 0 at the top (θ = 0, +Y), linear RGB.
@@ -54,7 +54,8 @@ EnvironmentImage decode_environment_image(const std::string& path);
 // With a cache, the decoded image and the reduced map come from it (shared with other scenes);
 // the result, errors and warnings are the same as without.
 std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_file,
-                                                       const std::string& place, const Light& light,
+                                                       const std::string& place,
+                                                       const EnvironmentLight& light,
                                                        std::vector<std::string>& warnings,
                                                        AssetCache* cache = nullptr);
 

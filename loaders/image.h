@@ -15,7 +15,31 @@ struct ShadedImage {
     // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks) or 1 (Ns).
     std::vector<float> P, N, Ka, Kd, Ks, Ns;
     std::vector<std::int32_t> primid;
-    double shade_ms = 0;  // device time of resolve + shade, with transfers
+    double shade_ms = 0;  // the shading step: compaction, resolve + shade kernels, transfers, scatter
+
+    bool has_aov() const { return !primid.empty(); }
+    // An image of `rows` rows (all zeros, background-free), with AOV planes when `aov`.
+    void allocate(int w, int rows, bool aov);
+    // Copies `band` (rows y0 … y0 + band.height − 1 of this image, same width) into this image.
+    void paste(int y0, const ShadedImage& band);
+};
+
+// Where a frame goes as it is shaded: the kernels shade in bands of rows, top to bottom, and hand
+// each band to a sink (an image in memory, an image file written scanline by scanline), so that
+// a frame's peak memory is one band plus what the sink keeps.
+class ImageSink {
+public:
+    virtual ~ImageSink() = default;
+    // Rows y0 … y0 + band.height − 1; called in order, top to bottom, covering the frame once.
+    virtual void write_band(int y0, const ShadedImage& band) = 0;
+};
+
+// A sink that keeps the whole frame (validate, tests).
+class ImageAccumulator : public ImageSink {
+public:
+    ImageAccumulator(int width, int height, bool aov) { image.allocate(width, height, aov); }
+    void write_band(int y0, const ShadedImage& band) override { image.paste(y0, band); }
+    ShadedImage image;
 };
 
 }  // namespace clshade

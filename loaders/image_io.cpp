@@ -23,23 +23,6 @@ namespace {
 
 bool is_exr(const std::string& path) { return lower_extension(path) == ".exr"; }
 
-void write_image_atomically(const std::string& path, const ImageSpec& spec, TypeDesc data_type,
-                            const void* data) {
-    write_atomically(
-        path,
-        [&](const std::string& tmp) {
-            auto fail = [&](const std::string& why) {
-                throw InputError(path, "", "cannot write image: " + why);
-            };
-            std::unique_ptr<ImageOutput> out = ImageOutput::create(tmp);
-            if (!out) fail(OIIO::geterror());
-            if (!out->open(tmp, spec)) fail(out->geterror());
-            if (!out->write_image(data_type, data)) fail(out->geterror());
-            if (!out->close()) fail(out->geterror());
-        },
-        "cannot write image");
-}
-
 }  // namespace
 
 float srgb_encode(float x) {
@@ -59,51 +42,136 @@ void check_output_path(const std::string& path, bool aov) {
         throw InputError(path, "", "output folder '" + dir.string() + "' does not exist");
 }
 
-void write_image(const std::string& path, const ShadedImage& img, const WriteOptions& options) {
+namespace {
+
+const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y",  "N.Z",
+                                    "Ka.R", "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B",
+                                    "Ks.R", "Ks.G", "Ks.B", "Ns",   "primid"};
+
+}  // namespace
+
+struct ImageFileWriter::Impl {
+    std::string path, tmp;
+    int width = 0, height = 0;
+    WriteOptions options;
+    bool exr = false;
+    int channels = 0;
+    int next_row = 0;
+    std::unique_ptr<ImageOutput> out;
+    bool committed = false;
+
+    [[noreturn]] void fail(const std::string& why) {
+        if (out) out->close();
+        out.reset();
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw InputError(path, "", "cannot write image: " + why);
+    }
+};
+
+ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height,
+                                 const WriteOptions& options)
+    : impl_(std::make_unique<Impl>()) {
     check_output_path(path, options.aov);
-    const size_t pixels = static_cast<size_t>(img.width) * img.height;
-    if (is_exr(path)) {
+    Impl& m = *impl_;
+    m.path = path;
+    m.tmp = temp_path_beside(path);
+    m.width = width;
+    m.height = height;
+    m.options = options;
+    m.exr = is_exr(path);
+    ImageSpec spec;
+    if (m.exr) {
         std::vector<std::string> names = {"R", "G", "B", "A"};
-        if (options.aov)
-            for (const char* n : {"P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "Ka.R", "Ka.G", "Ka.B",
-                                  "Kd.R", "Kd.G", "Kd.B", "Ks.R", "Ks.G", "Ks.B", "Ns", "primid"})
-                names.push_back(n);
-        const size_t nch = names.size();
-        std::vector<float> data(pixels * nch);
-        for (size_t p = 0; p < pixels; ++p) {
-            float* d = &data[p * nch];
-            for (int c = 0; c < 3; ++c) d[c] = img.rgb[p * 3 + c];
-            d[3] = img.covered[p] ? 1.0f : 0.0f;
-            if (options.aov) {
-                for (int c = 0; c < 3; ++c) {
-                    d[4 + c] = img.P[p * 3 + c];
-                    d[7 + c] = img.N[p * 3 + c];
-                    d[10 + c] = img.Ka[p * 3 + c];
-                    d[13 + c] = img.Kd[p * 3 + c];
-                    d[16 + c] = img.Ks[p * 3 + c];
-                }
-                d[19] = img.Ns[p];
-                d[20] = static_cast<float>(img.primid[p]);  // exact for indices below 2^24
-            }
-        }
-        ImageSpec spec(img.width, img.height, static_cast<int>(nch), TypeDesc::FLOAT);
+        if (options.aov) names.insert(names.end(), std::begin(kAovChannels), std::end(kAovChannels));
+        m.channels = static_cast<int>(names.size());
+        spec = ImageSpec(width, height, m.channels, TypeDesc::FLOAT);
         spec.channelnames = names;
         spec.alpha_channel = 3;
         spec.attribute("compression", "zip");
         // OpenImageIO stamps EXRs with the current time (capDate) unless DateTime is set; an
         // empty one keeps renders of the same input bit-identical.
         spec.attribute("DateTime", "");
-        write_image_atomically(path, spec, TypeDesc::FLOAT, data.data());
-        return;
+    } else {
+        m.channels = 3;
+        spec = ImageSpec(width, height, 3, TypeDesc::UINT8);
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        if (lower_extension(path) != ".png") spec.attribute("CompressionQuality", 95);
     }
-    const float scale = std::exp2(options.exposure);
-    std::vector<unsigned char> data(pixels * 3);
-    for (size_t i = 0; i < pixels * 3; ++i)
-        data[i] = static_cast<unsigned char>(std::lround(srgb_encode(img.rgb[i] * scale) * 255.0f));
-    ImageSpec spec(img.width, img.height, 3, TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (lower_extension(path) != ".png") spec.attribute("CompressionQuality", 95);
-    write_image_atomically(path, spec, TypeDesc::UINT8, data.data());
+    m.out = ImageOutput::create(m.tmp);
+    if (!m.out) m.fail(OIIO::geterror());
+    if (!m.out->open(m.tmp, spec)) m.fail(m.out->geterror());
+}
+
+ImageFileWriter::~ImageFileWriter() {
+    if (!impl_ || impl_->committed) return;
+    if (impl_->out) impl_->out->close();
+    std::error_code ec;
+    fs::remove(impl_->tmp, ec);
+}
+
+void ImageFileWriter::write_band(int y0, const ShadedImage& band) {
+    Impl& m = *impl_;
+    if (!m.out) throw InputError(m.path, "", "cannot write image: the writer has failed before");
+    if (y0 != m.next_row || band.width != m.width || y0 + band.height > m.height)
+        throw std::logic_error("ImageFileWriter: bands must arrive in order and fit the image");
+    if (m.options.aov && !band.has_aov())
+        throw std::logic_error("ImageFileWriter: an --aov image needs bands with AOVs");
+    const size_t pixels = static_cast<size_t>(band.width) * band.height;
+    const size_t nch = static_cast<size_t>(m.channels);
+    bool ok;
+    if (m.exr) {
+        std::vector<float> data(pixels * nch);
+        for (size_t p = 0; p < pixels; ++p) {
+            float* d = &data[p * nch];
+            for (int c = 0; c < 3; ++c) d[c] = band.rgb[p * 3 + c];
+            d[3] = band.covered[p] ? 1.0f : 0.0f;
+            if (m.options.aov) {
+                for (int c = 0; c < 3; ++c) {
+                    d[4 + c] = band.P[p * 3 + c];
+                    d[7 + c] = band.N[p * 3 + c];
+                    d[10 + c] = band.Ka[p * 3 + c];
+                    d[13 + c] = band.Kd[p * 3 + c];
+                    d[16 + c] = band.Ks[p * 3 + c];
+                }
+                d[19] = band.Ns[p];
+                d[20] = static_cast<float>(band.primid[p]);  // exact for indices below 2^24
+            }
+        }
+        ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::FLOAT, data.data());
+    } else {
+        const float scale = std::exp2(m.options.exposure);
+        std::vector<unsigned char> data(pixels * 3);
+        for (size_t i = 0; i < pixels * 3; ++i)
+            data[i] = static_cast<unsigned char>(
+                std::lround(srgb_encode(band.rgb[i] * scale) * 255.0f));
+        ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::UINT8, data.data());
+    }
+    if (!ok) m.fail(m.out->geterror());
+    m.next_row = y0 + band.height;
+}
+
+void ImageFileWriter::commit() {
+    Impl& m = *impl_;
+    if (!m.out) throw InputError(m.path, "", "cannot write image: the writer has failed before");
+    if (m.next_row != m.height)
+        throw std::logic_error("ImageFileWriter: commit before every row was written");
+    if (!m.out->close()) m.fail(m.out->geterror());
+    m.out.reset();
+    std::error_code ec;
+    fs::rename(m.tmp, m.path, ec);  // atomic on POSIX: readers see the old file or the new one
+    if (ec) {
+        const std::string why = ec.message();
+        fs::remove(m.tmp, ec);
+        throw InputError(m.path, "", "cannot write image: " + why);
+    }
+    m.committed = true;
+}
+
+void write_image(const std::string& path, const ShadedImage& img, const WriteOptions& options) {
+    ImageFileWriter w(path, img.width, img.height, options);
+    w.write_band(0, img);
+    w.commit();
 }
 
 void write_rgb(const std::string& path, int width, int height, const std::vector<float>& rgb) {

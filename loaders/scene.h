@@ -13,6 +13,8 @@
 
 #include <glm/glm.hpp>
 
+#include "loaders/lights/light.h"
+
 namespace clshade {
 
 // A Wavefront MTL material (SPEC §3.1 defaults when a face has none).
@@ -28,37 +30,6 @@ struct Material {
     // Texture maps, resolved against the MTL file's folder (empty = none). Parsed and carried for
     // the textured-materials work; not yet sampled.
     std::string map_Kd, map_Ks, map_Ns, map_d, map_bump;
-};
-
-enum class LightType : int {
-    Point = 0,
-    Spot = 1,
-    Directional = 2,
-    Environment = 3,  // latitude-longitude image, SPEC §3.3
-};
-
-struct EnvironmentMap;  // loaders/environment.h
-
-// One light as the scene file states it (SPEC §2 / §3.2). Fields a type does not use stay at
-// their defaults.
-struct Light {
-    LightType type = LightType::Point;
-    glm::vec3 position{0.0f};     // point, spot
-    glm::vec3 direction{0, -1, 0};// spot: where it points; directional: where the light travels
-    glm::vec3 intensity{0.0f};    // point, spot: I (W/sr); directional: radiance
-    float range = 0.0f;           // point, spot: > 0 enables the glTF range window; 0 = none
-    float total_width_deg = 30.0f;     // spot
-    float falloff_start_deg = 20.0f;   // spot
-    // environment
-    std::string image;            // resolved path
-    float scale = 1.0f;
-    float rotation_deg = 0.0f;
-    int env_width = 0, env_height = 0;  // optional "resolution"; 0 = full image
-    bool visible = false;
-    std::string method = "exact";     // "exact" or "median-cut" (docs/environment.md)
-    int median_cut_lights = 256;      // "median-cut": how many directional lights the map becomes
-    // The decoded (and reduced) map, set by the scene loader (loaders/environment.h).
-    std::shared_ptr<const EnvironmentMap> environment;
 };
 
 struct Camera {

@@ -212,75 +212,6 @@ MeshSpec read_mesh(const Reader& r, const json& j, const std::string& at) {
     return m;
 }
 
-Light read_light(const Reader& r, const json& j, const std::string& at) {
-    r.expect_object(j, at);
-    const std::string type = r.string(r.required(j, at, "type"), key_path(at, "type"));
-    Light l;
-    auto range = [&]() {
-        if (const json* g = Reader::optional(j, "range")) l.range = static_cast<float>(r.positive(*g, key_path(at, "range")));
-    };
-    if (type == "point") {
-        r.only_keys(j, at, {"type", "position", "intensity", "range"});
-        l.type = LightType::Point;
-        l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
-        l.intensity = glm::vec3(r.colour(r.required(j, at, "intensity"), key_path(at, "intensity")));
-        range();
-    } else if (type == "spot") {
-        r.only_keys(j, at, {"type", "position", "direction", "intensity", "total_width_deg", "falloff_start_deg", "range"});
-        l.type = LightType::Spot;
-        l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
-        l.direction = glm::vec3(glm::normalize(r.direction(r.required(j, at, "direction"), key_path(at, "direction"))));
-        l.intensity = glm::vec3(r.colour(r.required(j, at, "intensity"), key_path(at, "intensity")));
-        double total = l.total_width_deg, start = l.falloff_start_deg;
-        if (const json* t = Reader::optional(j, "total_width_deg")) total = r.number(*t, key_path(at, "total_width_deg"));
-        if (const json* f = Reader::optional(j, "falloff_start_deg")) start = r.number(*f, key_path(at, "falloff_start_deg"));
-        if (!(total < 180.0)) r.fail(key_path(at, "total_width_deg"), "must be < 180, got " + fmt(total));
-        if (!(start > 0.0)) r.fail(key_path(at, "falloff_start_deg"), "must be > 0, got " + fmt(start));
-        if (!(start <= total))
-            r.fail(key_path(at, "falloff_start_deg"),
-                   "must be <= total_width_deg (" + fmt(total) + "), got " + fmt(start));
-        l.total_width_deg = static_cast<float>(total);
-        l.falloff_start_deg = static_cast<float>(start);
-        range();
-    } else if (type == "directional") {
-        r.only_keys(j, at, {"type", "direction", "radiance"});
-        l.type = LightType::Directional;
-        l.direction = glm::vec3(glm::normalize(r.direction(r.required(j, at, "direction"), key_path(at, "direction"))));
-        l.intensity = glm::vec3(r.colour(r.required(j, at, "radiance"), key_path(at, "radiance")));
-    } else if (type == "environment") {
-        r.only_keys(j, at, {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method",
-                            "median_cut_lights"});
-        l.type = LightType::Environment;
-        l.image = r.existing_file(r.required(j, at, "image"), key_path(at, "image"));
-        if (const json* s = Reader::optional(j, "scale")) {
-            const double v = r.number(*s, key_path(at, "scale"));
-            if (v < 0.0) r.fail(key_path(at, "scale"), "must be >= 0, got " + fmt(v));
-            l.scale = static_cast<float>(v);
-        }
-        if (const json* s = Reader::optional(j, "rotation_deg")) l.rotation_deg = static_cast<float>(r.number(*s, key_path(at, "rotation_deg")));
-        if (const json* s = Reader::optional(j, "resolution")) {
-            const std::string rp = key_path(at, "resolution");
-            if (!s->is_array() || s->size() != 2)
-                r.fail(rp, std::string("expected [width, height], got ") +
-                               (s->is_array() ? "an array of " + std::to_string(s->size()) : type_name(*s)));
-            l.env_width = r.integer((*s)[0], index_path(rp, 0), 1, kMaxImageSide);
-            l.env_height = r.integer((*s)[1], index_path(rp, 1), 1, kMaxImageSide);
-        }
-        if (const json* s = Reader::optional(j, "visible")) l.visible = r.boolean(*s, key_path(at, "visible"));
-        if (const json* s = Reader::optional(j, "method")) {
-            l.method = r.string(*s, key_path(at, "method"));
-            if (l.method != "exact" && l.method != "median-cut")
-                r.fail(key_path(at, "method"), "expected \"exact\" or \"median-cut\", got \"" + l.method + "\"");
-        }
-        if (const json* s = Reader::optional(j, "median_cut_lights"))
-            l.median_cut_lights = r.integer(*s, key_path(at, "median_cut_lights"), 1, 65536);
-    } else {
-        r.fail(key_path(at, "type"),
-               "unknown light type \"" + type + "\" (expected point, spot, directional or environment)");
-    }
-    return l;
-}
-
 // Applies --width/--height, then checks the pixel budget of SPEC §2.
 void apply_size(const std::string& path, Camera& c, const SceneLoadOptions& opts) {
     auto side = [&](int v, const char* flag) {
@@ -311,14 +242,12 @@ void add_default_rig(Scene& s) {
         if (!(radius > 0.0) || !std::isfinite(radius)) radius = 1.0;
     }
     const double key_distance = 3.0 * radius;
-    Light key;
-    key.type = LightType::Point;
+    PointLight key;
     key.position = glm::vec3(c + key_distance * glm::normalize(glm::dvec3(1.0, 1.2, 1.0)));
     key.intensity = glm::vec3(static_cast<float>(key_distance * key_distance));  // E = I / d^2 = 1
-    Light fill;
-    fill.type = LightType::Directional;
+    DirectionalLight fill;
     fill.direction = glm::vec3(glm::normalize(glm::dvec3(1.0, -0.5, -1.0)));  // travels from upper left front
-    fill.intensity = glm::vec3(0.25f);
+    fill.radiance = glm::vec3(0.25f);
     s.lights = {key, fill};
     s.ambient = glm::vec3(0.03f);
     s.warnings.push_back(s.path + ": default light rig: key point light at " + fmt(key.position) +
@@ -386,9 +315,11 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
         for (size_t i = 0; i < lights->size(); ++i) s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
     }
 
-    for (size_t i = 0; i < s.lights.size(); ++i)
-        if (s.lights[i].type == LightType::Environment)
-            s.lights[i].environment = load_environment(path, index_path("lights", i), s.lights[i], s.warnings, cache);
+    for (size_t i = 0; i < s.lights.size(); ++i) {
+        const std::string place = index_path("lights", i);
+        const LightLoadContext ctx{path, place, s.warnings, cache};
+        std::visit([&](auto& l) { l.load_assets(ctx); }, s.lights[i].params);
+    }
 
     for (const MeshSpec& m : specs) add_mesh(s, m.obj, m.transform, cache);
 

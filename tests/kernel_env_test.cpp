@@ -6,9 +6,14 @@
 
 #include "env_test_util.h"
 #include "host/gpu/environment.h"
+#include "host/gpu/lights.h"
 #include "host/gpu/shader.h"
+#include "host/raster/raster.h"
+#include "host/validate/approximations.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
+#include "loaders/environment.h"
+#include "loaders/lights/median_cut.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"
@@ -73,7 +78,36 @@ TEST(KernelEnvironment, ZeroTexelsAreSkippedAndTheRestBecomeOneLightEach) {
     std::vector<float> rgb = et::varied(16, 8);
     for (size_t t = 0; t < 16 * 4; ++t) rgb[t * 3] = rgb[t * 3 + 1] = rgb[t * 3 + 2] = 0.0f;  // top half dark
     const Scene scene = sphere_scene(dir, "Kd 0.5 0.5 0.5\n", "", 16, 8, rgb);
-    EXPECT_EQ(pack_lights(scene).directionals.size(), 16u * 4);
+    EXPECT_EQ(pack_lights(scene).directional.size(), 16u * 4);
+}
+
+// What a camera ray that meets no geometry shows of a visible environment (docs/environment.md),
+// restated for the check below from SPEC §1's pinhole camera and the map's own texels: scale · the
+// map bilinearly interpolated at the ray's direction d, θ = acos(d.y), φ = atan2(d.x, −d.z),
+// u = (φ − rotation)/2π + 0.5, v = θ/π, texel centres at ((i+0.5)/W, (j+0.5)/H), columns wrap,
+// rows clamp.
+glm::dvec3 visible_environment(const Camera& cam, int x, int y, const std::vector<float>& map, int W,
+                               int H, double scale, double rotation_deg) {
+    const glm::dvec3 eye(cam.position), forward = glm::normalize(glm::dvec3(cam.look_at) - eye);
+    const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(cam.up)));
+    const glm::dvec3 up = glm::cross(right, forward);
+    const double ty = std::tan(glm::radians(double(cam.fov_y_deg)) / 2);
+    const double tx = ty * cam.width / cam.height;
+    const glm::dvec3 d = glm::normalize(forward + ((x + 0.5) / cam.width * 2 - 1) * tx * right +
+                                        (1 - (y + 0.5) / cam.height * 2) * ty * up);
+    double u = (std::atan2(d.x, -d.z) - glm::radians(rotation_deg)) / (2 * kPi) + 0.5;
+    u -= std::floor(u);
+    const double tu = u * W - 0.5, tv = std::acos(std::clamp(d.y, -1.0, 1.0)) / kPi * H - 0.5;
+    const int i0 = static_cast<int>(std::floor(tu)), j0 = static_cast<int>(std::floor(tv));
+    const double a = tu - i0, b = tv - j0;
+    auto texel = [&](int i, int j) {
+        i = ((i % W) + W) % W;
+        j = std::clamp(j, 0, H - 1);
+        const float* t = &map[(static_cast<size_t>(j) * W + i) * 3];
+        return glm::dvec3(t[0], t[1], t[2]);
+    };
+    return scale * ((1 - b) * ((1 - a) * texel(i0, j0) + a * texel(i0 + 1, j0)) +
+                    b * ((1 - a) * texel(i0, j0 + 1) + a * texel(i0 + 1, j0 + 1)));
 }
 
 TEST(KernelEnvironment, VisibleBackgroundMatchesTheReference) {
@@ -88,7 +122,13 @@ TEST(KernelEnvironment, VisibleBackgroundMatchesTheReference) {
         if (k.covered[p]) continue;
         ++seen;
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(k.rgb[p * 3 + c], r.rgb[p * 3 + c], 1e-5 * (1 + r.rgb[p * 3 + c]));
-        EXPECT_NE(k.rgb[p * 3 + 1], 0.0f);  // not the background colour
+        // Not merely "not the background colour": the map's own value there, scale 2, rotated 70°.
+        const int w = scene.camera.width;
+        const glm::dvec3 want = visible_environment(scene.camera, static_cast<int>(p % w),
+                                                    static_cast<int>(p / w), et::varied(16, 8), 16, 8,
+                                                    2.0, 70.0);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(k.rgb[p * 3 + c], want[c], 1e-5 * (1 + want[c])) << "pixel " << p << " channel " << c;
     }
     EXPECT_GT(seen, 500u);
 }
@@ -105,8 +145,8 @@ TEST(MedianCut, KeepsKLightsCarryingTheMapsPowerLessItsCosineSpread) {
         EXPECT_EQ(lights.size(), static_cast<size_t>(K));  // no dark texel in et::varied: all K made
         double sum[3] = {0, 0, 0};
         for (const auto& l : lights) {
-            for (int c = 0; c < 3; ++c) sum[c] += l.radiance.s[c];
-            EXPECT_NEAR(std::hypot(l.to_light.s[0], l.to_light.s[1], l.to_light.s[2]), 1.0, 1e-6);
+            for (int c = 0; c < 3; ++c) sum[c] += l.E[c];
+            EXPECT_NEAR(std::hypot(l.direction[0], l.direction[1], l.direction[2]), 1.0, 1e-6);
         }
         // Each light carries its region's power times the region's concentration |M|/P <= 1:
         // smaller regions, more of the power.
@@ -121,27 +161,30 @@ TEST(MedianCut, KeepsKLightsCarryingTheMapsPowerLessItsCosineSpread) {
     const auto one = median_cut_lights(m, 0.0, 1.0, 16);
     ASSERT_EQ(one.size(), 1u);
     const glm::dvec3 w = et::omega(40, 5, 64, 32, 0.0);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(one[0].to_light.s[c], w[c], 1e-6);
-    EXPECT_NEAR(one[0].radiance.s[2], 2.0 * et::d_omega(5, 64, 32), 1e-7);
-    EXPECT_EQ(one[0].radiance.s[0], 0.0f);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(one[0].direction[c], w[c], 1e-6);
+    EXPECT_NEAR(one[0].E[2], 2.0 * et::d_omega(5, 64, 32), 1e-7);
+    EXPECT_EQ(one[0].E[0], 0.0);
 }
 
 TEST(MedianCut, DiffuseShadingIsCloseToExactWithEnoughLights) {
     TempDir dir;
     const Scene exact = sphere_scene(dir, "Kd 0.6 0.6 0.6\n", "", 64, 32, et::varied(64, 32));
     Scene fast = exact;
-    fast.lights[0].method = "median-cut";
+    EnvironmentLight& env = *fast.lights[0].as<EnvironmentLight>();
+    env.method = "median-cut";
     const VisibilityBuffer vis = rasterize(exact);
     const ShadedImage e = testing::test_shader().shade(exact, vis, true);
     double previous = INFINITY;
     for (int K : {16, 256}) {
-        fast.lights[0].median_cut_lights = K;
+        env.median_cut_lights = K;
+        env.median_cut = std::make_shared<const std::vector<MedianCutLight>>(median_cut_lights(
+            *env.map, glm::radians(double(env.rotation_deg)), env.scale, K));
         const ShadedImage f = testing::test_shader().shade(fast, vis);
-        const nlohmann::json err = fast_vs_exact_errors(f, e);
-        const double mean = err["diffuse_dominated"]["mean_rel_err"].get<double>();
+        const nlohmann::json err = approximation_errors(f, e, e);
+        const double mean = err["by_material"]["diffuse_dominated"]["mean_rel_err"].get<double>();
         EXPECT_LT(mean, previous) << "K " << K;  // more lights, less error
         previous = mean;
-        EXPECT_EQ(err["all"]["pixels"], err["Ns<10"]["pixels"]);
+        EXPECT_EQ(err["pixels"], err["by_material"]["Ns<10"]["pixels"]);
     }
     EXPECT_LT(previous, 0.01);  // the documented target: mean ≤ 1% for diffuse materials
 }

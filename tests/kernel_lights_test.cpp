@@ -13,8 +13,7 @@ using testing::GPoint;
 using testing::shade_points;
 
 Light point_light(glm::vec3 pos, float I, float range = 0) {
-    Light l;
-    l.type = LightType::Point;
+    PointLight l;
     l.position = pos;
     l.intensity = glm::vec3(I);
     l.range = range;
@@ -82,11 +81,10 @@ TEST(KernelSpecular, ZeroWhenLightIsBehindTheSurface) {
 TEST(KernelSpecular, HighExponentStaysAccurate) {
     // (cos 2°)^1000 = exp(1000·ln cos 2°) = 0.54425: the polynomial pow must hold rel 1e-4.
     Scene s;
-    Light d;
-    d.type = LightType::Directional;
+    DirectionalLight d;
     double a = 4.0 * M_PI / 180.0;  // vL at 4° from N, V = N  ->  H at 2°
     d.direction = -glm::vec3(std::sin(a), std::cos(a), 0);
-    d.intensity = glm::vec3(1.0f);
+    d.radiance = glm::vec3(1.0f);
     s.lights = {d};
     GPoint p;
     p.Ks = glm::vec3(1.0f);
@@ -102,10 +100,9 @@ TEST(KernelSpecular, SignOfNoLWithinFloatRoundingIsDecidedInDouble) {
     // vL = +Y, V = +X: N·H = (N·vL + N·V)/|vL + V| = 1/√2, so a lit lane gets Ks·E·0.70710678.
     ASSERT_TRUE(testing::test_shader().uses_fp64()) << "PoCL's CPU device has doubles";
     Scene s;
-    Light d;
-    d.type = LightType::Directional;
+    DirectionalLight d;
     d.direction = {0, -1, 0};
-    d.intensity = glm::vec3(1.0f);
+    d.radiance = glm::vec3(1.0f);
     s.lights = {d};
     GPoint p;
     p.N = {1, 0, 0};
@@ -127,8 +124,7 @@ TEST(KernelSpecular, SignOfNoLWithinFloatRoundingIsDecidedInDouble) {
 }
 
 Light spot_light() {
-    Light l;
-    l.type = LightType::Spot;
+    SpotLight l;
     l.position = {0, 2, 0};
     l.direction = {0, -1, 0};
     l.intensity = glm::vec3(40.0f);
@@ -175,10 +171,9 @@ TEST(KernelRangeWindow, InsideAndBeyondTheRange) {
 
 TEST(KernelDirectionalLight, ConstantRadianceTimesCosine) {
     Scene s;
-    Light d;
-    d.type = LightType::Directional;
+    DirectionalLight d;
     d.direction = {0, -1, -1};  // vL = (0, 1, 1)/√2
-    d.intensity = {2, 4, 6};
+    d.radiance = {2, 4, 6};
     s.lights = {d};
     auto L = shade_points({matte({5, 0, -7})}, s);
     EXPECT_NEAR(L[0].x, 0.5f * 0.70710678f * 2, 1e-5f);
@@ -203,10 +198,9 @@ TEST(KernelLights, ContributionsAddUpAcrossTypesAndLanes) {
     // 37 points (more than one work-item's lanes, not a multiple of them), each lit by the
     // same point + directional pair: every lane must get the same sum.
     Scene s;
-    Light d;
-    d.type = LightType::Directional;
+    DirectionalLight d;
     d.direction = {0, -1, 0};
-    d.intensity = glm::vec3(1.0f);
+    d.radiance = glm::vec3(1.0f);
     s.lights = {point_light({0, 2, 0}, 8), d};
     std::vector<GPoint> pts(37, matte());
     auto L = shade_points(pts, s);

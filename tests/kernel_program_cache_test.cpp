@@ -7,13 +7,19 @@
 #include <fstream>
 
 #include "host/gpu/cl_runtime.h"
+#include "host/gpu/shader.h"
 
 namespace clshade {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kFiles = {"clshade_types.h", "naive.cl"};
+// A small program of its own (the benchmarks' naive kernel on the common files).
+const std::vector<std::string> kFiles = [] {
+    std::vector<std::string> f = common_kernel_files();
+    f.push_back("naive.cl");
+    return f;
+}();
 
 std::vector<fs::path> entries(const fs::path& dir) {
     std::vector<fs::path> out;

@@ -66,25 +66,30 @@ Scene random_scene(unsigned seed, SpecularModel model) {
 
     const int lights = 3 + static_cast<int>(u(rng) * 10);
     for (int i = 0; i < lights; ++i) {
-        Light l;
         const float kind = u(rng);
-        l.position = random_unit(rng) * (2.0f + 3.0f * u(rng));
-        l.intensity = random_colour(rng, 20.0f);
+        const glm::vec3 position = random_unit(rng) * (2.0f + 3.0f * u(rng));
+        const glm::vec3 intensity = random_colour(rng, 20.0f);
         if (kind < 0.4f) {
-            l.type = LightType::Point;
+            PointLight l;
+            l.position = position;
+            l.intensity = intensity;
             if (u(rng) < 0.5f) l.range = 2.0f + 6.0f * u(rng);
+            s.lights.push_back(l);
         } else if (kind < 0.75f) {
-            l.type = LightType::Spot;
+            SpotLight l;
+            l.position = position;
+            l.intensity = intensity;
             l.direction = glm::normalize(-l.position + random_unit(rng) * 0.5f);
             l.total_width_deg = 10.0f + 70.0f * u(rng);
             l.falloff_start_deg = l.total_width_deg * (0.2f + 0.8f * u(rng));
             if (u(rng) < 0.3f) l.range = 3.0f + 6.0f * u(rng);
+            s.lights.push_back(l);
         } else {
-            l.type = LightType::Directional;
+            DirectionalLight l;
             l.direction = random_unit(rng);
-            l.intensity = random_colour(rng, 1.5f);
+            l.radiance = random_colour(rng, 1.5f);
+            s.lights.push_back(l);
         }
-        s.lights.push_back(l);
     }
     s.ambient = random_colour(rng, 0.2f);
     s.background = random_colour(rng, 0.3f);

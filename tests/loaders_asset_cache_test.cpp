@@ -37,6 +37,12 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
+// The light's environment map; null for the other light types.
+const EnvironmentMap* env_map(const Light& l) {
+    const EnvironmentLight* e = l.as<EnvironmentLight>();
+    return e ? e->map.get() : nullptr;
+}
+
 // Everything a loaded scene holds, compared exactly (floats by their bits).
 void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_TRUE(same_bits(a.positions, b.positions)) << "positions differ";
@@ -58,11 +64,11 @@ void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.bounds.max, b.bounds.max);
     ASSERT_EQ(a.lights.size(), b.lights.size());
     for (size_t l = 0; l < a.lights.size(); ++l) {
-        ASSERT_EQ(bool(a.lights[l].environment), bool(b.lights[l].environment));
-        if (!a.lights[l].environment) continue;
-        EXPECT_EQ(a.lights[l].environment->width, b.lights[l].environment->width);
-        EXPECT_EQ(a.lights[l].environment->height, b.lights[l].environment->height);
-        EXPECT_TRUE(same_bits(a.lights[l].environment->rgb, b.lights[l].environment->rgb)) << "light " << l;
+        ASSERT_EQ(bool(env_map(a.lights[l])), bool(env_map(b.lights[l])));
+        if (!env_map(a.lights[l])) continue;
+        EXPECT_EQ(env_map(a.lights[l])->width, env_map(b.lights[l])->width);
+        EXPECT_EQ(env_map(a.lights[l])->height, env_map(b.lights[l])->height);
+        EXPECT_TRUE(same_bits(env_map(a.lights[l])->rgb, env_map(b.lights[l])->rgb)) << "light " << l;
     }
 }
 
@@ -211,8 +217,8 @@ TEST(AssetCache, EnvironmentImagesAreDecodedOnceAndReducedOncePerResolution) {
     EXPECT_EQ(st.environment_image.reused, 3u);
     EXPECT_EQ(st.environment_reduced.loaded, 2u);  // 4x2 and 8x4
     EXPECT_EQ(st.environment_reduced.reused, 1u);
-    EXPECT_EQ(s1.lights[0].environment, s2.lights[1].environment) << "one 4x2 map, shared";
-    EXPECT_EQ(s2.lights[2].environment->width, 8);
+    EXPECT_EQ(env_map(s1.lights[0]), env_map(s2.lights[1])) << "one 4x2 map, shared";
+    EXPECT_EQ(env_map(s2.lights[2])->width, 8);
     expect_same_scene(f, load_scene(full));
     expect_same_scene(s1, load_scene(small1));
     expect_same_scene(s2, load_scene(small2));

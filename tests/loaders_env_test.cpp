@@ -22,6 +22,12 @@ namespace et = env_testing;
 
 constexpr const char* kTri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
+// The light's environment map; null for the other light types.
+const EnvironmentMap* env_map(const Light& l) {
+    const EnvironmentLight* e = l.as<EnvironmentLight>();
+    return e ? e->map.get() : nullptr;
+}
+
 // A scene with one environment light whose extra keys are `extra` (e.g. `"resolution": [4, 2]`).
 std::string scene_with_env(const ScratchDir& dir, const std::string& image, const std::string& extra = "") {
     dir.write("tri.obj", kTri);
@@ -35,8 +41,8 @@ TEST(EnvironmentLoader, FloatExrTexelsAreLinearAndInRowOrder) {
     std::vector<float> rgb = et::varied(8, 4);
     et::write_image(dir.path("sky.exr"), 8, 4, rgb);
     const Scene s = load_scene(scene_with_env(dir, "sky.exr"));
-    ASSERT_TRUE(s.lights[0].environment);
-    const EnvironmentMap& m = *s.lights[0].environment;
+    ASSERT_TRUE(env_map(s.lights[0]));
+    const EnvironmentMap& m = *env_map(s.lights[0]);
     EXPECT_EQ(m.width, 8);
     EXPECT_EQ(m.height, 4);
     EXPECT_EQ(m.texel(5, 2)[1], rgb[(2 * 8 + 5) * 3 + 1]);
@@ -50,7 +56,7 @@ TEST(EnvironmentLoader, EightBitPngIsSrgbDecoded) {
     rgb8[0] = 255;
     et::write_image(dir.path("sky.png"), 4, 2, {}, rgb8);
     const Scene s = load_scene(scene_with_env(dir, "sky.png"));
-    const EnvironmentMap& m = *s.lights[0].environment;
+    const EnvironmentMap& m = *env_map(s.lights[0]);
     const double v = 128.0 / 255.0, linear = std::pow((v + 0.055) / 1.055, 2.4);  // IEC 61966-2-1
     EXPECT_NEAR(m.texel(1, 1)[2], linear, 1e-6);
     EXPECT_NEAR(m.texel(0, 0)[0], 1.0, 1e-6);
@@ -97,7 +103,7 @@ TEST(EnvironmentLoader, ResolutionReducesTheMap) {
     ScratchDir dir;
     et::write_image(dir.path("sky.exr"), 16, 8, et::varied(16, 8));
     const Scene s = load_scene(scene_with_env(dir, "sky.exr", R"("resolution": [4, 2])"));
-    const EnvironmentMap& m = *s.lights[0].environment;
+    const EnvironmentMap& m = *env_map(s.lights[0]);
     EXPECT_EQ(m.width, 4);
     EXPECT_EQ(m.height, 2);
     EXPECT_EQ(m.image_width, 16);
@@ -143,7 +149,7 @@ TEST(EnvironmentLoader, CompressionRingingNegativesAreClampedWithAWarning) {
     rgb[5 * 3] = -0.004f;  // like Blender's studio lights: well above −0.1 × mean
     et::write_image(dir.path("sky.exr"), 8, 4, rgb);
     const Scene s = load_scene(scene_with_env(dir, "sky.exr"));
-    EXPECT_EQ(s.lights[0].environment->texel(5, 0)[0], 0.0f);
+    EXPECT_EQ(env_map(s.lights[0])->texel(5, 0)[0], 0.0f);
     ASSERT_EQ(s.warnings.size(), 1u);
     EXPECT_THAT(s.warnings[0], HasSubstr("1 slightly negative values"));
 }
@@ -164,7 +170,7 @@ TEST(EnvironmentLoader, NotTwoToOneIsWarnedAndStillMapped) {
     ASSERT_EQ(s.warnings.size(), 1u);
     EXPECT_THAT(s.warnings[0], HasSubstr("lights[0].image"));
     EXPECT_THAT(s.warnings[0], HasSubstr("6x4, not 2:1"));
-    EXPECT_EQ(s.lights[0].environment->width, 6);
+    EXPECT_EQ(env_map(s.lights[0])->width, 6);
 }
 
 TEST(EnvironmentLoaderErrors, UnknownMethodAndLightCount) {

@@ -72,21 +72,24 @@ TEST(SceneLoader, ReadsEveryFieldOfTheSpecExample) {
     EXPECT_EQ(s.background, glm::vec3(0.1f, 0.2f, 0.3f));
     EXPECT_EQ(s.specular, SpecularModel::Phong);
     ASSERT_EQ(s.lights.size(), 4u);
-    EXPECT_EQ(s.lights[0].type, LightType::Point);
-    EXPECT_EQ(s.lights[0].position, glm::vec3(2, 3, 2));
-    EXPECT_EQ(s.lights[0].intensity, glm::vec3(20));
-    EXPECT_EQ(s.lights[0].range, 8.0f);
-    EXPECT_EQ(s.lights[1].type, LightType::Spot);
-    EXPECT_EQ(s.lights[1].direction, glm::vec3(0, -1, 0));  // normalised
-    EXPECT_EQ(s.lights[1].intensity, glm::vec3(40));
-    EXPECT_EQ(s.lights[1].total_width_deg, 30.0f);
-    EXPECT_EQ(s.lights[1].falloff_start_deg, 20.0f);
-    EXPECT_EQ(s.lights[1].range, 0.0f);
-    EXPECT_EQ(s.lights[2].type, LightType::Directional);
-    expect_near(s.lights[2].direction, glm::normalize(glm::vec3(-1, -1, -0.5f)));
-    EXPECT_EQ(s.lights[2].intensity, glm::vec3(0.8f, 0.8f, 0.7f));
-    const Light& env = s.lights[3];
-    EXPECT_EQ(env.type, LightType::Environment);
+    EXPECT_TRUE(s.lights[0].is<PointLight>());
+    const PointLight& point = std::get<PointLight>(s.lights[0].params);
+    EXPECT_EQ(point.position, glm::vec3(2, 3, 2));
+    EXPECT_EQ(point.intensity, glm::vec3(20));
+    EXPECT_EQ(point.range, 8.0f);
+    EXPECT_TRUE(s.lights[1].is<SpotLight>());
+    const SpotLight& spot = std::get<SpotLight>(s.lights[1].params);
+    EXPECT_EQ(spot.direction, glm::vec3(0, -1, 0));  // normalised
+    EXPECT_EQ(spot.intensity, glm::vec3(40));
+    EXPECT_EQ(spot.total_width_deg, 30.0f);
+    EXPECT_EQ(spot.falloff_start_deg, 20.0f);
+    EXPECT_EQ(spot.range, 0.0f);
+    EXPECT_TRUE(s.lights[2].is<DirectionalLight>());
+    const DirectionalLight& directional = std::get<DirectionalLight>(s.lights[2].params);
+    expect_near(directional.direction, glm::normalize(glm::vec3(-1, -1, -0.5f)));
+    EXPECT_EQ(directional.radiance, glm::vec3(0.8f, 0.8f, 0.7f));
+    EXPECT_TRUE(s.lights[3].is<EnvironmentLight>());
+    const EnvironmentLight& env = std::get<EnvironmentLight>(s.lights[3].params);
     EXPECT_EQ(env.image, dir.path("scenes/sky.exr"));
     EXPECT_EQ(env.scale, 2.0f);
     EXPECT_EQ(env.rotation_deg, 90.0f);
@@ -115,13 +118,15 @@ TEST(SceneLoader, OptionalKeysTakeTheirDocumentedDefaults) {
     EXPECT_EQ(s.background, glm::vec3(0));
     EXPECT_EQ(s.specular, SpecularModel::BlinnPhong);
     EXPECT_EQ(s.positions[s.triangles[0].vertex[1]], glm::vec3(1, 0, 0));
-    EXPECT_EQ(s.lights[0].total_width_deg, 30.0f);
-    EXPECT_EQ(s.lights[0].falloff_start_deg, 20.0f);
-    EXPECT_EQ(s.lights[1].scale, 1.0f);
-    EXPECT_EQ(s.lights[1].rotation_deg, 0.0f);
-    EXPECT_EQ(s.lights[1].env_width, 0);
-    EXPECT_FALSE(s.lights[1].visible);
-    EXPECT_EQ(s.lights[1].method, "exact");
+    const SpotLight& spot = std::get<SpotLight>(s.lights[0].params);
+    EXPECT_EQ(spot.total_width_deg, 30.0f);
+    EXPECT_EQ(spot.falloff_start_deg, 20.0f);
+    const EnvironmentLight& env = std::get<EnvironmentLight>(s.lights[1].params);
+    EXPECT_EQ(env.scale, 1.0f);
+    EXPECT_EQ(env.rotation_deg, 0.0f);
+    EXPECT_EQ(env.env_width, 0);
+    EXPECT_FALSE(env.visible);
+    EXPECT_EQ(env.method, "exact");
 }
 
 TEST(SceneLoader, MeshTransformIsScaleThenRotateXYZThenTranslate) {
@@ -200,17 +205,18 @@ TEST(BareObj, DefaultCameraFramesTheBoundingBoxAndALightRigIsAdded) {
     EXPECT_EQ(s.camera.height, 480);
     expect_frames(s);
     ASSERT_GE(s.lights.size(), 2u);
-    EXPECT_EQ(s.lights[0].type, LightType::Point);
-    EXPECT_EQ(s.lights[1].type, LightType::Directional);
+    EXPECT_TRUE(s.lights[0].is<PointLight>());
+    EXPECT_TRUE(s.lights[1].is<DirectionalLight>());
     EXPECT_EQ(s.ambient, glm::vec3(0.03f));
     // The key light sits up, right and in front of the centre, bright enough to light it
     // (irradiance I/d^2 at the centre of about 1).
     const glm::dvec3 centre = 0.5 * (glm::dvec3(s.bounds.min) + glm::dvec3(s.bounds.max));
-    const glm::dvec3 to_key = glm::dvec3(s.lights[0].position) - centre;
+    const PointLight& key = std::get<PointLight>(s.lights[0].params);
+    const glm::dvec3 to_key = glm::dvec3(key.position) - centre;
     EXPECT_GT(to_key.x, 0.0);
     EXPECT_GT(to_key.y, 0.0);
     EXPECT_GT(to_key.z, 0.0);
-    EXPECT_NEAR(s.lights[0].intensity.x / glm::dot(to_key, to_key), 1.0, 1e-3);
+    EXPECT_NEAR(key.intensity.x / glm::dot(to_key, to_key), 1.0, 1e-3);
     ASSERT_EQ(s.warnings.size(), 2u);
     EXPECT_THAT(s.warnings[0], HasSubstr("default camera"));
     EXPECT_THAT(s.warnings[1], HasSubstr("default light rig"));

@@ -21,9 +21,8 @@ std::shared_ptr<const EnvironmentMap> make_map(int W, int H, std::vector<float> 
 Scene scene_with_env(std::shared_ptr<const EnvironmentMap> map, float scale = 1, float rotation = 0) {
     Scene s;
     s.materials.resize(1);
-    Light l;
-    l.type = LightType::Environment;
-    l.environment = std::move(map);
+    EnvironmentLight l;
+    l.map = std::move(map);
     l.scale = scale;
     l.rotation_deg = rotation;
     s.lights.push_back(l);
@@ -75,10 +74,9 @@ TEST(EnvironmentLight, OneBrightTexelIsTheDirectionalLightOfItsDirection) {
         env.specular = model;
         Scene dir;
         dir.specular = model;
-        Light d;
-        d.type = LightType::Directional;
+        DirectionalLight d;
         d.direction = glm::vec3(-w);
-        d.intensity = glm::vec3(glm::dvec3(3, 2, 1) * (scale * et::d_omega(j, W, H)));
+        d.radiance = glm::vec3(glm::dvec3(3, 2, 1) * (scale * et::d_omega(j, W, H)));
         dir.lights.push_back(d);
         const SurfacePoint p = point_facing(w + glm::dvec3(0.2, 0.3, 0.1), glm::dvec3(0.1, 1, 0.4), 0.6, 20);
         const glm::dvec3 a = radiance(p, env), b = radiance(p, dir);
@@ -91,7 +89,7 @@ TEST(EnvironmentBackground, VisibleMapIsBilinearInTheViewDirection) {
     const int W = 8, H = 4;
     std::vector<float> rgb = et::varied(W, H);
     Scene scene = scene_with_env(make_map(W, H, rgb), 2.0f);
-    scene.lights[0].visible = true;
+    scene.lights[0].as<EnvironmentLight>()->visible = true;
     scene.camera.position = glm::vec3(0);
     scene.camera.look_at = glm::vec3(0, 0, -1);  // the map's centre: u = v = 0.5
     scene.camera.width = scene.camera.height = 3;
@@ -106,7 +104,7 @@ TEST(EnvironmentBackground, VisibleMapIsBilinearInTheViewDirection) {
                                     rgb[(2 * W + 3) * 3 + c] + rgb[(2 * W + 4) * 3 + c]);
         EXPECT_NEAR(img.rgb[(1 * 3 + 1) * 3 + c], 2.0 * mean, 1e-6);
     }
-    scene.lights[0].visible = false;
+    scene.lights[0].as<EnvironmentLight>()->visible = false;
     img = shade(scene, vis, 1);
     EXPECT_EQ(img.rgb[(1 * 3 + 1) * 3], 0.25);
 }

@@ -29,8 +29,7 @@ SurfacePoint up_facing_point() {
 }
 
 Light point_light(glm::vec3 position, glm::vec3 intensity, float range = 0.0f) {
-    Light l;
-    l.type = LightType::Point;
+    PointLight l;
     l.position = position;
     l.intensity = intensity;
     l.range = range;
@@ -39,8 +38,7 @@ Light point_light(glm::vec3 position, glm::vec3 intensity, float range = 0.0f) {
 
 Light spot_light(glm::vec3 position, glm::vec3 direction, glm::vec3 intensity, float total_width_deg,
                  float falloff_start_deg, float range = 0.0f) {
-    Light l;
-    l.type = LightType::Spot;
+    SpotLight l;
     l.position = position;
     l.direction = direction;
     l.intensity = intensity;
@@ -51,10 +49,9 @@ Light spot_light(glm::vec3 position, glm::vec3 direction, glm::vec3 intensity, f
 }
 
 Light directional_light(glm::vec3 direction, glm::vec3 radiance_) {
-    Light l;
-    l.type = LightType::Directional;
+    DirectionalLight l;
     l.direction = direction;
-    l.intensity = radiance_;
+    l.radiance = radiance_;
     return l;
 }
 
@@ -376,8 +373,7 @@ TEST(Lights, ContributionsSum) {
 }
 
 TEST(EnvironmentLight, WithoutALoadedMapIsAnError) {
-    Light env;
-    env.type = LightType::Environment;
+    EnvironmentLight env;
     EXPECT_THROW(radiance(up_facing_point(), scene_with({env})), std::invalid_argument);
 }
 

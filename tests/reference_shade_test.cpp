@@ -180,12 +180,10 @@ TEST(SurfacePoint, BadTriangleIndexThrows) {
 Scene two_pixel_scene() {
     Scene scene = one_triangle(camera({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 90, 2, 1), {-10, -10, 0},
                                {10, -10, 0}, {0, 10, 0});
-    Light dir;
-    dir.type = LightType::Directional;
+    DirectionalLight dir;
     dir.direction = {0, 0, -1};
-    dir.intensity = glm::vec3(1);
-    Light pt;
-    pt.type = LightType::Point;
+    dir.radiance = glm::vec3(1);
+    PointLight pt;
     pt.position = {-4, 0, 2};
     pt.intensity = glm::vec3(8);
     scene.lights = {dir, pt};
@@ -261,8 +259,7 @@ TEST(Shade, VisibilitySizeMustMatchCamera) {
 
 TEST(Shade, EnvironmentLightWithoutALoadedMapThrows) {
     Scene scene = two_pixel_scene();
-    Light env;
-    env.type = LightType::Environment;
+    EnvironmentLight env;
     scene.lights.push_back(env);
     VisibilityBuffer vis;
     vis.width = 2, vis.height = 1;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -18,13 +19,11 @@
 #include <nlohmann/json.hpp>
 
 #include "host/app/batch_manifest.h"
-#include "host/gpu/cl_runtime.h"
-#include "loaders/image_io.h"
+#include "host/app/pipeline.h"
 #include "host/app/progress.h"
-#include "host/gpu/shader.h"
-#include "host/validate/metrics.h"
-#include "host/validate/report.h"
+#include "host/gpu/cl_runtime.h"
 #include "host/raster/raster.h"
+#include "loaders/image_io.h"
 #include "loaders/asset_cache.h"
 #include "common/errors.h"
 #include "common/files.h"
@@ -90,6 +89,8 @@ struct Work {
 struct Ready {
     size_t work = 0;
     std::shared_ptr<const Scene> scene;
+    std::shared_ptr<const Scene> base;  // the cached scene `scene` is (a camera-path copy of):
+                                        // frames of one base share its device upload
     VisibilityBuffer vis;
     std::string error;                  // non-empty: the job failed before shading
     std::vector<std::string> warnings;  // the scene's warnings, on its first load only
@@ -147,8 +148,10 @@ Ready prepare(const std::vector<Work>& work, size_t w, const BatchManifest& m, S
             s->camera.position = glm::vec3(wk.out->pose.position);
             s->camera.look_at = glm::vec3(wk.out->pose.look_at);
             r.scene = std::move(s);
+            r.base = it->second.scene;
         } else {
             r.scene = it->second.scene;
+            r.base = it->second.scene;
         }
         if (cache.last_use[wk.cache_key] == w) cache.entries.erase(wk.cache_key);
         if (r.scene) r.vis = rasterize(*r.scene);
@@ -200,6 +203,8 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     const auto start = Clock::now();
     const Shard shard = parse_shard(o.shard);
     if (o.out_dir.empty()) throw InputError("-o", "", "the output folder must not be empty");
+    if (!(o.rel_tol > 0) || !std::isfinite(o.rel_tol))
+        throw InputError("--rel-tol", "", "must be a positive finite number");
     const BatchManifest m = read_manifest(o.manifest);
     const fs::path dir(o.out_dir);
     std::error_code ec;
@@ -226,8 +231,8 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     const size_t jobs_in_run = outputs_left.size();
 
     // The device and the programs, once for the whole batch (a missing device: exit 2, nothing written).
-    ClRuntime rt(o.device);
-    KernelShader shader(rt);
+    FramePipeline pipeline(o.device);
+    ClRuntime& rt = pipeline.runtime();
     fs::create_directories(dir, ec);
     if (ec) throw InputError(o.out_dir, "", "cannot create the output folder: " + ec.message());
     const fs::path root = fs::weakly_canonical(dir);
@@ -282,15 +287,17 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
                 if (!inside(root, fs::path(wk.path).parent_path()))
                     throw InputError(wk.path, "", "leaves the output folder through a symbolic link; not written");
                 fs::create_directories(fs::path(wk.path).parent_path());
-                ShadedImage img = shader.shade(*r->scene, r->vis);
                 WriteOptions wo;
                 wo.exposure = job.exposure;
-                write_image(wk.path, img, wo);
-                if (o.validate) {
-                    const reference::Image ref = reference::shade(*r->scene, r->vis);
-                    const ValidationMetrics vm = compare_images(img, ref, 1e-3);
-                    e["validation"] = metrics_json(vm);
-                    if (!vm.pass) ++validation_failed;
+                if (o.validate) {  // what `clshade validate` does, and the kernel image written
+                    ValidateSettings vs;
+                    vs.rel_tol = o.rel_tol;
+                    const Validation v = pipeline.validate(*r->scene, r->vis, vs, r->base.get());
+                    write_image(wk.path, v.kernel, wo);
+                    e["validation"] = v.json;
+                    if (!v.metrics.pass) ++validation_failed;
+                } else {
+                    pipeline.render(*r->scene, r->vis, wk.path, wo, r->base.get());
                 }
                 status = "ok";
                 ++rendered;
@@ -337,6 +344,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         {"shard", {{"index", shard.index}, {"count", shard.count}}},
         {"device", rt.device().name},
         {"validate", o.validate},
+        {"rel_tol", o.validate ? nlohmann::json(o.rel_tol) : nlohmann::json(nullptr)},
         {"summary",
          {{"jobs", jobs_in_run},
           {"outputs", work.size()},

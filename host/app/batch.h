@@ -25,7 +25,9 @@ struct BatchOptions {
     std::string out_dir;
     std::string shard;        // "i/n": only outputs whose global index mod n is i; empty: all
     bool skip_existing = false;  // an output file that exists is complete (atomic writes): skip it
-    bool validate = false;       // shade with the reference too and report the SPEC §6 metrics
+    bool validate = false;       // what `clshade validate` does, per output: SPEC §6 metrics,
+                                 // approximations, pass/fail at rel_tol
+    double rel_tol = 1e-3;       // --rel-tol, as for validate
     bool quiet = false;          // no progress and no summary on `out`
     bool terminal = false;       // `out` is a terminal: a redrawn bar instead of one line per output
     int device = -1;

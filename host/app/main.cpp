@@ -73,7 +73,9 @@ int main(int argc, char** argv) {
     batch_cmd->add_flag("--skip-existing", batch.skip_existing,
                         "Skip outputs that already exist (resume an interrupted batch)");
     batch_cmd->add_flag("--validate", batch.validate,
-                        "Also shade with the reference and report the SPEC 6 metrics of each output");
+                        "Also validate each output as `clshade validate` does (SPEC 6)");
+    batch_cmd->add_option("--rel-tol", batch.rel_tol, "With --validate: largest rel error that passes")
+        ->capture_default_str();
     batch_cmd->add_flag("--quiet", batch.quiet, "No progress bar, progress lines or summary");
     batch_cmd->add_option("--device", batch.device, "OpenCL device index (see `clshade devices`)")
         ->check(CLI::NonNegativeNumber);

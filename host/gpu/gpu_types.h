@@ -2,18 +2,16 @@
 #pragma once
 
 #include "kernels/clshade_types.h"
+#include "kernels/lights/lights.h"
 
 namespace clshade {
 
-// The kernels read these as float4 fields; both compilers must agree on every byte.
+// The kernels read these as float4 fields; both compilers must agree on every byte. (Each light
+// record is checked beside its packing, host/gpu/lights/<type>.cpp.)
 static_assert(sizeof(cl_float4) == 16, "cl_float4 must be 16 bytes");
-static_assert(sizeof(ClsPointLight) == 32, "ClsPointLight layout changed");
-static_assert(sizeof(ClsSpotLight) == 48, "ClsSpotLight layout changed");
-static_assert(sizeof(ClsDirectionalLight) == 48, "ClsDirectionalLight layout changed");
 static_assert(sizeof(ClsMaterial) == 64, "ClsMaterial layout changed");
 static_assert(sizeof(ClsCamera) == 128, "ClsCamera layout changed");
 static_assert(sizeof(ClsSceneConstants) == 16, "ClsSceneConstants layout changed");
-static_assert(alignof(ClsSpotLight) == 16, "light structs must be float4-aligned");
 
 inline cl_float4 f4(float x, float y, float z, float w) {
     cl_float4 v;

@@ -1,76 +1,33 @@
-#include "common/math.h"
 #include "host/gpu/shader.h"
 
-#include <chrono>
-#include <cmath>
+#include <algorithm>
 #include <stdexcept>
 
-#include "loaders/camera.h"
+#include "common/timer.h"
 #include "host/gpu/environment.h"
+#include "host/gpu/gbuffer.h"
 
 namespace clshade {
 
 namespace {
 
+constexpr size_t kDefaultBandPixels = size_t(1) << 18;
 
-// Every program is the shared types, the lane-width helpers, the model's terms, the lights
-// and the kernels, in this order (kernels/ files are concatenated, not #included).
-const std::vector<std::string> kProgramFiles = {"clshade_types.h", "simd.h",   "brdf.h",
-                                                "lights.h",        "resolve.cl", "shade.cl"};
-
-cl::Buffer make_buffer(cl::Context& ctx, cl_mem_flags flags, size_t bytes, const void* data) {
-    // A zero-size buffer is invalid in OpenCL: one float stands in so kernel args stay valid.
-    if (bytes == 0) {
-        static const float zero = 0;
-        return cl::Buffer(ctx, flags | CL_MEM_COPY_HOST_PTR, sizeof zero, const_cast<float*>(&zero));
-    }
-    if (data) flags |= CL_MEM_COPY_HOST_PTR;
-    return cl::Buffer(ctx, flags, bytes, const_cast<void*>(data));
-}
-
-template <class T>
-cl::Buffer upload_vector(cl::Context& ctx, const std::vector<T>& v) {
-    return make_buffer(ctx, CL_MEM_READ_ONLY, v.size() * sizeof(T), v.data());
+std::vector<std::string> program_files() {
+    std::vector<std::string> files = common_kernel_files();
+    files.push_back("resolve.cl");
+    files.push_back("shade.cl");
+    return files;
 }
 
 size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
 
 }  // namespace
 
-PackedLights pack_lights(const Scene& scene) {
-    PackedLights out;
-    for (const Light& l : scene.lights) {
-        float inv_range = l.range > 0 ? 1.0f / l.range : 0.0f;
-        switch (l.type) {
-            case LightType::Point:
-                out.points.push_back({f4(l.position.x, l.position.y, l.position.z, inv_range),
-                                      f4(l.intensity.x, l.intensity.y, l.intensity.z, 0)});
-                break;
-            case LightType::Spot: {
-                double cos_total = std::cos(l.total_width_deg * kPiF / 180.0);
-                double cos_falloff = std::cos(l.falloff_start_deg * kPiF / 180.0);
-                double band = cos_falloff - cos_total;
-                // falloff_start == total_width: a hard edge, δ jumps from 0 to 1.
-                float inv_band = band > 1e-12 ? static_cast<float>(1.0 / band) : 1e30f;
-                glm::vec3 d = glm::normalize(l.direction);
-                out.spots.push_back(
-                    {f4(l.position.x, l.position.y, l.position.z, inv_range),
-                     f4(l.intensity.x, l.intensity.y, l.intensity.z, static_cast<float>(cos_total)),
-                     f4(d.x, d.y, d.z, inv_band)});
-                break;
-            }
-            case LightType::Directional: {
-                glm::dvec3 to_light = -glm::normalize(glm::dvec3(l.direction));  // in double: the
-                out.directionals.push_back(directional_light(  // kernel's sign test uses the residual
-                    to_light.x, to_light.y, to_light.z, l.intensity.x, l.intensity.y, l.intensity.z));
-                break;
-            }
-            case LightType::Environment:  // texels (or median-cut regions) -> directionals
-                append_environment_lights(l, out.directionals);
-                break;
-        }
-    }
-    return out;
+std::vector<std::string> common_kernel_files() {
+    std::vector<std::string> files = {"clshade_types.h", "simd.h", "brdf.h"};
+    for (const std::string& f : light_kernel_files()) files.push_back(f);
+    return files;
 }
 
 KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtime) {
@@ -84,24 +41,33 @@ KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtim
     // (kernels/simd.h, CLS_FP64); a device without them decides in float.
     const std::string ext = rt_.device().device.getInfo<CL_DEVICE_EXTENSIONS>();
     fp64_ = layout.fp64 && ext.find("cl_khr_fp64") != std::string::npos;
+    band_pixels_ = layout.band_pixels ? layout.band_pixels : kDefaultBandPixels;
 }
 
 cl::Program& KernelShader::program(SpecularModel model) {
     std::string options = "-DCLS_W=" + std::to_string(lanes_);
     if (model == SpecularModel::Phong) options += " -DCLS_SPECULAR_PHONG";
     if (fp64_) options += " -DCLS_FP64";
-    return rt_.program(kProgramFiles, options);
+    return rt_.program(program_files(), options);
 }
 
-KernelShader::DeviceLights KernelShader::upload(const PackedLights& lights) {
-    DeviceLights d;
-    d.points = upload_vector(rt_.context(), lights.points);
-    d.spots = upload_vector(rt_.context(), lights.spots);
-    d.directionals = upload_vector(rt_.context(), lights.directionals);
-    d.point_count = static_cast<cl_uint>(lights.points.size());
-    d.spot_count = static_cast<cl_uint>(lights.spots.size());
-    d.directional_count = static_cast<cl_uint>(lights.directionals.size());
-    return d;
+KernelShader::Passes& KernelShader::passes(SpecularModel model) {
+    Passes& p = passes_[model];
+    if (!p.resolve) {
+        try {
+            cl::Program& prog = program(model);
+            p.resolve = std::make_unique<ResolvePass>(prog);
+            p.shade = std::make_unique<ShadePass>(prog, lanes_, local_);
+        } catch (const cl::Error& e) {
+            throw ClError(std::string(e.what()) + " (creating the kernels)", e.err());
+        }
+    }
+    return p;
+}
+
+void KernelShader::shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
+                                 SpecularModel model, cl::Buffer& out) {
+    passes(model).shade->run(rt_, gbuf, stride, lights, out);
 }
 
 void KernelShader::shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const PackedLights& lights,
@@ -109,169 +75,131 @@ void KernelShader::shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const Pa
     shade_gbuffer(gbuf, stride, upload(lights), model, out);
 }
 
-void KernelShader::shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
-                                 SpecularModel model, cl::Buffer& out) {
+void KernelShader::ensure_capacity(size_t points) {
+    if (points <= capacity_) return;
     try {
-        cl::Kernel k(program(model), "shade");
-        k.setArg(0, gbuf);
-        k.setArg(1, static_cast<cl_uint>(stride));
-        k.setArg(2, lights.points);
-        k.setArg(3, lights.point_count);
-        k.setArg(4, lights.spots);
-        k.setArg(5, lights.spot_count);
-        k.setArg(6, lights.directionals);
-        k.setArg(7, lights.directional_count);
-        k.setArg(8, out);
-        size_t groups = stride / lanes_;
-        rt_.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(groups), cl::NDRange(local_));
-        rt_.queue().finish();
+        cl::Context& ctx = rt_.context();
+        pixels_ = cl::Buffer(ctx, CL_MEM_READ_ONLY, points * sizeof(cl_uint));
+        prims_ = cl::Buffer(ctx, CL_MEM_READ_ONLY, points * sizeof(cl_uint));
+        // Written whole by resolve: its points [count, stride) are the zeros that pad the
+        // shade kernel's last work-items, so the host neither fills nor uploads anything.
+        gbuf_ = cl::Buffer(ctx, CL_MEM_READ_WRITE, CLS_PLANE_COUNT * points * sizeof(float));
+        out_ = cl::Buffer(ctx, CL_MEM_WRITE_ONLY, 3 * points * sizeof(float));
     } catch (const cl::Error& e) {
-        throw ClError(std::string(e.what()) + " (shade kernel)", e.err());
+        throw ClError(std::string(e.what()) + " (band buffers)", e.err());
     }
+    capacity_ = points;
+}
+
+FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& device,
+                                     const DeviceLights& lights, const VisibilityBuffer& vis,
+                                     bool want_aov, ImageSink& sink) {
+    const Stopwatch total;
+    FrameStats st;
+    const int W = vis.width, H = vis.height;
+    if (W <= 0 || H <= 0 || vis.prim.size() != size_t(W) * size_t(H))
+        throw std::invalid_argument("KernelShader: malformed visibility buffer");
+    const int rows = static_cast<int>(std::clamp<size_t>(band_pixels_ / size_t(W), 1, size_t(H)));
+    const size_t band_capacity = std::max(round_up(size_t(rows) * W, padding()), padding());
+    ensure_capacity(band_capacity);
+    Passes& pass = passes(scene.specular);
+    const ClsCamera camera = pack_camera(scene.camera, W, H);
+
+    std::vector<cl_uint> pixel_ids, prims;
+    std::vector<float> colours, aov_planes;
+    pixel_ids.reserve(band_capacity);
+    prims.reserve(band_capacity);
+    ShadedImage band;
+    for (int y0 = 0; y0 < H; y0 += rows) {
+        Stopwatch clock;
+        const int band_rows = std::min(rows, H - y0);
+        const size_t first = size_t(y0) * W, pixels = size_t(band_rows) * W;
+        band.allocate(W, band_rows, want_aov);
+        // Compact the covered pixels: the kernels see only shading points.
+        pixel_ids.clear();
+        prims.clear();
+        for (size_t p = 0; p < pixels; ++p)
+            if (vis.prim[first + p] != VisibilityBuffer::kMiss) {
+                pixel_ids.push_back(static_cast<cl_uint>(first + p));
+                prims.push_back(vis.prim[first + p]);
+                band.covered[p] = 1;
+            }
+        const size_t count = pixel_ids.size();
+        const size_t stride = std::max(round_up(count, padding()), padding());
+        st.host_ms += clock.ms();
+
+        if (count > 0) {
+            try {
+                clock.restart();
+                rt_.queue().enqueueWriteBuffer(pixels_, CL_FALSE, 0, count * sizeof(cl_uint),
+                                               pixel_ids.data());
+                rt_.queue().enqueueWriteBuffer(prims_, CL_TRUE, 0, count * sizeof(cl_uint),
+                                               prims.data());
+                st.transfer_ms += clock.ms();
+                clock.restart();
+                pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
+                st.resolve_ms += clock.ms();
+                clock.restart();
+                pass.shade->run(rt_, gbuf_, stride, lights, out_);
+                st.shade_ms += clock.ms();
+                clock.restart();
+                colours.resize(3 * stride);
+                rt_.queue().enqueueReadBuffer(out_, CL_TRUE, 0, colours.size() * sizeof(float),
+                                              colours.data());
+                if (want_aov) {  // the AOV planes are the first kAovPlaneCount: one read
+                    aov_planes.resize(size_t(kAovPlaneCount) * stride);
+                    rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0,
+                                                  aov_planes.size() * sizeof(float),
+                                                  aov_planes.data());
+                }
+                st.transfer_ms += clock.ms();
+            } catch (const cl::Error& e) {
+                throw ClError(std::string(e.what()) + " (frame band)", e.err());
+            }
+        }
+
+        clock.restart();
+        // Background where nothing is hit, then what the camera sees of visible environments.
+        for (size_t p = 0; p < pixels; ++p)
+            for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
+        fill_environment_background(scene, band, y0);
+        for (size_t i = 0; i < count; ++i) {
+            const size_t px = pixel_ids[i] - first;
+            for (int c = 0; c < 3; ++c) band.rgb[px * 3 + c] = colours[c * stride + i];
+        }
+        if (want_aov) {
+            const GBufferView g{aov_planes.data(), stride};
+            for (size_t i = 0; i < count; ++i) {
+                const size_t px = pixel_ids[i] - first;
+                for (int c = 0; c < 3; ++c) {
+                    band.P[px * 3 + c] = g.at(CLS_PLANE_PX + c, i);
+                    band.N[px * 3 + c] = g.at(CLS_PLANE_NX + c, i);
+                    band.Ka[px * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
+                    band.Kd[px * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
+                    band.Ks[px * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+                }
+                band.Ns[px] = g.at(CLS_PLANE_NS, i);
+                band.primid[px] = static_cast<std::int32_t>(prims[i]);
+            }
+        }
+        st.host_ms += clock.ms();
+        clock.restart();
+        sink.write_band(y0, band);
+        st.sink_ms += clock.ms();
+        st.points += count;
+        ++st.bands;
+    }
+    st.total_ms = total.ms();
+    return st;
 }
 
 ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov) {
-    auto start = std::chrono::steady_clock::now();
-    ShadedImage img;
-    img.width = vis.width;
-    img.height = vis.height;
-    const size_t pixels = static_cast<size_t>(vis.width) * vis.height;
-    img.rgb.resize(pixels * 3);
-    img.covered.assign(pixels, 0);
-
-    // Compact the covered pixels: the kernels see only shading points.
-    std::vector<cl_uint> pixel_ids, prims;
-    pixel_ids.reserve(pixels);
-    prims.reserve(pixels);
-    for (size_t p = 0; p < pixels; ++p)
-        if (vis.prim[p] != VisibilityBuffer::kMiss) {
-            pixel_ids.push_back(static_cast<cl_uint>(p));
-            prims.push_back(vis.prim[p]);
-            img.covered[p] = 1;
-        }
-    const size_t count = pixel_ids.size();
-    const size_t stride = std::max(round_up(count, padding()), padding());
-
-    // Scene buffers: flat float positions/normals, 7 uints a triangle, materials.
-    std::vector<float> positions(scene.positions.size() * 3), normals(scene.normals.size() * 3);
-    for (size_t i = 0; i < scene.positions.size(); ++i)
-        for (int c = 0; c < 3; ++c) positions[i * 3 + c] = scene.positions[i][c];
-    for (size_t i = 0; i < scene.normals.size(); ++i)
-        for (int c = 0; c < 3; ++c) normals[i * 3 + c] = scene.normals[i][c];
-    std::vector<cl_uint> tris(scene.triangles.size() * 7);
-    for (size_t t = 0; t < scene.triangles.size(); ++t) {
-        const Triangle& tr = scene.triangles[t];
-        for (int c = 0; c < 3; ++c) {
-            tris[t * 7 + c] = tr.vertex[c];
-            tris[t * 7 + 3 + c] = tr.normal[0] == Triangle::kNoNormal ? Triangle::kNoNormal
-                                                                       : tr.normal[c];
-        }
-        tris[t * 7 + 6] = tr.material;
-    }
-    std::vector<ClsMaterial> mats;
-    for (const Material& m : scene.materials) {
-        float illum = m.illum == 0 ? 0.0f : m.illum == 1 ? 1.0f : 2.0f;  // others shade as 2
-        mats.push_back({f4(m.Ka.x, m.Ka.y, m.Ka.z, m.Ns), f4(m.Kd.x, m.Kd.y, m.Kd.z, illum),
-                        f4(m.Ks.x, m.Ks.y, m.Ks.z, 0), f4(m.Ke.x, m.Ke.y, m.Ke.z, 0)});
-    }
-    CameraFrame cf = make_camera_frame(scene.camera);
-    ClsCamera cam;
-    cam.eye = f4_hi(cf.eye.x, cf.eye.y, cf.eye.z, vis.width);
-    cam.forward = f4_hi(cf.forward.x, cf.forward.y, cf.forward.z, vis.height);
-    cam.right = f4_hi(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
-    cam.up = f4_hi(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
-    cam.eye_lo = f4_lo(cf.eye.x, cf.eye.y, cf.eye.z);
-    cam.forward_lo = f4_lo(cf.forward.x, cf.forward.y, cf.forward.z);
-    cam.right_lo = f4_lo(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
-    cam.up_lo = f4_lo(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
-    ClsSceneConstants constants;
-    constants.ambient = f4(scene.ambient.x, scene.ambient.y, scene.ambient.z, 0);
-
-    std::vector<float> gbuf_host;
-    std::vector<float> out_host(3 * stride);
-    try {
-        cl::Context& ctx = rt_.context();
-        cl::Buffer b_pixels = upload_vector(ctx, pixel_ids);
-        cl::Buffer b_prims = upload_vector(ctx, prims);
-        cl::Buffer b_pos = upload_vector(ctx, positions);
-        cl::Buffer b_nrm = upload_vector(ctx, normals);
-        cl::Buffer b_tris = upload_vector(ctx, tris);
-        cl::Buffer b_mats = upload_vector(ctx, mats);
-        // Written whole by resolve: its points [count, stride) are the zeros that pad the
-        // shade kernel's last work-items, so the host neither fills nor uploads anything.
-        const size_t gbuf_floats = CLS_PLANE_COUNT * stride;
-        cl::Buffer b_gbuf(ctx, CL_MEM_READ_WRITE, gbuf_floats * sizeof(float));
-        cl::Buffer b_out(ctx, CL_MEM_WRITE_ONLY, out_host.size() * sizeof(float));
-
-        if (count > 0) {
-            // Geometry and material planes in two kernels (kernels/resolve.cl says why).
-            cl::Kernel resolve(program(scene.specular), "resolve");
-            resolve.setArg(0, b_pixels);
-            resolve.setArg(1, b_prims);
-            resolve.setArg(2, static_cast<cl_uint>(count));
-            resolve.setArg(3, b_pos);
-            resolve.setArg(4, b_nrm);
-            resolve.setArg(5, b_tris);
-            resolve.setArg(6, cam);
-            resolve.setArg(7, b_gbuf);
-            resolve.setArg(8, static_cast<cl_uint>(stride));
-            rt_.queue().enqueueNDRangeKernel(resolve, cl::NullRange, cl::NDRange(stride),
-                                             cl::NullRange);
-            cl::Kernel resolve_material(program(scene.specular), "resolve_material");
-            resolve_material.setArg(0, b_prims);
-            resolve_material.setArg(1, static_cast<cl_uint>(count));
-            resolve_material.setArg(2, b_tris);
-            resolve_material.setArg(3, b_mats);
-            resolve_material.setArg(4, constants);
-            resolve_material.setArg(5, b_gbuf);
-            resolve_material.setArg(6, static_cast<cl_uint>(stride));
-            rt_.queue().enqueueNDRangeKernel(resolve_material, cl::NullRange, cl::NDRange(stride),
-                                             cl::NullRange);
-            shade_gbuffer(b_gbuf, stride, pack_lights(scene), scene.specular, b_out);
-            rt_.queue().enqueueReadBuffer(b_out, CL_TRUE, 0, out_host.size() * sizeof(float),
-                                          out_host.data());
-            if (want_aov) {
-                gbuf_host.resize(gbuf_floats);
-                rt_.queue().enqueueReadBuffer(b_gbuf, CL_TRUE, 0, gbuf_host.size() * sizeof(float),
-                                              gbuf_host.data());
-            }
-        }
-    } catch (const cl::Error& e) {
-        throw ClError(e.what(), e.err());
-    }
-
-    // Scatter back into the image; background where nothing is hit.
-    for (size_t p = 0; p < pixels; ++p)
-        for (int c = 0; c < 3; ++c) img.rgb[p * 3 + c] = scene.background[c];
-    fill_environment_background(scene, img);  // visible environment lights, where uncovered
-    for (size_t i = 0; i < count; ++i)
-        for (int c = 0; c < 3; ++c) img.rgb[size_t(pixel_ids[i]) * 3 + c] = out_host[c * stride + i];
-
-    if (want_aov) {
-        img.P.assign(pixels * 3, 0.0f);
-        img.N.assign(pixels * 3, 0.0f);
-        img.Ka.assign(pixels * 3, 0.0f);
-        img.Kd.assign(pixels * 3, 0.0f);
-        img.Ks.assign(pixels * 3, 0.0f);
-        img.Ns.assign(pixels, 0.0f);
-        img.primid.assign(pixels, -1);
-        auto plane = [&](int p, size_t i) { return gbuf_host[size_t(p) * stride + i]; };
-        for (size_t i = 0; i < count; ++i) {
-            size_t px = pixel_ids[i];
-            for (int c = 0; c < 3; ++c) {
-                img.P[px * 3 + c] = plane(CLS_PLANE_PX + c, i);
-                img.N[px * 3 + c] = plane(CLS_PLANE_NX + c, i);
-                img.Ka[px * 3 + c] = plane(CLS_PLANE_KAR + c, i);
-                img.Kd[px * 3 + c] = plane(CLS_PLANE_KDR + c, i);
-                img.Ks[px * 3 + c] = plane(CLS_PLANE_KSR + c, i);
-            }
-            img.Ns[px] = plane(CLS_PLANE_NS, i);
-            img.primid[px] = static_cast<std::int32_t>(prims[i]);
-        }
-    }
-    img.shade_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return img;
+    const Stopwatch clock;
+    DeviceScene device(rt_, scene);
+    ImageAccumulator acc(vis.width, vis.height, want_aov);
+    shade_frame(scene, device, device.lights, vis, want_aov, acc);
+    acc.image.shade_ms = clock.ms();
+    return std::move(acc.image);
 }
 
 }  // namespace clshade

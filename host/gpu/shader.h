@@ -1,28 +1,34 @@
-// clshade — the OpenCL shading path: scene -> device buffers -> resolve + shade kernels -> image.
+// clshade — a frame on the device: visibility buffer -> bands of covered points -> resolve ->
+// shade -> image bands handed to a sink (loaders/image.h).
+//
+// The frame is shaded in bands of whole rows, at most band_pixels() pixels each, top to bottom:
+// per band the covered pixels are compacted, resolved into the G-buffer, shaded, read back and
+// scattered into a band image (background and visible environment where uncovered) that goes to
+// the sink. Device buffers are sized for one band and reused, so a frame's working set does not
+// grow with its resolution; every pixel's value depends only on that pixel, so the image is the
+// same bits whatever the band size.
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <vector>
 
 #include "host/gpu/cl_runtime.h"
+#include "host/gpu/device_scene.h"
 #include "host/gpu/gpu_types.h"
-#include "host/raster/raster.h"
+#include "host/gpu/lights.h"
+#include "host/gpu/passes.h"
 #include "loaders/image.h"
 #include "loaders/scene.h"
+#include "loaders/visibility.h"
 
 namespace clshade {
 
-// The scene's lights, packed per type for the shade kernel (kernels/clshade_types.h).
-struct PackedLights {
-    std::vector<ClsPointLight> points;
-    std::vector<ClsSpotLight> spots;
-    std::vector<ClsDirectionalLight> directionals;
-    size_t count() const { return points.size() + spots.size() + directionals.size(); }
-};
-// Environment lights become directionals (host/environment.h): one per texel, or per median-cut
-// region for "median-cut".
-PackedLights pack_lights(const Scene& scene);
-
+// What every program starts with, in order (kernels/ files are concatenated, not #included):
+// the shared types, the lane-width helpers, the model's terms and the light types. The frame
+// program adds resolve.cl and shade.cl; the benchmarks' naive baseline adds naive.cl.
+std::vector<std::string> common_kernel_files();
 
 // How the shade kernel is laid out on the device; 0 = the device's default (16 lanes and
 // 8-work-item groups on a CPU, 1 lane and 64-work-item groups elsewhere). Tests force the GPU
@@ -31,45 +37,71 @@ struct ShaderLayout {
     int lanes = 0;     // 1, 4, 8 or 16 (CLS_W)
     size_t local = 0;  // work-group size of the shade kernel
     bool fp64 = true;  // use doubles for the discontinuous decisions where the device has them
+    size_t band_pixels = 0;  // pixels a band holds at most (whole rows; at least one row); 0: 2^18
+};
+
+// Where a frame's time went, each number what its name says (wall-clock milliseconds).
+struct FrameStats {
+    double resolve_ms = 0;   // resolve kernels, enqueue to finish
+    double shade_ms = 0;     // shade kernel, enqueue to finish
+    double transfer_ms = 0;  // point lists up, colours (and AOV planes) down
+    double host_ms = 0;      // compaction, scatter, background
+    double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
+    double total_ms = 0;     // all of the above
+    double shading_ms() const { return total_ms - sink_ms; }  // the frame without its output
+    size_t bands = 0, points = 0;
 };
 
 class KernelShader {
 public:
     explicit KernelShader(ClRuntime& runtime, ShaderLayout layout = {});
 
-    // SPEC §3 for every pixel of the visibility buffer, on the device.
+    // SPEC §3 for every pixel of the visibility buffer, band by band into `sink`. `scene` gives
+    // the camera, the background and the visible environment lights; `device` its uploaded
+    // geometry and materials, `lights` the light records to shade with (device.lights, or
+    // another set, e.g. validate's exact environment).
+    FrameStats shade_frame(const Scene& scene, const DeviceScene& device,
+                           const DeviceLights& lights, const VisibilityBuffer& vis, bool want_aov,
+                           ImageSink& sink);
+
+    // Convenience for tests and benchmarks: uploads the scene and keeps the frame in memory.
     ShadedImage shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov = false);
 
-    // The lane width and work-group size used on this device.
     int lanes() const { return lanes_; }
     bool uses_fp64() const { return fp64_; }
     size_t local_size() const { return local_; }
-
+    size_t band_pixels() const { return band_pixels_; }
     // Points are padded to a multiple of this (lanes × work-group size).
     size_t padding() const { return static_cast<size_t>(lanes_) * local_; }
 
     // Lower level, for benchmarks and tests: shades a G-buffer already on the device (planes of
     // `stride` floats, stride a multiple of padding()) into `out` (3 planes of `stride`).
-    void shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const PackedLights& lights,
-                       SpecularModel model, cl::Buffer& out);
-
-    // Uploaded light buffers, reusable across shade_gbuffer calls.
-    struct DeviceLights {
-        cl::Buffer points, spots, directionals;
-        cl_uint point_count = 0, spot_count = 0, directional_count = 0;
-    };
-    DeviceLights upload(const PackedLights& lights);
     void shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
                        SpecularModel model, cl::Buffer& out);
+    void shade_gbuffer(const cl::Buffer& gbuf, size_t stride, const PackedLights& lights,
+                       SpecularModel model, cl::Buffer& out);
+    DeviceLights upload(const PackedLights& lights) { return upload_lights(rt_, lights); }
 
     ClRuntime& runtime() { return rt_; }
     cl::Program& program(SpecularModel model);
 
 private:
+    struct Passes {
+        std::unique_ptr<ResolvePass> resolve;
+        std::unique_ptr<ShadePass> shade;
+    };
+    Passes& passes(SpecularModel model);
+    void ensure_capacity(size_t points);
+
     ClRuntime& rt_;
     int lanes_;
     size_t local_;
     bool fp64_ = false;
+    size_t band_pixels_;
+    std::map<SpecularModel, Passes> passes_;
+    // One band's device buffers, grown on demand and reused by every band and frame.
+    size_t capacity_ = 0;
+    cl::Buffer pixels_, prims_, gbuf_, out_;
 };
 
 }  // namespace clshade

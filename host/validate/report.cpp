@@ -131,7 +131,7 @@ void write_report(const std::string& dir, const ReportInputs& in) {
         std::string label = "1e" + std::to_string(d);
         const int label_w = static_cast<int>(label.size()) * 4 * scale;
         const int lx = std::clamp(x - label_w / 2, 0, std::max(0, w - label_w));
-        if (w >= 200 || d % 2 == 1) draw_text(img, w, H, lx, bar_y1 + 5, label, scale);
+        if (w >= 200 || d % 2 != 0) draw_text(img, w, H, lx, bar_y1 + 5, label, scale);
     }
     if (m.rel_tol > 0) {  // the tolerance: a white tick through the bar
         int x = x_of(std::clamp(std::log10(m.rel_tol), lo, hi));

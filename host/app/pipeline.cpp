@@ -1,0 +1,187 @@
+#include "host/app/pipeline.h"
+
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "common/timer.h"
+#include "host/raster/raster.h"
+#include "host/validate/approximations.h"
+#include "host/validate/report.h"
+
+namespace clshade {
+
+namespace {
+
+// Hands bands to `inner` on a thread of its own, so that encoding and writing band k (one core:
+// EXR zip, PNG deflate) overlaps shading band k + 1 on the device. At most `depth` bands wait;
+// bands reach `inner` in order. An error of `inner` is rethrown by the next write_band or by
+// finish(); the destructor joins the thread without throwing.
+class AsyncSink : public ImageSink {
+public:
+    explicit AsyncSink(ImageSink& inner, size_t depth = 2)
+        : inner_(inner), depth_(depth), worker_([this] { run(); }) {}
+    ~AsyncSink() override { stop(); }
+
+    void write_band(int y0, const ShadedImage& band) override {
+        std::unique_lock<std::mutex> lock(mutex_);
+        room_.wait(lock, [&] { return error_ || queue_.size() < depth_; });
+        if (error_) std::rethrow_exception(error_);
+        queue_.push_back({y0, band});
+        ready_.notify_one();
+    }
+    // Waits until every band has reached `inner`; rethrows its error.
+    void finish() {
+        stop();
+        if (error_) std::rethrow_exception(error_);
+    }
+
+private:
+    struct Item {
+        int y0;
+        ShadedImage band;
+    };
+    void run() {
+        for (;;) {
+            Item item;
+            {
+                std::unique_lock<std::mutex> lock(mutex_);
+                ready_.wait(lock, [&] { return done_ || !queue_.empty(); });
+                if (queue_.empty()) return;
+                item = std::move(queue_.front());
+                queue_.pop_front();
+            }
+            try {
+                if (!error_) inner_.write_band(item.y0, item.band);
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                error_ = std::current_exception();
+            }
+            room_.notify_one();
+        }
+    }
+    void stop() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            done_ = true;
+        }
+        ready_.notify_all();
+        if (worker_.joinable()) worker_.join();
+    }
+
+    ImageSink& inner_;
+    size_t depth_;
+    std::mutex mutex_;
+    std::condition_variable ready_, room_;
+    std::deque<Item> queue_;
+    bool done_ = false;
+    std::exception_ptr error_;
+    std::thread worker_;
+};
+
+}  // namespace
+
+FramePipeline::FramePipeline(int device_index, ShaderLayout layout)
+    : rt_(std::make_unique<ClRuntime>(device_index)),
+      shader_(std::make_unique<KernelShader>(*rt_, layout)) {}
+
+Rasterized FramePipeline::rasterize(const Scene& scene) {
+    const Stopwatch clock;
+    Rasterized r;
+    r.vis = clshade::rasterize(scene);
+    r.raster_ms = clock.ms();
+    return r;
+}
+
+const DeviceScene& FramePipeline::device_scene(const Scene& scene, const void* key) {
+    if (!key) key = &scene;
+    if (!device_ || device_key_ != key) {
+        device_.reset();  // the previous scene's buffers go before the next one's arrive
+        device_ = std::make_unique<DeviceScene>(*rt_, scene);
+        device_key_ = key;
+    }
+    return *device_;
+}
+
+FrameStats FramePipeline::render(const Scene& scene, const VisibilityBuffer& vis,
+                                 const std::string& output, const WriteOptions& options,
+                                 const void* key) {
+    const DeviceScene& device = device_scene(scene, key);
+    ImageFileWriter writer(output, vis.width, vis.height, options);
+    FrameStats st;
+    {
+        AsyncSink async(writer);
+        st = shader_->shade_frame(scene, device, device.lights, vis, options.aov, async);
+        const Stopwatch clock;
+        async.finish();
+        st.sink_ms += clock.ms();  // what the writer still had to do after the last band
+        st.total_ms += clock.ms();
+    }
+    const Stopwatch clock;
+    writer.commit();
+    st.sink_ms += clock.ms();
+    st.total_ms += clock.ms();
+    return st;
+}
+
+Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& vis,
+                                   const ValidateSettings& settings, const void* key) {
+    Validation v;
+    const DeviceScene& device = device_scene(scene, key);
+    ImageAccumulator kernel(vis.width, vis.height, true);
+    const FrameStats ks = shader_->shade_frame(scene, device, device.lights, vis, true, kernel);
+    v.kernel = std::move(kernel.image);
+    v.kernel.shade_ms = ks.shading_ms();
+
+    Stopwatch clock;
+    v.reference = reference::shade(scene, vis);
+    const double reference_ms = clock.ms();
+    v.metrics = compare_images(v.kernel, v.reference, settings.rel_tol);
+    v.json = settings.context.is_object() ? settings.context : nlohmann::json::object();
+    v.json.update(metrics_json(v.metrics));
+    v.json["kernel_ms"] = ks.shading_ms();
+    v.json["kernel"] = {{"resolve_ms", ks.resolve_ms}, {"shade_ms", ks.shade_ms},
+                        {"transfer_ms", ks.transfer_ms}, {"host_ms", ks.host_ms},
+                        {"bands", ks.bands}};
+    v.json["reference_ms"] = reference_ms;
+
+    // SPEC §6, the second half: each approximation against the exact model, both from the
+    // reference; the kernels' exact path is timed beside it for the speed it buys.
+    const std::vector<ApproximationUse> uses = approximations_in(scene);
+    if (!uses.empty()) {
+        const Scene exact = exact_scene(scene);
+        clock.restart();
+        const reference::Image exact_ref = reference::shade(exact, vis);
+        const double exact_reference_ms = clock.ms();
+        const DeviceLights exact_lights = upload_lights(*rt_, pack_lights(exact));
+        ImageAccumulator exact_kernel(vis.width, vis.height, false);
+        const FrameStats es =
+            shader_->shade_frame(exact, device, exact_lights, vis, false, exact_kernel);
+        nlohmann::json approx = nlohmann::json::object();
+        for (const ApproximationUse& u : uses) {
+            nlohmann::json a = approximation_errors(v.reference, exact_ref, v.kernel);
+            a["method"] = u.method;
+            a["kernel_ms"] = ks.shading_ms();
+            a["exact_kernel_ms"] = es.shading_ms();
+            a["exact_reference_ms"] = exact_reference_ms;
+            approx[u.kind] = a;
+        }
+        v.json["approximations"] = approx;
+    }
+
+    if (!settings.report_dir.empty()) {
+        ReportInputs in;
+        in.kernel = &v.kernel;
+        in.reference = &v.reference;
+        in.metrics = &v.metrics;
+        in.scene = &scene;
+        in.vis = &vis;
+        in.summary = v.json;
+        write_report(settings.report_dir, in);
+    }
+    return v;
+}
+
+}  // namespace clshade

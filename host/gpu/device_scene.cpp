@@ -1,0 +1,103 @@
+#include "host/gpu/device_scene.h"
+
+#include "common/timer.h"
+#include "loaders/camera.h"
+
+namespace clshade {
+
+namespace {
+
+cl::Buffer make_buffer(cl::Context& ctx, size_t bytes, const void* data) {
+    // A zero-size buffer is invalid in OpenCL: one float stands in so kernel args stay valid.
+    if (bytes == 0) {
+        static const float zero = 0;
+        return cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof zero,
+                          const_cast<float*>(&zero));
+    }
+    return cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data));
+}
+
+template <class T>
+cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
+    bytes += v.size() * sizeof(T);
+    return make_buffer(rt.context(), v.size() * sizeof(T), v.data());
+}
+
+}  // namespace
+
+DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
+    DeviceLights d;
+    try {
+#define CLS_UPLOAD(name, Record)                        \
+    d.name = upload(rt, lights.name, d.bytes);          \
+    d.name##_count = static_cast<cl_uint>(lights.name.size());
+        CLS_LIGHT_TYPES(CLS_UPLOAD)
+#undef CLS_UPLOAD
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (light upload)", e.err());
+    }
+    return d;
+}
+
+std::vector<cl_uint> pack_triangles(const Scene& scene) {
+    std::vector<cl_uint> tris(scene.triangles.size() * CLS_TRI_UINTS);
+    for (size_t t = 0; t < scene.triangles.size(); ++t) {
+        const Triangle& tr = scene.triangles[t];
+        cl_uint* rec = &tris[t * CLS_TRI_UINTS];
+        const bool no_normal = tr.normal[0] == Triangle::kNoNormal;
+        for (int c = 0; c < 3; ++c) {
+            rec[CLS_TRI_V0 + c] = tr.vertex[c];
+            rec[CLS_TRI_N0 + c] = no_normal ? CLS_TRI_NO_NORMAL : tr.normal[c];
+        }
+        rec[CLS_TRI_MATERIAL] = tr.material;
+    }
+    return tris;
+}
+
+std::vector<ClsMaterial> pack_materials(const Scene& scene) {
+    std::vector<ClsMaterial> mats;
+    mats.reserve(scene.materials.size());
+    for (const Material& m : scene.materials) {
+        const float illum = m.illum == 0 ? 0.0f : m.illum == 1 ? 1.0f : 2.0f;  // others shade as 2
+        mats.push_back({f4(m.Ka.x, m.Ka.y, m.Ka.z, m.Ns), f4(m.Kd.x, m.Kd.y, m.Kd.z, illum),
+                        f4(m.Ks.x, m.Ks.y, m.Ks.z, 0), f4(m.Ke.x, m.Ke.y, m.Ke.z, 0)});
+    }
+    return mats;
+}
+
+ClsCamera pack_camera(const Camera& camera, int width, int height) {
+    const CameraFrame cf = make_camera_frame(camera);
+    ClsCamera cam;
+    cam.eye = f4_hi(cf.eye.x, cf.eye.y, cf.eye.z, width);
+    cam.forward = f4_hi(cf.forward.x, cf.forward.y, cf.forward.z, height);
+    cam.right = f4_hi(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
+    cam.up = f4_hi(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
+    cam.eye_lo = f4_lo(cf.eye.x, cf.eye.y, cf.eye.z);
+    cam.forward_lo = f4_lo(cf.forward.x, cf.forward.y, cf.forward.z);
+    cam.right_lo = f4_lo(cf.right.x, cf.right.y, cf.right.z, cf.tan_half_x);
+    cam.up_lo = f4_lo(cf.up.x, cf.up.y, cf.up.z, cf.tan_half_y);
+    return cam;
+}
+
+DeviceScene::DeviceScene(ClRuntime& rt, const Scene& scene) {
+    const Stopwatch clock;
+    std::vector<float> pos(scene.positions.size() * 3), nrm(scene.normals.size() * 3);
+    for (size_t i = 0; i < scene.positions.size(); ++i)
+        for (int c = 0; c < 3; ++c) pos[i * 3 + c] = scene.positions[i][c];
+    for (size_t i = 0; i < scene.normals.size(); ++i)
+        for (int c = 0; c < 3; ++c) nrm[i * 3 + c] = scene.normals[i][c];
+    try {
+        positions = upload(rt, pos, bytes);
+        normals = upload(rt, nrm, bytes);
+        triangles = upload(rt, pack_triangles(scene), bytes);
+        materials = upload(rt, pack_materials(scene), bytes);
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (scene upload)", e.err());
+    }
+    constants.ambient = f4(scene.ambient.x, scene.ambient.y, scene.ambient.z, 0);
+    lights = upload_lights(rt, pack_lights(scene));
+    bytes += lights.bytes;
+    upload_ms = clock.ms();
+}
+
+}  // namespace clshade

@@ -1,0 +1,44 @@
+// clshade — a scene on the device, uploaded once and reused by every frame and pass of it
+// (batch camera paths, validate's two kernel passes): positions, normals, the triangle records
+// (CLS_TRI_*), materials, the scene constants and the packed lights.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "host/gpu/cl_runtime.h"
+#include "host/gpu/gpu_types.h"
+#include "host/gpu/lights.h"
+#include "loaders/scene.h"
+
+namespace clshade {
+
+// The light records on the device: one buffer and count a type of CLS_LIGHT_TYPES.
+struct DeviceLights {
+#define CLS_DEVICE_LIGHT_FIELDS(name, Record) \
+    cl::Buffer name;                          \
+    cl_uint name##_count = 0;
+    CLS_LIGHT_TYPES(CLS_DEVICE_LIGHT_FIELDS)
+#undef CLS_DEVICE_LIGHT_FIELDS
+    size_t bytes = 0;
+};
+DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights);
+
+// CLS_TRI_UINTS uints a triangle, in scene order.
+std::vector<cl_uint> pack_triangles(const Scene& scene);
+std::vector<ClsMaterial> pack_materials(const Scene& scene);
+// The SPEC §1 camera for a width × height frame, with its double-precision residuals.
+ClsCamera pack_camera(const Camera& camera, int width, int height);
+
+class DeviceScene {
+public:
+    DeviceScene(ClRuntime& rt, const Scene& scene);
+
+    cl::Buffer positions, normals, triangles, materials;
+    ClsSceneConstants constants{};
+    DeviceLights lights;
+    size_t bytes = 0;        // uploaded, lights included
+    double upload_ms = 0;    // packing and upload
+};
+
+}  // namespace clshade

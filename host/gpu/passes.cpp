@@ -1,0 +1,72 @@
+#include "host/gpu/passes.h"
+
+namespace clshade {
+
+namespace {
+
+// Kernel arguments by name: each pass lists its kernel's parameters once, in order.
+class Args {
+public:
+    explicit Args(cl::Kernel& k) : k_(k) {}
+    template <class T>
+    Args& operator()(const T& value) {
+        k_.setArg(index_++, value);
+        return *this;
+    }
+
+private:
+    cl::Kernel& k_;
+    cl_uint index_ = 0;
+};
+
+}  // namespace
+
+ResolvePass::ResolvePass(cl::Program& program)
+    : geometry_(program, "resolve"), material_(program, "resolve_material") {}
+
+void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+                      const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+                      cl::Buffer& gbuf, size_t stride) {
+    try {
+        // kernels/resolve.cl, resolve(pixels, prims, count, positions, normals, triangles, camera,
+        // gbuf, stride)
+        Args geometry(geometry_);
+        geometry(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
+            scene.triangles)(camera)(gbuf)(static_cast<cl_uint>(stride));
+        rt.queue().enqueueNDRangeKernel(geometry_, cl::NullRange, cl::NDRange(stride),
+                                        cl::NullRange);
+        // resolve_material(prims, count, triangles, materials, constants, gbuf, stride)
+        Args material(material_);
+        material(prims)(static_cast<cl_uint>(count))(scene.triangles)(scene.materials)(
+            scene.constants)(gbuf)(static_cast<cl_uint>(stride));
+        rt.queue().enqueueNDRangeKernel(material_, cl::NullRange, cl::NDRange(stride),
+                                        cl::NullRange);
+        rt.queue().finish();
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (resolve kernels)", e.err());
+    }
+}
+
+ShadePass::ShadePass(cl::Program& program, int lanes, size_t local)
+    : kernel_(program, "shade"), lanes_(lanes), local_(local) {}
+
+void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
+                    const DeviceLights& lights, cl::Buffer& out) {
+    try {
+        // kernels/shade.cl, shade(gbuf, stride, <records, count> per CLS_LIGHT_TYPES, out)
+        Args args(kernel_);
+        args(gbuf)(static_cast<cl_uint>(stride));
+#define CLS_LIGHT_ARG(name, Record) args(lights.name)(lights.name##_count);
+        CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
+#undef CLS_LIGHT_ARG
+        args(out);
+        const size_t groups = stride / static_cast<size_t>(lanes_);
+        rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),
+                                        cl::NDRange(local_));
+        rt.queue().finish();
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (shade kernel)", e.err());
+    }
+}
+
+}  // namespace clshade

@@ -1,0 +1,40 @@
+// clshade — the reference's own building blocks (internal to reference/): the camera ray, the
+// terms of SPEC §3.2, and the shading context every light type's reference_contribution gets.
+// Written from SPEC.md alone; nothing here is shared with kernels/ or host/.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "loaders/scene.h"
+#include "reference/reference.h"
+
+namespace clshade::reference {
+
+// What a light's contribution needs besides the surface point: Ks as used (0 for illum 1) and
+// the specular model.
+struct Shading {
+    glm::dvec3 Ks;
+    SpecularModel model = SpecularModel::BlinnPhong;
+};
+
+inline glm::dvec3 d3(const glm::vec3& v) { return glm::dvec3(v); }
+
+// SPEC §1: the camera ray of pixel (x, y) through its centre.
+struct Ray {
+    glm::dvec3 origin;
+    glm::dvec3 dir;  // unit
+};
+Ray camera_ray(const Camera& cam, int x, int y);
+
+// contribution = E ∘ (Kd · max(0, N·vL) + Ks · S) for unit vL and incident E (SPEC §3.2); 0 where
+// N·vL ≤ 0.
+glm::dvec3 light_contribution(const SurfacePoint& s, const Shading& sh, const glm::dvec3& vL,
+                              const glm::dvec3& E);
+
+// glTF KHR_lights_punctual range window: max(min(1 − (d/range)⁴, 1), 0); range ≤ 0: 1.
+double range_window(double d, double range);
+
+// What a camera ray along unit d that hits nothing sees of a visible environment light.
+glm::dvec3 environment_seen(const EnvironmentLight& l, const glm::dvec3& d);
+
+}  // namespace clshade::reference
