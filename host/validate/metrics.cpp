@@ -21,6 +21,19 @@ void check_same_size(const ShadedImage& k, const reference::Image& r) {
         throw std::logic_error("validate: kernel and reference images differ in size");
 }
 
+// |k − r|; a NaN on either side (or ∞ − ∞) is infinitely wrong, never skipped by a max or a sum.
+double abs_error(double kv, double rv) {
+    const double e = std::abs(kv - rv);
+    return std::isnan(e) ? INFINITY : e;
+}
+
+// SPEC §6: |k − r| / max(|r|, floor), floor = 1e-3·max_r; infinite where it is not a number.
+double rel_error(double abs_err, double rv, double floor) {
+    const double denom = std::max(std::abs(rv), floor);
+    const double rel = denom > 0 ? abs_err / denom : (abs_err == 0 ? 0.0 : INFINITY);
+    return std::isnan(rel) ? INFINITY : rel;
+}
+
 }  // namespace
 
 std::vector<double> relative_error_map(const ShadedImage& k, const reference::Image& r) {
@@ -30,11 +43,8 @@ std::vector<double> relative_error_map(const ShadedImage& k, const reference::Im
     for (size_t p = 0; p < map.size(); ++p) {
         if (!r.covered[p]) continue;
         for (int c = 0; c < 3; ++c) {
-            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
-            double denom = std::max(std::abs(rv), floor);
-            double rel = denom > 0 ? std::abs(kv - rv) / denom : (kv == rv ? 0.0 : INFINITY);
-            if (std::isnan(kv)) rel = INFINITY;
-            map[p] = std::max(map[p], rel);
+            const double rv = r.rgb[p * 3 + c];
+            map[p] = std::max(map[p], rel_error(abs_error(k.rgb[p * 3 + c], rv), rv, floor));
         }
     }
     return map;
@@ -49,15 +59,18 @@ ValidationMetrics compare_images(const ShadedImage& k, const reference::Image& r
     const double floor = 1e-3 * m.max_r;
     double sum_rel = 0, sum_sq = 0;
     for (size_t p = 0; p < m.pixels; ++p) {
-        if (!r.covered[p]) continue;
+        // Kernel coverage must match too: a pixel only one side covers is a failure of its own
+        // (one failing pixel, whatever its channels say).
+        bool failing = bool(k.covered[p]) != bool(r.covered[p]);
+        if (!r.covered[p]) {
+            if (failing) ++m.failing_pixels;
+            continue;
+        }
         ++m.covered;
-        bool failing = false;
         for (int c = 0; c < 3; ++c) {
-            double rv = r.rgb[p * 3 + c], kv = k.rgb[p * 3 + c];
-            double abs_err = std::abs(kv - rv);
-            if (std::isnan(kv)) abs_err = INFINITY;
-            double denom = std::max(std::abs(rv), floor);
-            double rel = denom > 0 ? abs_err / denom : (abs_err == 0 ? 0.0 : INFINITY);
+            const double rv = r.rgb[p * 3 + c];
+            const double abs_err = abs_error(k.rgb[p * 3 + c], rv);
+            const double rel = rel_error(abs_err, rv, floor);
             sum_rel += rel;
             sum_sq += abs_err * abs_err;
             m.max_abs_err = std::max(m.max_abs_err, abs_err);
@@ -70,9 +83,6 @@ ValidationMetrics compare_images(const ShadedImage& k, const reference::Image& r
         }
         if (failing) ++m.failing_pixels;
     }
-    // Kernel coverage must match too: a pixel only one side covers is a failure of its own.
-    for (size_t p = 0; p < m.pixels; ++p)
-        if (bool(k.covered[p]) != bool(r.covered[p])) ++m.failing_pixels;
     const double n = 3.0 * static_cast<double>(m.covered);
     m.mean_rel_err = n > 0 ? sum_rel / n : 0;
     m.rmse = n > 0 ? std::sqrt(sum_sq / n) : 0;
