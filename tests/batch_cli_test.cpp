@@ -62,6 +62,37 @@ TEST(BatchCli, AFailingJobDoesNotStopTheOthersAndExitsOne) {
     EXPECT_EQ(j["summary"]["failed"], 1);
 }
 
+TEST(BatchCli, ValidateMeansWhatValidateMeans) {
+    // Round 1's batch compared a median-cut image with the exact reference at a hard-coded 1e-3
+    // and failed where `clshade validate` passed. Now both run the same pipeline: the kernel
+    // against the reference's own median cut, the approximation's error reported beside it.
+    TempDir out;
+    const std::string scene = std::string(CLSHADE_SOURCE_DIR) + "/examples/env_sunset_median_cut.json";
+    const std::string m = out.write("m.json", R"({"jobs": [{"scene": ")" + scene +
+                                                  R"(", "output": "mc.png", "width": 96, "height": 54}]})");
+    const auto b = clshade("batch " + q(m) + " -o " + q(out.file("o")) + " --validate --quiet");
+    ASSERT_EQ(b.status, 0) << b.err;
+    const json e = report(out.file("o"))["outputs"][0]["validation"];
+    const auto v = clshade("validate " + q(scene) + " --width 96 --height 54 --json");
+    ASSERT_EQ(v.status, 0) << v.err;
+    const json j = json::parse(v.out);
+    for (const char* key : {"pass", "max_rel_err", "mean_rel_err", "failing_pixels", "worst_pixel",
+                            "covered", "rel_tol"})
+        EXPECT_EQ(e[key], j[key]) << key;
+    EXPECT_EQ(e["approximations"]["environment"]["method"], "median-cut");
+    EXPECT_EQ(e["approximations"]["environment"]["mean_rel_err"],
+              j["approximations"]["environment"]["mean_rel_err"]);
+    // --rel-tol reaches the verdict: a tolerance below the kernel's rounding fails the output.
+    TempDir strict;
+    const auto s = clshade("batch " + q(m) + " -o " + q(strict.path()) + " --validate --quiet --rel-tol 1e-12");
+    EXPECT_EQ(s.status, 1) << s.err;
+    const json r = report(strict.path());
+    EXPECT_EQ(r["rel_tol"], 1e-12);
+    EXPECT_EQ(r["outputs"][0]["validation"]["pass"], false);
+    EXPECT_EQ(r["summary"]["validation_failed"], 1);
+    EXPECT_EQ(clshade("batch " + q(m) + " -o " + q(strict.path()) + " --validate --rel-tol -1").status, 2);
+}
+
 TEST(BatchCli, OutputIsBitIdenticalToRenderAndValidates) {
     TempDir out, single;
     const std::string m = out.write("m.json", R"({"jobs": [

@@ -101,6 +101,7 @@ const DeviceScene& FramePipeline::device_scene(const Scene& scene, const void* k
         device_.reset();  // the previous scene's buffers go before the next one's arrive
         device_ = std::make_unique<DeviceScene>(*rt_, scene);
         device_key_ = key;
+        ++uploads_;
     }
     return *device_;
 }

@@ -54,6 +54,7 @@ public:
     // the cached scene that its camera-path frames are copies of), uploaded on first use and
     // reused while the key stays the same.
     const DeviceScene& device_scene(const Scene& scene, const void* key = nullptr);
+    size_t scene_uploads() const { return uploads_; }  // how many times device_scene uploaded
 
     // Shades the frame and streams it into `output` (written atomically, SPEC §4).
     FrameStats render(const Scene& scene, const VisibilityBuffer& vis, const std::string& output,
@@ -70,6 +71,7 @@ private:
     std::unique_ptr<KernelShader> shader_;
     const void* device_key_ = nullptr;
     std::unique_ptr<DeviceScene> device_;
+    size_t uploads_ = 0;
 };
 
 }  // namespace clshade

@@ -1,0 +1,166 @@
+// The frame pipeline (host/app/pipeline.h) and the banded shader (host/gpu/shader.h): bands of
+// any size give the same bits, the scene is uploaded once per scene, files written band by band
+// equal files written whole, and validate checks an approximation twice (SPEC §6).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "host/app/pipeline.h"
+#include "host/raster/raster.h"
+#include "host/validate/approximations.h"
+#include "loaders/environment.h"
+#include "loaders/image_io.h"
+#include "loaders/lights/median_cut.h"
+#include "loaders/scene_loader.h"
+#include "tests/support/kernel_fixture.h"
+#include "tests/support/process.h"
+
+namespace clshade {
+namespace {
+
+const std::string kExamples = std::string(CLSHADE_SOURCE_DIR) + "/examples/";
+
+Scene example(const std::string& name, int w, int h) {
+    SceneLoadOptions o;
+    o.width = w;
+    o.height = h;
+    return load_scene(kExamples + name, o);
+}
+
+void expect_same_bits(const ShadedImage& a, const ShadedImage& b, const std::string& what) {
+    ASSERT_EQ(a.width, b.width);
+    ASSERT_EQ(a.height, b.height);
+    EXPECT_TRUE(a.rgb == b.rgb) << what << ": rgb";
+    EXPECT_TRUE(a.covered == b.covered) << what << ": coverage";
+    EXPECT_TRUE(a.P == b.P && a.N == b.N && a.Ka == b.Ka && a.Kd == b.Kd && a.Ks == b.Ks &&
+                a.Ns == b.Ns && a.primid == b.primid)
+        << what << ": AOVs";
+}
+
+TEST(FrameBands, AnyBandSizeGivesTheSameBits) {
+    // A visible environment (its background lookup uses the band's row offset), smooth and flat
+    // faces, and a frame whose height is not a multiple of the band.
+    const Scene scene = example("env_sunset_median_cut.json", 97, 61);
+    const VisibilityBuffer vis = rasterize(scene);
+    KernelShader whole(testing::test_runtime());
+    const ShadedImage ref = whole.shade(scene, vis, true);
+    ASSERT_EQ(whole.band_pixels(), size_t(1) << 18);
+    for (size_t band : {size_t(1), size_t(97 * 2), size_t(97 * 7 + 5), size_t(97 * 60)}) {
+        ShaderLayout layout;
+        layout.band_pixels = band;
+        KernelShader banded(testing::test_runtime(), layout);
+        expect_same_bits(banded.shade(scene, vis, true), ref, "band " + std::to_string(band));
+    }
+}
+
+TEST(FrameBands, StatsCountBandsAndPoints) {
+    const Scene scene = example("lecture_spheres.json", 64, 40);
+    const VisibilityBuffer vis = rasterize(scene);
+    ShaderLayout layout;
+    layout.band_pixels = 64 * 16;  // 16 rows a band: 3 bands for 40 rows
+    KernelShader sh(testing::test_runtime(), layout);
+    DeviceScene device(testing::test_runtime(), scene);
+    ImageAccumulator acc(64, 40, false);
+    const FrameStats st = sh.shade_frame(scene, device, device.lights, vis, false, acc);
+    EXPECT_EQ(st.bands, 3u);
+    size_t covered = 0;
+    for (std::uint32_t p : vis.prim) covered += p != VisibilityBuffer::kMiss;
+    EXPECT_EQ(st.points, covered);
+    EXPECT_GE(st.total_ms, st.resolve_ms + st.shade_ms);
+}
+
+TEST(FramePipeline, UploadsASceneOnceAndReplacesItForAnother) {
+    FramePipeline p;
+    const Scene a = example("lecture_spheres.json", 32, 24);
+    const Scene b = example("showroom.json", 32, 24);
+    p.device_scene(a);
+    p.device_scene(a);
+    EXPECT_EQ(p.scene_uploads(), 1u) << "the same scene is not uploaded again";
+    Scene moved = a;  // a camera-path frame: a copy of the scene with another camera
+    moved.camera.position.x += 1;
+    p.device_scene(moved, &a);
+    EXPECT_EQ(p.scene_uploads(), 1u) << "frames keyed by their base scene share it";
+    const DeviceScene& other = p.device_scene(b);
+    EXPECT_EQ(p.scene_uploads(), 2u);
+    EXPECT_EQ(other.lights.spot_count, 1u);  // showroom's spot light: b's lights, not a's
+    EXPECT_EQ(p.device_scene(a).lights.spot_count, 0u);
+    EXPECT_EQ(p.scene_uploads(), 3u);
+}
+
+TEST(FramePipeline, StreamedFileEqualsTheWholeImageWritten) {
+    testing::TempDir dir;
+    const Scene scene = example("showroom.json", 120, 70);
+    const VisibilityBuffer vis = rasterize(scene);
+    ShaderLayout layout;
+    layout.band_pixels = 120 * 9;  // 8 bands
+    FramePipeline p(-1, layout);
+    for (bool aov : {false, true})
+        for (const char* ext : {".exr", ".png"}) {
+            if (aov && std::string(ext) == ".png") continue;
+            WriteOptions wo;
+            wo.aov = aov;
+            const std::string streamed = dir.file(std::string("s") + (aov ? "a" : "") + ext);
+            const std::string whole = dir.file(std::string("w") + (aov ? "a" : "") + ext);
+            const FrameStats st = p.render(scene, vis, streamed, wo);
+            EXPECT_EQ(st.bands, 8u);
+            write_image(whole, p.shader().shade(scene, vis, aov), wo);
+            EXPECT_TRUE(testing::read_file(streamed) == testing::read_file(whole)) << ext << aov;
+        }
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+        EXPECT_EQ(e.path().filename().string().find("clshade-tmp"), std::string::npos)
+            << "temporary left behind: " << e.path();
+}
+
+TEST(FramePipeline, ValidatePassesMedianCutAgainstTheReferencesOwnMedianCut) {
+    // SPEC §6: the kernel against the reference evaluating the same approximation, and the
+    // approximation against the exact model reported on its own.
+    const Scene scene = example("env_sunset_median_cut.json", 80, 45);
+    const auto* env = scene.lights[0].as<EnvironmentLight>();
+    ASSERT_TRUE(env && env->median_cut);
+    EXPECT_EQ(env->median_cut->size(), 256u);
+    const VisibilityBuffer vis = rasterize(scene);
+    FramePipeline p;
+    const Validation v = p.validate(scene, vis, {});
+    EXPECT_TRUE(v.metrics.pass) << v.json.dump(2);
+    EXPECT_LE(v.metrics.max_rel_err, 1e-3);
+    ASSERT_TRUE(v.json.contains("approximations")) << v.json.dump(2);
+    const nlohmann::json& a = v.json["approximations"]["environment"];
+    EXPECT_EQ(a["method"], "median-cut");
+    EXPECT_EQ(a["pixels"], v.metrics.covered);
+    // 256 lights are not 8192 texels: the approximation has an error of its own, far above the
+    // kernel-vs-reference agreement and below median cut's known few percent (docs/environment.md).
+    EXPECT_GT(a["mean_rel_err"].get<double>(), 10 * v.metrics.mean_rel_err);
+    EXPECT_LT(a["mean_rel_err"].get<double>(), 0.1);
+    EXPECT_GE(a["p99_rel_err"].get<double>(), a["mean_rel_err"].get<double>() * 0.5);
+
+    // The reference's approximate image is the exact reference evaluated over the median-cut
+    // lights instead of the texels: shading the exact scene against it must fail validation.
+    const Scene exact = exact_scene(scene);
+    const ValidationMetrics exact_vs_approx =
+        compare_images(p.shader().shade(exact, vis), v.reference, 1e-3);
+    EXPECT_FALSE(exact_vs_approx.pass) << "exact and median-cut references should differ";
+}
+
+TEST(FramePipeline, ExactSceneDropsEveryApproximation) {
+    const Scene scene = example("env_sunset_median_cut.json", 16, 9);
+    ASSERT_EQ(approximations_in(scene).size(), 1u);
+    EXPECT_EQ(approximations_in(scene)[0].kind, "environment");
+    EXPECT_EQ(approximations_in(scene)[0].method, "median-cut");
+    const Scene exact = exact_scene(scene);
+    EXPECT_TRUE(approximations_in(exact).empty());
+    EXPECT_EQ(exact.lights[0].as<EnvironmentLight>()->method, "exact");
+    PackedLights packed = pack_lights(exact);
+    size_t nonzero = 0;
+    const EnvironmentMap& m = *exact.lights[0].as<EnvironmentLight>()->map;
+    for (int j = 0; j < m.height; ++j)
+        for (int i = 0; i < m.width; ++i) {
+            const float* t = m.texel(i, j);
+            nonzero += t[0] != 0 || t[1] != 0 || t[2] != 0;
+        }
+    EXPECT_EQ(packed.directional.size(), nonzero);  // one record a non-zero texel
+    EXPECT_EQ(pack_lights(scene).directional.size(), 256u);  // one a median-cut light
+}
+
+}  // namespace
+}  // namespace clshade
