@@ -102,7 +102,12 @@ public:
     void ReportRuns(const std::vector<Run>& runs) override;
     void Finalize() override;
 
+    // "<case>/<impl>: <why>" for every benchmark that reported an error (a failed check or a
+    // failed setup, SkipWithError), in the order they ran; main() exits non-zero when any did.
+    const std::vector<std::string>& failures() const { return failures_; }
+
 private:
+    std::vector<std::string> failures_;
     struct Row {
         std::string case_name, impl;
         double items_per_second = 0;

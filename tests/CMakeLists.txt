@@ -46,3 +46,12 @@ foreach(src IN LISTS CLSHADE_TEST_SOURCES)
   add_dependencies(${name} clshade)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# bench_verdict_test runs clshade-bench with a deliberately broken kernel. bench/ is added after
+# tests/, so the target does not exist yet at this point: CLSHADE_BUILD_BENCH decides, and the
+# dependency and the generator expression resolve at generate time. Without it the test skips.
+if(CLSHADE_BUILD_BENCH AND TARGET bench_verdict_test)
+  add_dependencies(bench_verdict_test clshade-bench)
+  target_compile_definitions(bench_verdict_test PRIVATE
+                             CLSHADE_BENCH_BINARY="$<TARGET_FILE:clshade-bench>")
+endif()
