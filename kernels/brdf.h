@@ -19,8 +19,8 @@ inline floatW spec_pow(floatW x0, floatW n) {
     floatW m = as_floatW(bits - (e << 23));
     floatW t = (m - 1.0f) / (m + 1.0f);
     floatW t2 = t * t;
-    floatW log2m = t * (2.8853900818f +            /* 2/ln2      */
-                        t2 * (0.9617966939f +      /* 2/(3 ln2)  */
+    floatW log2m = t * (2.8853900818f +             /* 2/ln2      */
+                        t2 * (0.9617966939f +       /* 2/(3 ln2)  */
                               t2 * 0.5770780164f)); /* 2/(5 ln2)  */
     floatW y = n * (convert_floatW(e) + log2m);
     y = fmax(y, (floatW)-126.0f); /* below 2^-126 the result is 0 to float precision anyway */
@@ -28,8 +28,9 @@ inline floatW spec_pow(floatW x0, floatW n) {
      * (PoCL 3.1's rint() on floatW is a ~15-instruction software sequence, not vrndscaleps) */
     floatW shifted = y + 12582912.0f;
     floatW f = (y - (shifted - 12582912.0f)) * 0.6931471806f; /* f·ln2 */
-    floatW p = 1.0f + f * (1.0f + f * (0.5f + f * (0.1666666667f +
-                         f * (0.0416666667f + f * 0.0083333333f))));
+    floatW p =
+        1.0f +
+        f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
     /* 2^k: k + 127 in the exponent field; as_int(shifted) = 0x4b400000 + k */
     floatW two_k = as_floatW((as_intW(shifted) - (0x4b400000 - 127)) << 23);
     return select(p * two_k, (floatW)0.0f, x0 <= 0.0f);

@@ -21,19 +21,20 @@
 
 /* A material, as the resolve kernel needs it (SPEC §3.1, §3.2). */
 typedef struct {
-    CLS_FLOAT4 Ka;  /* xyz: Ka; w: Ns */
-    CLS_FLOAT4 Kd;  /* xyz: Kd; w: illum (as a float: 0, 1 or 2; others are mapped to 2 by the host) */
-    CLS_FLOAT4 Ks;  /* xyz: Ks; w: unused (0) */
-    CLS_FLOAT4 Ke;  /* xyz: Ke; w: unused (0) */
+    CLS_FLOAT4 Ka; /* xyz: Ka; w: Ns */
+    CLS_FLOAT4
+        Kd; /* xyz: Kd; w: illum (as a float: 0, 1 or 2; others are mapped to 2 by the host) */
+    CLS_FLOAT4 Ks; /* xyz: Ks; w: unused (0) */
+    CLS_FLOAT4 Ke; /* xyz: Ke; w: unused (0) */
 } ClsMaterial;
 
 /* The SPEC §1 pinhole camera: the ray of pixel (x, y) has direction
  * normalize(forward + ((x+0.5)/W·2−1)·tan_half_x·right + (1−(y+0.5)/H·2)·tan_half_y·up). */
 typedef struct {
-    CLS_FLOAT4 eye;      /* xyz: eye position; w: image width (as float) */
-    CLS_FLOAT4 forward;  /* xyz: unit view direction; w: image height (as float) */
-    CLS_FLOAT4 right;    /* xyz: unit right; w: tan(fov_x / 2) */
-    CLS_FLOAT4 up;       /* xyz: unit up; w: tan(fov_y / 2) */
+    CLS_FLOAT4 eye;     /* xyz: eye position; w: image width (as float) */
+    CLS_FLOAT4 forward; /* xyz: unit view direction; w: image height (as float) */
+    CLS_FLOAT4 right;   /* xyz: unit right; w: tan(fov_x / 2) */
+    CLS_FLOAT4 up;      /* xyz: unit up; w: tan(fov_y / 2) */
     /* The double-precision residuals (value − its float) of the four above, xyz and w: with
      * them a device with doubles rebuilds the host's double camera frame to ~1e-14. */
     CLS_FLOAT4 eye_lo, forward_lo, right_lo, up_lo;
@@ -41,7 +42,7 @@ typedef struct {
 
 /* The shading inputs of one scene, uniform over every pixel. */
 typedef struct {
-    CLS_FLOAT4 ambient;  /* xyz: Ia; w: unused (0) */
+    CLS_FLOAT4 ambient; /* xyz: Ia; w: unused (0) */
 } ClsSceneConstants;
 
 /* A triangle as the resolve kernels read it: CLS_TRI_UINTS uints a triangle, in Scene order.

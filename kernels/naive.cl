@@ -48,7 +48,8 @@ __kernel void shade_naive(__global const float* gbuf, uint stride, uint count,
     for (uint l = 0; l < point_count; ++l) {
         float3 toL = points[l].position_inv_range.xyz - P;
         float d = length(toL);
-        float3 E = points[l].intensity.xyz / (d * d) * naive_range(d, points[l].position_inv_range.w);
+        float3 E =
+            points[l].intensity.xyz / (d * d) * naive_range(d, points[l].position_inv_range.w);
         L += naive_light(N, V, toL / d, E, Kd, Ks, Ns);
     }
     for (uint l = 0; l < spot_count; ++l) {
@@ -58,12 +59,13 @@ __kernel void shade_naive(__global const float* gbuf, uint stride, uint count,
         float cos_theta = dot(-vL, spots[l].direction.xyz);
         float delta = clamp((cos_theta - spots[l].intensity.w) * spots[l].direction.w, 0.0f, 1.0f);
         float falloff = delta * delta * delta * delta;
-        float3 E = spots[l].intensity.xyz / (d * d) * naive_range(d, spots[l].position_inv_range.w) *
-                   falloff;
+        float3 E = spots[l].intensity.xyz / (d * d) *
+                   naive_range(d, spots[l].position_inv_range.w) * falloff;
         L += naive_light(N, V, vL, E, Kd, Ks, Ns);
     }
     for (uint l = 0; l < directional_count; ++l)
-        L += naive_light(N, V, directionals[l].to_light.xyz, directionals[l].radiance.xyz, Kd, Ks, Ns);
+        L += naive_light(N, V, directionals[l].to_light.xyz, directionals[l].radiance.xyz, Kd, Ks,
+                         Ns);
     if (gbuf[CLS_PLANE_UNLIT * stride + i] != 0.0f) L = Kd;
     out[i] = L.x;
     out[stride + i] = L.y;

@@ -116,8 +116,8 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
 __kernel void resolve_material(__global const uint* prims, /* triangle index per point */
                                uint count,                 /* [count, stride) pad */
                                __global const uint* triangles,
-                               __global const ClsMaterial* materials,
-                               ClsSceneConstants constants, __global float* gbuf, uint stride) {
+                               __global const ClsMaterial* materials, ClsSceneConstants constants,
+                               __global float* gbuf, uint stride) {
     uint i = get_global_id(0);
     if (i >= stride) return;
     if (i >= count) {

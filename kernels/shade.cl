@@ -23,8 +23,8 @@ typedef struct {
 
 /* Adds one light's E·max(0,N·vL) and E·S, E = attenuation · colour (colour uniform); `lit` holds
  * the lanes taken as N·vL > 0 (the float sign; correct_sign fixes the rare lane it gets wrong). */
-inline void add_light(LightSums* sum, Incident in, floatW NoL, intW lit, float4 colour,
-                      float3W V, floatW NoV, floatW Ns) {
+inline void add_light(LightSums* sum, Incident in, floatW NoL, intW lit, float4 colour, float3W V,
+                      floatW NoV, floatW Ns) {
     floatW VoL = dot3W(V, in.vL);
     floatW d = in.attenuation * diffuse_term(NoL);
     floatW s = in.attenuation * specular_term(V, in.vL, NoL, lit, NoV, VoL, Ns);
@@ -57,13 +57,13 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 #define CLS_LIGHT_ARGS(name, Record) __global const Record *name##_lights, uint name##_count,
 
 /* One light type's loop: every record adds its E·max(0,N·vL) and E·S to the sums. */
-#define CLS_LIGHT_LOOP(name, Record)                                                      \
-    for (uint l = 0; l < name##_count; ++l) {                                             \
-        Record light = name##_lights[l];                                                  \
-        Incident in = name##_incident(light, P);                                          \
-        floatW NoL = dot3W(N, in.vL);                                                     \
-        near_any |= fabs(NoL) < CLS_SIGN_BAND;                                            \
-        add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns);           \
+#define CLS_LIGHT_LOOP(name, Record)                                            \
+    for (uint l = 0; l < name##_count; ++l) {                                   \
+        Record light = name##_lights[l];                                        \
+        Incident in = name##_incident(light, P);                                \
+        floatW NoL = dot3W(N, in.vL);                                           \
+        near_any |= fabs(NoL) < CLS_SIGN_BAND;                                  \
+        add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns); \
     }
 
 /* The same type's correction loop (CLS_FP64): where the double sign of N·vL differs from the
@@ -79,11 +79,12 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
                          name##_colour(light), V, NoV, Ns);                               \
     }
 
-__kernel void shade(__global const float* gbuf, uint stride, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
-                    __global float* out /* 3 planes of `stride` floats: R, G, B */) {
+__kernel void shade(__global const float* gbuf, uint stride,
+                    CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
+                        __global float* out /* 3 planes of `stride` floats: R, G, B */) {
     uint g = get_global_id(0); /* points g·W … g·W+W−1 */
     if (g * CLS_W >= stride) return;
-#define PLANE(p) vloadW(g, gbuf + (p) * stride)
+#define PLANE(p) vloadW(g, gbuf + (p)*stride)
     float3W P = {PLANE(CLS_PLANE_PX), PLANE(CLS_PLANE_PY), PLANE(CLS_PLANE_PZ)};
     float3W N = {PLANE(CLS_PLANE_NX), PLANE(CLS_PLANE_NY), PLANE(CLS_PLANE_NZ)};
     float3W V = {PLANE(CLS_PLANE_VX), PLANE(CLS_PLANE_VY), PLANE(CLS_PLANE_VZ)};
@@ -98,7 +99,8 @@ __kernel void shade(__global const float* gbuf, uint stride, CLS_LIGHT_TYPES(CLS
     CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)
 #ifdef CLS_FP64
     /* Rare (a work-item whose lanes came within rounding of a terminator): go over the lights
-     * again and fix the sign decisions. Kept out of the main loops, where a branch would cost 2×. */
+     * again and fix the sign decisions. Kept out of the main loops, where a branch would cost 2×.
+     */
     if (anyW(near_any)) {
         CLS_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
     }

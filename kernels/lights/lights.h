@@ -22,9 +22,9 @@
 #include "kernels/lights/spot.h"
 #endif
 
-#define CLS_LIGHT_TYPES(X) \
-    X(point, ClsPointLight)  \
-    X(spot, ClsSpotLight)    \
+#define CLS_LIGHT_TYPES(X)  \
+    X(point, ClsPointLight) \
+    X(spot, ClsSpotLight)   \
     X(directional, ClsDirectionalLight)
 
 #endif /* CLS_LIGHTS_H */

@@ -10,7 +10,7 @@
 typedef struct {
     CLS_FLOAT4 position_inv_range; /* xyz: P_L; w: 1/range, 0 = no range window */
     CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: cos(total_width) */
-    CLS_FLOAT4 direction;          /* xyz: normalize(D), where the spot points; w: 1/(cosF − cosT) */
+    CLS_FLOAT4 direction; /* xyz: normalize(D), where the spot points; w: 1/(cosF − cosT) */
 } ClsSpotLight;
 
 #ifdef __OPENCL_C_VERSION__
@@ -25,15 +25,14 @@ inline floatW spot_falloff(floatW cos_theta, float cos_total, float inv_band) {
 /* A point light times the falloff of cosθ = (−vL)·normalize(D). */
 inline Incident spot_incident(ClsSpotLight light, float3W P) {
     Incident in = toward_position(light.position_inv_range, P);
-    floatW cos_theta = -(in.vL.x * light.direction.x + in.vL.y * light.direction.y +
-                         in.vL.z * light.direction.z);
+    floatW cos_theta =
+        -(in.vL.x * light.direction.x + in.vL.y * light.direction.y + in.vL.z * light.direction.z);
     in.attenuation *= spot_falloff(cos_theta, light.intensity.w, light.direction.w);
     return in;
 }
 inline float4 spot_colour(ClsSpotLight light) { return light.intensity; }
 #ifdef CLS_FP64
-inline intW spot_lit_precise(ClsSpotLight light, __global const float* gbuf, uint stride,
-                             uint g) {
+inline intW spot_lit_precise(ClsSpotLight light, __global const float* gbuf, uint stride, uint g) {
     return lit_toward_position(light.position_inv_range, gbuf, stride, g);
 }
 #endif
