@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "common/errors.h"
@@ -50,8 +51,15 @@ const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y",  "N.Z
 
 }  // namespace
 
+// EXR goes to its temporary file scanline by scanline (OpenEXR reports every I/O error, and the
+// frame can be gigabytes). PNG and JPEG are encoded into memory through an IOProxy and their bytes
+// written with write_file_atomically: OpenImageIO 2.4's PNG writer reports success after a short
+// write, and libjpeg's error_exit ends the process on one, so the file layer must be ours. Their
+// encoded size is a fraction of the frame (8 bits a channel, compressed).
 struct ImageFileWriter::Impl {
     std::string path, tmp;
+    std::vector<unsigned char> encoded;  // PNG/JPEG bytes
+    std::unique_ptr<OIIO::Filesystem::IOVecOutput> memory;
     int width = 0, height = 0;
     WriteOptions options;
     bool exr = false;
@@ -98,9 +106,17 @@ ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height,
         spec.attribute("oiio:ColorSpace", "sRGB");
         if (lower_extension(path) != ".png") spec.attribute("CompressionQuality", 95);
     }
-    m.out = ImageOutput::create(m.tmp);
-    if (!m.out) m.fail(OIIO::geterror());
-    if (!m.out->open(m.tmp, spec)) m.fail(m.out->geterror());
+    if (m.exr) {
+        m.out = ImageOutput::create(m.tmp);
+        if (!m.out) m.fail(OIIO::geterror());
+        if (!m.out->open(m.tmp, spec)) m.fail(m.out->geterror());
+    } else {
+        m.memory = std::make_unique<OIIO::Filesystem::IOVecOutput>(m.encoded);
+        m.out = ImageOutput::create(path, m.memory.get());
+        if (!m.out) m.fail(OIIO::geterror());
+        if (!m.out->supports("ioproxy")) m.fail("this format cannot be encoded in memory");
+        if (!m.out->open(path, spec)) m.fail(m.out->geterror());
+    }
 }
 
 ImageFileWriter::~ImageFileWriter() {
@@ -147,7 +163,7 @@ void ImageFileWriter::write_band(int y0, const ShadedImage& band) {
                 std::lround(srgb_encode(band.rgb[i] * scale) * 255.0f));
         ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::UINT8, data.data());
     }
-    if (!ok) m.fail(m.out->geterror());
+    if (!ok || m.out->has_error()) m.fail(m.out->geterror());
     m.next_row = y0 + band.height;
 }
 
@@ -156,8 +172,15 @@ void ImageFileWriter::commit() {
     if (!m.out) throw InputError(m.path, "", "cannot write image: the writer has failed before");
     if (m.next_row != m.height)
         throw std::logic_error("ImageFileWriter: commit before every row was written");
-    if (!m.out->close()) m.fail(m.out->geterror());
+    if (!m.out->close() || m.out->has_error()) m.fail(m.out->geterror());
     m.out.reset();
+    if (!m.exr) {
+        m.memory.reset();
+        write_file_atomically(m.path, std::string(m.encoded.begin(), m.encoded.end()),
+                              "cannot write image");
+        m.committed = true;
+        return;
+    }
     std::error_code ec;
     fs::rename(m.tmp, m.path, ec);  // atomic on POSIX: readers see the old file or the new one
     if (ec) {

@@ -439,14 +439,9 @@ TEST(ImageIoAtomic, AnExrWriteThatFailsMidwayLeavesTheOldFileAndNoTemporary) {
     expect_failed_write_leaves_old_file(dir, "out.exr");
 }
 
-// DISABLED: fails with OpenImageIO 2.4 (Debian 12), a bug in loaders/image_io.cpp's use of it.
-//   .png: ImageOutput::write_image() and close() return true although the write failed (the
-//         message is only in geterror()), so the truncated temporary is renamed over the file.
-//   .jpg: libjpeg's error_exit ends the whole process (status 1) mid-write, leaving the
-//         temporary behind; `clshade render -o x.jpg` on a full disk exits 1 with no message.
-// Run with --gtest_also_run_disabled_tests once image_io.cpp checks for it (e.g. has_error()
-// after close, or encoding to memory through an IOProxy and writing the bytes atomically).
-TEST(ImageIoAtomic, DISABLED_An8BitWriteThatFailsMidwayLeavesTheOldFileAndNoTemporary) {
+// OpenImageIO 2.4's PNG writer reports success after a short write and libjpeg's error_exit ends
+// the process on one: loaders/image_io.cpp encodes PNG/JPEG in memory and writes the bytes itself.
+TEST(ImageIoAtomic, An8BitWriteThatFailsMidwayLeavesTheOldFileAndNoTemporary) {
     TempDir dir;
     expect_failed_write_leaves_old_file(dir, "out.png");
     expect_failed_write_leaves_old_file(dir, "out.jpg");
