@@ -27,7 +27,8 @@ bool is_exr(const std::string& path) { return lower_extension(path) == ".exr"; }
 }  // namespace
 
 float srgb_encode(float x) {
-    x = std::clamp(x, 0.0f, 1.0f);
+    if (!(x > 0.0f)) return 0.0f;  // NaN too: a NaN pixel writes as black, not as undefined bits
+    x = std::min(x, 1.0f);
     return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
 }
 

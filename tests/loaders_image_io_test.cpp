@@ -3,6 +3,8 @@
 // and the atomic write: a write that fails leaves the old file as it was and no temporary behind.
 // Expected values are the standard's formulas evaluated in double here, with the numbers they give
 // written beside them.
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
@@ -98,6 +100,12 @@ std::vector<std::string> temporaries_in(const std::string& dir) {
 }
 
 // --- sRGB --------------------------------------------------------------------------------------
+
+TEST(SrgbEncode, NanEncodesAsBlack) {
+    EXPECT_EQ(srgb_encode(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+    EXPECT_EQ(srgb_encode(-std::numeric_limits<float>::infinity()), 0.0f);
+    EXPECT_EQ(srgb_encode(std::numeric_limits<float>::infinity()), srgb_encode(1.0f));
+}
 
 TEST(ImageIoSrgb, EndpointsAndClamping) {
     EXPECT_EQ(srgb_encode(0.0f), 0.0f);
