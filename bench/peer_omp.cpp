@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include <omp.h>
+#include <xmmintrin.h>
 
 #include "kernels/clshade_types.h"
 
@@ -155,7 +156,14 @@ void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLight
                     float* out, int threads, bool poly_pow) {
     const long blocks = static_cast<long>((count + kBlock - 1) / kBlock);
     if (threads <= 0) threads = omp_get_num_procs();
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel num_threads(threads)
+    {
+    // Flush-to-zero and denormals-are-zero in every OpenMP thread, as a performance engineer
+    // would set them: otherwise each subnormal x^Ns (and product with it) costs an Intel core a
+    // microcode assist. Restored when the thread's share is done.
+    const unsigned saved_csr = _mm_getcsr();
+    _mm_setcsr(saved_csr | 0x8040);  // FTZ (bit 15) | DAZ (bit 6)
+#pragma omp for schedule(static)
     for (long blk = 0; blk < blocks; ++blk) {
         const size_t first = static_cast<size_t>(blk) * kBlock;
         const int n = static_cast<int>(std::min<size_t>(kBlock, count - first));
@@ -190,6 +198,8 @@ void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLight
             G[i] = u ? Kdg[i] : Bg[i] + Kdg[i] * b.dg[i] + Ksg[i] * b.sg[i];
             B[i] = u ? Kdb[i] : Bb[i] + Kdb[i] * b.db[i] + Ksb[i] * b.sb[i];
         }
+    }
+    _mm_setcsr(saved_csr);
     }
 }
 

@@ -10,7 +10,8 @@
  *     t = (m−1)/(m+1), |t| ≤ 0.1716, odd series to t^5 (next term 0.32·t^7 ≤ 1.4e-6 absolute,
  *     relative to log2(m) at most 5e-6; at m = 1, where Ns = 1000 lives, it vanishes as t^6).
  *   exp2: y = k + f, k = round(y), |f| ≤ ½: Taylor series of e^(f·ln2) to f^5 (error 2.5e-6).
- * x ≤ 0 gives 0 for every n, n = 0 included: S is 0 wherever its base max(0, ·) is 0. */
+ * x ≤ 0 gives 0 for every n, n = 0 included: S is 0 wherever its base max(0, ·) is 0; so does a
+ * result below 2^-64 (see below). */
 inline floatW spec_pow(floatW x0, floatW n) {
     floatW x = fmax(x0, (floatW)1e-30f); /* keeps log2 finite; x0 ≤ 0 is masked below */
     /* subtracting the bits of √½ puts m in [√½, √2) directly: e = exponent of x/√½ */
@@ -23,7 +24,12 @@ inline floatW spec_pow(floatW x0, floatW n) {
                         t2 * (0.9617966939f +       /* 2/(3 ln2)  */
                               t2 * 0.5770780164f)); /* 2/(5 ln2)  */
     floatW y = n * (convert_floatW(e) + log2m);
-    y = fmax(y, (floatW)-126.0f); /* below 2^-126 the result is 0 to float precision anyway */
+    /* Below 2^-64 the result is 0: S then scales E·Ks (≥ 2^-64 · the pixel's own light) by less
+     * than float rounding of anything it is added to, and keeping it out of [2^-126, 2^-64) keeps
+     * every product with it (attenuation, colour, Ks) out of the subnormal range, where Intel
+     * cores take a microcode assist per operation (docs/performance.md, "Subnormals"). */
+    intW negligible = y < -64.0f;
+    y = fmax(y, (floatW)-64.0f);
     /* k = round-to-nearest(y) by adding 1.5·2^23: the sum's low mantissa bits then hold k
      * (PoCL 3.1's rint() on floatW is a ~15-instruction software sequence, not vrndscaleps) */
     floatW shifted = y + 12582912.0f;
@@ -33,7 +39,7 @@ inline floatW spec_pow(floatW x0, floatW n) {
         f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
     /* 2^k: k + 127 in the exponent field; as_int(shifted) = 0x4b400000 + k */
     floatW two_k = as_floatW((as_intW(shifted) - (0x4b400000 - 127)) << 23);
-    return select(p * two_k, (floatW)0.0f, x0 <= 0.0f);
+    return select(p * two_k, (floatW)0.0f, (x0 <= 0.0f) | negligible);
 }
 
 /* Lambert's cosine: max(0, N·vL). */

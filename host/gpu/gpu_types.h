@@ -1,6 +1,9 @@
 // clshade — the host's view of kernels/clshade_types.h, with the layout checks.
 #pragma once
 
+#include <cmath>
+#include <limits>
+
 #include "kernels/clshade_types.h"
 #include "kernels/lights/lights.h"
 
@@ -13,12 +16,18 @@ static_assert(sizeof(ClsMaterial) == 64, "ClsMaterial layout changed");
 static_assert(sizeof(ClsCamera) == 128, "ClsCamera layout changed");
 static_assert(sizeof(ClsSceneConstants) == 16, "ClsSceneConstants layout changed");
 
+// A subnormal float as 0 (|v| < FLT_MIN): every value handed to the kernels is normal or zero,
+// so none of their operations starts from a subnormal operand (docs/performance.md).
+inline float flush_subnormal(float v) {
+    return std::fabs(v) < std::numeric_limits<float>::min() ? 0.0f : v;
+}
+
 inline cl_float4 f4(float x, float y, float z, float w) {
     cl_float4 v;
-    v.s[0] = x;
-    v.s[1] = y;
-    v.s[2] = z;
-    v.s[3] = w;
+    v.s[0] = flush_subnormal(x);
+    v.s[1] = flush_subnormal(y);
+    v.s[2] = flush_subnormal(z);
+    v.s[3] = flush_subnormal(w);
     return v;
 }
 

@@ -17,6 +17,7 @@ std::vector<std::string> program_files() {
     std::vector<std::string> files = common_kernel_files();
     files.push_back("resolve.cl");
     files.push_back("shade.cl");
+    files.push_back("probe.cl");
     return files;
 }
 
@@ -44,11 +45,20 @@ KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtim
     band_pixels_ = layout.band_pixels ? layout.band_pixels : kDefaultBandPixels;
 }
 
-cl::Program& KernelShader::program(SpecularModel model) {
-    std::string options = "-DCLS_W=" + std::to_string(lanes_);
+std::string KernelShader::build_options(SpecularModel model, bool flush_denormals) const {
+    // -cl-denorms-are-zero: subnormal operands and results are flushed to zero. On PoCL's CPU
+    // device this sets FTZ and DAZ in the worker threads' MXCSR for the kernel's run
+    // (KernelDenormals.* checks that it does), so no instruction takes the subnormal microcode
+    // assist of Intel cores; GPUs flush natively.
+    std::string options = flush_denormals ? "-cl-denorms-are-zero " : "";
+    options += "-DCLS_W=" + std::to_string(lanes_);
     if (model == SpecularModel::Phong) options += " -DCLS_SPECULAR_PHONG";
     if (fp64_) options += " -DCLS_FP64";
-    return rt_.program(program_files(), options);
+    return options;
+}
+
+cl::Program& KernelShader::program(SpecularModel model, bool flush_denormals) {
+    return rt_.program(program_files(), build_options(model, flush_denormals));
 }
 
 KernelShader::Passes& KernelShader::passes(SpecularModel model) {

@@ -83,7 +83,10 @@ public:
     DeviceLights upload(const PackedLights& lights) { return upload_lights(rt_, lights); }
 
     ClRuntime& runtime() { return rt_; }
-    cl::Program& program(SpecularModel model);
+    // The frame program (common files + resolve.cl, shade.cl, probe.cl). flush_denormals = false
+    // builds it without -cl-denorms-are-zero: for the test that proves the flag matters.
+    cl::Program& program(SpecularModel model, bool flush_denormals = true);
+    std::string build_options(SpecularModel model, bool flush_denormals = true) const;
 
 private:
     struct Passes {
