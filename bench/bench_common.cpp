@@ -425,8 +425,18 @@ void register_summary_ratio(const std::string& label, const std::string& num_cas
     summary_ratios().push_back({label, num_case, num_impl, den_case, den_impl, target});
 }
 
+SummaryReporter::SummaryReporter(std::unique_ptr<benchmark::BenchmarkReporter> inner,
+                                 bool summary_to_stdout)
+    : inner_(std::move(inner)), summary_to_stdout_(summary_to_stdout) {}
+
+bool SummaryReporter::ReportContext(const Context& context) {
+    inner_->SetOutputStream(&GetOutputStream());
+    inner_->SetErrorStream(&GetErrorStream());
+    return inner_->ReportContext(context);
+}
+
 void SummaryReporter::ReportRuns(const std::vector<Run>& runs) {
-    ConsoleReporter::ReportRuns(runs);
+    inner_->ReportRuns(runs);
     for (const Run& r : runs) {
         if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "mean") continue;
         std::string name = r.run_name.function_name;
@@ -455,7 +465,7 @@ void SummaryReporter::ReportRuns(const std::vector<Run>& runs) {
 }
 
 void SummaryReporter::Finalize() {
-    ConsoleReporter::Finalize();
+    inner_->Finalize();
     double peak = 0;
     std::vector<std::string> cases, impls;
     for (const Row& r : rows_) {
@@ -469,7 +479,9 @@ void SummaryReporter::Finalize() {
             if (r.case_name == c && r.impl == i) return &r;
         return nullptr;
     };
-    FILE* f = stdout;
+    std::fflush(stdout);
+    GetOutputStream().flush();
+    FILE* f = summary_to_stdout_ ? stdout : stderr;
     std::fprintf(f, "\nSummary: items/s (evaluations: pixel x light for shading, pixels for frame/raster)\n");
     if (peak > 0) std::fprintf(f, "FMA peak (all cores, measured): %.1f GFLOP/s\n", peak * 1e-9);
     std::vector<int> width;

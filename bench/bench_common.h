@@ -94,19 +94,25 @@ void register_summary_ratio(const std::string& label, const std::string& num_cas
 // (counted from kernels/shade.cl, lights.h, brdf.h; see docs/performance.md).
 double kernel_flops_per_eval(const Scene& scene);
 
-// A console reporter that also prints, after the run, per case: evals/s of every impl, the
-// kernel/peer_omp and kernel/reference ratios and the kernel's share of the measured FMA peak
-// (benchmark "peak/fma").
-class SummaryReporter : public benchmark::ConsoleReporter {
+// The display reporter of clshade-bench: forwards every run to Google Benchmark's own reporter
+// for --benchmark_format (console, json or csv: `inner`), and after the run prints, per case,
+// evals/s of every impl, the kernel/peer_omp and kernel/reference ratios, the kernel's share of
+// the measured FMA peak (benchmark "peak/fma") and the registered ratio lines. The summary goes
+// to stdout after a console table, to stderr otherwise (so `--benchmark_format=json` prints JSON
+// alone on stdout, as Google Benchmark's compare.py expects).
+class SummaryReporter : public benchmark::BenchmarkReporter {
 public:
+    SummaryReporter(std::unique_ptr<benchmark::BenchmarkReporter> inner, bool summary_to_stdout);
+    bool ReportContext(const Context& context) override;
     void ReportRuns(const std::vector<Run>& runs) override;
     void Finalize() override;
-
     // "<case>/<impl>: <why>" for every benchmark that reported an error (a failed check or a
     // failed setup, SkipWithError), in the order they ran; main() exits non-zero when any did.
     const std::vector<std::string>& failures() const { return failures_; }
 
 private:
+    std::unique_ptr<benchmark::BenchmarkReporter> inner_;
+    bool summary_to_stdout_;
     std::vector<std::string> failures_;
     struct Row {
         std::string case_name, impl;

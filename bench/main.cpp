@@ -5,13 +5,24 @@
 // failed, with the failing "<case>/<impl>" names on stderr, so a script or CI job cannot mistake
 // a run with wrong results for a good one.
 #include <cstdio>
+#include <cstring>
+#include <string>
 
 #include "bench/bench_common.h"
 
 int main(int argc, char** argv) {
+    // --benchmark_format decides Google Benchmark's own display reporter; read it before
+    // Initialize consumes the flags (the last one wins, as in Google Benchmark).
+    std::string format = "console";
+    for (int i = 1; i < argc; ++i)
+        if (std::strncmp(argv[i], "--benchmark_format=", 19) == 0) format = argv[i] + 19;
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    clshade::bench::SummaryReporter reporter;
+    std::unique_ptr<benchmark::BenchmarkReporter> inner;
+    if (format == "json") inner = std::make_unique<benchmark::JSONReporter>();
+    else if (format == "csv") inner = std::make_unique<benchmark::CSVReporter>();
+    else inner = std::make_unique<benchmark::ConsoleReporter>();
+    clshade::bench::SummaryReporter reporter(std::move(inner), format == "console");
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();
     const auto& failures = reporter.failures();

@@ -4,6 +4,7 @@
 // loaded through CLSHADE_KERNEL_DIR (host/gpu/kernel_sources.cpp). The unmodified copy, loaded
 // the same way, is the control: the one difference between the two runs is the broken line.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -106,6 +107,31 @@ TEST(BenchVerdict, AFailedCheckExitsNonZeroAndNamesTheCase) {
     EXPECT_NE(fail.err.find(named), std::string::npos) << "stderr:\n" << fail.err;
     EXPECT_NE(fail.err.find("1 check failed"), std::string::npos) << fail.err;
     EXPECT_NE(fail.out.find(named), std::string::npos) << "summary:\n" << fail.out;  // the summary
+}
+
+}  // namespace
+}  // namespace clshade
+
+namespace clshade {
+namespace {
+
+TEST(BenchFormat, JsonFormatPrintsOnlyJsonOnStdout) {
+    // Google Benchmark's compare.py reads `--benchmark_format=json` from stdout: the clshade
+    // summary must not be mixed into it (it goes to stderr then).
+#ifndef CLSHADE_BENCH_BINARY
+    FAIL() << "clshade-bench was not built (CLSHADE_BUILD_BENCH=OFF)";
+#else
+    const auto r = testing::run_command("'" + std::string(CLSHADE_BENCH_BINARY) +
+                                        "' --benchmark_filter='^point/1/kernel$' "
+                                        "--benchmark_min_time=0.01 --benchmark_format=json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    nlohmann::json j;
+    ASSERT_NO_THROW(j = nlohmann::json::parse(r.out)) << r.out;
+    ASSERT_EQ(j["benchmarks"].size(), 1u);
+    EXPECT_EQ(j["benchmarks"][0]["name"], "point/1/kernel/real_time");
+    EXPECT_GT(j["benchmarks"][0]["items_per_second"].get<double>(), 0.0);
+    EXPECT_NE(r.err.find("Summary:"), std::string::npos) << "the summary goes to stderr";
+#endif
 }
 
 }  // namespace
