@@ -122,7 +122,7 @@ TEST(BenchFormat, JsonFormatPrintsOnlyJsonOnStdout) {
     FAIL() << "clshade-bench was not built (CLSHADE_BUILD_BENCH=OFF)";
 #else
     const auto r = testing::run_command("'" + std::string(CLSHADE_BENCH_BINARY) +
-                                        "' --benchmark_filter='^point/1/kernel$' "
+                                        "' --benchmark_filter='^point/1/kernel/' "
                                         "--benchmark_min_time=0.01 --benchmark_format=json");
     ASSERT_EQ(r.status, 0) << r.err;
     nlohmann::json j;
