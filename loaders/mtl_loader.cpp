@@ -114,7 +114,9 @@ private:
         if (key == "newmtl") {
             finish_material();
             std::string name = text::rest_after_keyword(line.text);
-            if (name.empty()) fail(n, "newmtl without a material name");
+            // Blender writes `newmtl ` (no name) for an unnamed material, and `usemtl ` to use it;
+            // Blender, assimp and tinyobjloader load it as the material named "".
+            if (name.empty()) warn(n, "newmtl without a name: an unnamed material (`usemtl` with no name selects it)");
             current_ = Material{};
             current_->name = name;
             current_line_ = n;

@@ -38,6 +38,7 @@
 #include "loaders/environment.h"
 #include "common/errors.h"
 #include "common/files.h"
+#include "common/text.h"
 #include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
@@ -255,6 +256,24 @@ void add_default_rig(Scene& s) {
                          fmt(fill.direction) + " with radiance 0.25, ambient 0.03");
 }
 
+// Material names are bytes (SPEC is silent): a name that is not UTF-8 — 3ds Max writes Latin-1 —
+// is read as Latin-1 so that JSON, reports and messages can show it, with one warning a scene.
+// Faces were matched to materials by their bytes before this, so nothing else changes.
+void readable_material_names(Scene& s) {
+    std::string first;
+    size_t converted = 0;
+    for (Material& m : s.materials)
+        if (!is_valid_utf8(m.name)) {
+            m.name = latin1_to_utf8(m.name);
+            if (converted++ == 0) first = m.name;
+        }
+    if (converted > 0)
+        s.warnings.push_back(latin1_to_utf8(s.path) + ": " + std::to_string(converted) +
+                             " material name" + (converted == 1 ? " is" : "s are") +
+                             " not UTF-8 and " + (converted == 1 ? "was" : "were") +
+                             " read as Latin-1 (first: \"" + first + "\")");
+}
+
 void warn_default_camera(Scene& s, const char* why) {
     const Camera& c = s.camera;
     s.warnings.push_back(s.path + ": " + why + ": default camera at " + fmt(c.position) + " looking at " +
@@ -276,6 +295,7 @@ Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, Asset
     sized.height = kDefaultHeight;
     apply_size(path, sized, opts);  // before the OBJ: a bad --width fails fast
     add_mesh(s, path, glm::dmat4(1.0), cache);
+    readable_material_names(s);
     s.camera = frame_bounds(s.bounds, sized.width, sized.height);
     warn_default_camera(s, "bare OBJ");
     add_default_rig(s);
@@ -322,6 +342,7 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
     }
 
     for (const MeshSpec& m : specs) add_mesh(s, m.obj, m.transform, cache);
+    readable_material_names(s);
 
     if (!camera) {
         s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);

@@ -368,7 +368,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         {"jobs", std::move(job_list)},
         {"outputs", std::move(entries)}};
     const fs::path report_path = dir / batch_report_name(shard);
-    write_file_atomically((report_path).string(), report.dump(2) + "\n", "cannot write the batch report");
+    write_file_atomically((report_path).string(), report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", "cannot write the batch report");
     if (!o.quiet) {
         out << "clshade batch: " << work.size() << " outputs of " << jobs_in_run << " jobs: " << ok << " ok, "
             << failed << " failed, " << skipped << " skipped";

@@ -44,7 +44,7 @@ int cmd_devices(std::ostream& out, bool json) {
             j.push_back({{"index", d.index}, {"platform", d.platform}, {"name", d.name},
                          {"type", d.type}, {"version", d.version},
                          {"compute_units", d.compute_units}});
-        out << j.dump(2) << "\n";
+        out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return 0;
     }
     int platform = -1;
@@ -109,7 +109,7 @@ int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream
         {"specular", scene.specular == SpecularModel::Phong ? "phong" : "blinn-phong"},
         {"warnings", scene.warnings}};
     if (json) {
-        out << j.dump(2) << "\n";
+        out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return 0;
     }
     print_warnings(scene, err);
@@ -121,7 +121,7 @@ int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream
         out << (i ? ", " : "") << scene.materials[i].name;
     out << ")\n  lights:    " << scene.lights.size();
     for (const auto& [type, n] : by_type) out << ", " << n << " " << type;
-    out << "\n  bounds:    " << j["bounds"].dump() << "\n"
+    out << "\n  bounds:    " << j["bounds"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"
         << "  camera:    " << scene.camera.width << "x" << scene.camera.height << ", fov "
         << scene.camera.fov_y_deg << "\n"
         << "  specular:  " << j["specular"].get<std::string>() << "\n";
@@ -143,7 +143,7 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
     const Validation v = pipeline.validate(scene, r.vis, vs);
     const ValidationMetrics& m = v.metrics;
     if (o.json) {
-        out << v.json.dump(2) << "\n";
+        out << v.json.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return m.pass ? 0 : 1;
     }
     out << "clshade validate: " << scene.path << ": " << (m.pass ? "PASS" : "FAIL") << "\n"
