@@ -22,8 +22,7 @@
 /* A material, as the resolve kernel needs it (SPEC §3.1, §3.2). */
 typedef struct {
     CLS_FLOAT4 Ka; /* xyz: Ka; w: Ns */
-    CLS_FLOAT4
-        Kd; /* xyz: Kd; w: illum (as a float: 0, 1 or 2; others are mapped to 2 by the host) */
+    CLS_FLOAT4 Kd; /* xyz: Kd; w: illum as a float: 0, 1 or 2 (the host maps others to 2) */
     CLS_FLOAT4 Ks; /* xyz: Ks; w: unused (0) */
     CLS_FLOAT4 Ke; /* xyz: Ke; w: unused (0) */
 } ClsMaterial;
