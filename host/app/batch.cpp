@@ -27,6 +27,7 @@
 #include "loaders/asset_cache.h"
 #include "common/errors.h"
 #include "common/files.h"
+#include "common/timer.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -117,7 +118,7 @@ std::string cache_key(const BatchJob& job) {
 
 // Loads (or finds) the scene, applies the frame's camera, rasterizes.
 Ready prepare(const std::vector<Work>& work, size_t w, const BatchManifest& m, SceneCache& cache) {
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     Ready r;
     r.work = w;
     const Work& wk = work[w];
@@ -159,7 +160,7 @@ Ready prepare(const std::vector<Work>& work, size_t w, const BatchManifest& m, S
         r.scene.reset();
         r.error = ex.what();
     }
-    r.seconds = seconds_since(t0);
+    r.seconds = t0.seconds();
     return r;
 }
 
@@ -200,7 +201,7 @@ std::string batch_report_name(const Shard& shard) {
 }
 
 int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
-    const auto start = Clock::now();
+    const Stopwatch start;
     const Shard shard = parse_shard(o.shard);
     if (o.out_dir.empty()) throw InputError("-o", "", "the output folder must not be empty");
     if (!(o.rel_tol > 0) || !std::isfinite(o.rel_tol))
@@ -270,7 +271,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             progress.clear_line();
             for (const std::string& wmsg : r->warnings) err << "clshade: warning: " << wmsg << "\n";
         }
-        const auto t0 = Clock::now();
+        const Stopwatch t0;
         nlohmann::json e = {{"index", bo.index},
                             {"job", bo.job},
                             {"frame", bo.frame < 0 ? nlohmann::json(nullptr) : nlohmann::json(bo.frame)},
@@ -306,7 +307,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
                 error = ex.what();
             }
         }
-        const double seconds = wk.skip ? 0.0 : r->seconds + seconds_since(t0);
+        const double seconds = wk.skip ? 0.0 : r->seconds + t0.seconds();
         e["status"] = status;
         e["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
         e["seconds"] = seconds;
@@ -335,7 +336,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         js["status"] = js["failed"].get<size_t>() > 0 ? "failed" : (js["ok"].get<size_t>() > 0 ? "ok" : "skipped");
         job_list.push_back(std::move(js));
     }
-    const double total_seconds = seconds_since(start);
+    const double total_seconds = start.seconds();
     const AssetCache::Stats assets = cache.assets.stats();
     auto counts = [](const AssetCache::Counts& c) { return nlohmann::json{{"loaded", c.loaded}, {"reused", c.reused}}; };
     nlohmann::json report = {

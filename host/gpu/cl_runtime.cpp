@@ -1,6 +1,7 @@
 #include "host/gpu/cl_runtime.h"
 
 #include "common/files.h"
+#include "common/timer.h"
 
 #include <unistd.h>
 
@@ -195,7 +196,7 @@ cl::Program& ClRuntime::program(const std::vector<std::string>& files, const std
     for (const std::string& f : files) key += "|" + f;
     if (auto it = programs_.find(key); it != programs_.end()) return it->second;
 
-    auto start = std::chrono::steady_clock::now();
+    const Stopwatch start;
     std::vector<std::string> texts;
     for (const std::string& f : files) texts.push_back(kernel_source(f) + "\n");
 
@@ -261,8 +262,7 @@ cl::Program& ClRuntime::program(const std::vector<std::string>& files, const std
             }
         }
     }
-    build_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count();
+    build_ms_ += start.ms();
     return programs_.emplace(key, std::move(program)).first->second;
 }
 

@@ -10,6 +10,7 @@
 #include "host/raster/raster.h"
 
 #include "common/parallel.h"
+#include "common/timer.h"
 
 #include <algorithm>
 #include <atomic>
@@ -410,9 +411,6 @@ Workspace& workspace() {
     return ws;
 }
 
-double elapsed_ms(std::chrono::steady_clock::time_point since) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
-}
 
 // The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
 template <bool kCount>
@@ -424,7 +422,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     const int threads = resolve_threads(requested_threads);
     std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H, kCount ? 0u : VisibilityBuffer::kMiss);
     if (scene.triangles.empty()) return result;
-    auto clock = std::chrono::steady_clock::now();
+    Stopwatch clock;
 
     ClipSpace cs;
     cs.half_w = 0.5 * W;
@@ -478,8 +476,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             inv_w[i] = 1.0 / h.w;
         }
     });
-    if (stats) stats->transform_ms = elapsed_ms(clock);
-    clock = std::chrono::steady_clock::now();
+    if (stats) stats->transform_ms = clock.ms();
+    clock.restart();
 
     // 2. Triangle setup, clipping and binning, per thread over contiguous triangle ranges.
     const std::size_t nt = scene.triangles.size();
@@ -584,7 +582,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
         }
     });
     if (stats) {
-        stats->setup_ms = elapsed_ms(clock);
+        stats->setup_ms = clock.ms();
         stats->fragments = stats->tile_triangles = 0;
         for (const auto& per_thread : bins) {
             for (const TileBin& tb : per_thread) {
@@ -593,7 +591,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             }
         }
     }
-    clock = std::chrono::steady_clock::now();
+    clock.restart();
 
     // 3. Tiles, handed out dynamically; each is resolved whole by one thread in local buffers.
     std::atomic<std::size_t> next_tile{0};
@@ -633,7 +631,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             }
         }
     });
-    if (stats) stats->raster_ms = elapsed_ms(clock);
+    if (stats) stats->raster_ms = clock.ms();
     return result;
 }
 

@@ -1,6 +1,8 @@
 // clshade — the Embree 3 cross-check caster. See raster_embree.h.
 #include "host/raster/raster_embree.h"
 
+#include "common/timer.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -27,7 +29,7 @@ constexpr int kBlock = 4;  // 4x4 pixels = one 16-ray packet
 }  // namespace
 
 EmbreeCaster::EmbreeCaster(const Scene& scene) {
-    auto start = std::chrono::steady_clock::now();
+    const Stopwatch start;
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: rtcNewDevice failed");
     scene_ = rtcNewScene(device_);
@@ -59,7 +61,7 @@ EmbreeCaster::EmbreeCaster(const Scene& scene) {
     }
     rtcCommitScene(scene_);
     check(device_, "rtcCommitScene");
-    build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    build_ms_ = start.ms();
 }
 
 EmbreeCaster::~EmbreeCaster() {
