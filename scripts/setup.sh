@@ -11,4 +11,4 @@ $SUDO apt-get install -y --no-install-recommends \
   libglm-dev libopenimageio-dev openimageio-tools \
   libtinyobjloader-dev nlohmann-json3-dev libcli11-dev libembree-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  blender-data assimp-testmodels clang-format python3 chromium
+  blender-data assimp-testmodels assimp-utils clang-format python3 chromium
