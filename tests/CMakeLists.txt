@@ -55,3 +55,16 @@ if(CLSHADE_BUILD_BENCH AND TARGET bench_verdict_test)
   target_compile_definitions(bench_verdict_test PRIVATE
                              CLSHADE_BENCH_BINARY="$<TARGET_FILE:clshade-bench>")
 endif()
+
+# Mutation testing of the kernels (scripts/mutate.py, docs/testing.md): every mutant in
+# scripts/mutants/kernels.txt must make one of the kernel test executables above fail. It loads
+# the mutants through CLSHADE_KERNEL_DIR, so it needs no build of its own; each mutant gets its
+# own temporary caches. About 2.5 minutes on 2 cores.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME KernelMutants.AllKilled
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/mutate.py
+                   --build ${CMAKE_BINARY_DIR} --jobs 2)
+  # COST: ctest -j starts it first, so the rest of the suite runs beside it instead of after it.
+  set_tests_properties(KernelMutants.AllKilled PROPERTIES TIMEOUT 900 COST 10000 LABELS mutation)
+endif()
