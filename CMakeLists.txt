@@ -72,6 +72,8 @@ target_include_directories(clshade_loaders PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_loaders PUBLIC clshade_common glm::glm tinyobjloader::tinyobjloader
                       nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
+find_package(FastFloat REQUIRED)  # libfast-float-dev (header-only): the OBJ reader's numbers
+target_link_libraries(clshade_loaders PRIVATE FastFloat::fast_float)
 
 # --- reference: scalar double-precision shading, written from SPEC §3 alone ---------------------
 file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/reference/*.cpp

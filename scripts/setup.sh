@@ -9,6 +9,6 @@ $SUDO apt-get install -y --no-install-recommends \
   build-essential cmake pkg-config ca-certificates \
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo \
   libglm-dev libopenimageio-dev openimageio-tools \
-  libtinyobjloader-dev nlohmann-json3-dev libcli11-dev libembree-dev \
+  libtinyobjloader-dev libfast-float-dev nlohmann-json3-dev libcli11-dev libembree-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   blender-data assimp-testmodels assimp-utils clang-format python3 chromium
