@@ -1,6 +1,9 @@
 #include "common/files.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <atomic>
@@ -28,6 +31,76 @@ std::string temp_path_beside(const std::string& path) {
                              std::to_string(::getpid()) + "-" + std::to_string(counter++) +
                              p.extension().string();
     return (p.parent_path() / name).string();
+}
+
+bool parse_temp_name(const std::string& filename, long& pid) {
+    // ".<stem>.clshade-tmp-<pid>[-<n>][<ext>]"
+    if (filename.size() < 2 || filename[0] != '.') return false;
+    const std::string tag = ".clshade-tmp-";
+    const size_t at = filename.rfind(tag);
+    if (at == std::string::npos || at == 0) return false;
+    size_t i = at + tag.size(), digits = 0;
+    long value = 0;
+    while (i < filename.size() && std::isdigit(static_cast<unsigned char>(filename[i])) &&
+           digits < 18) {
+        value = value * 10 + (filename[i] - '0');
+        ++i, ++digits;
+    }
+    if (digits == 0 || value <= 0) return false;
+    if (i < filename.size() && filename[i] == '-') {  // the per-process counter
+        size_t n = 0;
+        for (++i; i < filename.size() && std::isdigit(static_cast<unsigned char>(filename[i])); ++i)
+            ++n;
+        if (n == 0) return false;
+    }
+    if (i < filename.size() && filename[i] != '.') return false;  // then only the extension
+    if (filename.find('/', at) != std::string::npos) return false;
+    pid = value;
+    return true;
+}
+
+namespace {
+
+bool process_alive(long pid) {
+    if (pid == static_cast<long>(::getpid())) return true;
+    return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+}  // namespace
+
+size_t remove_stale_temporaries(const std::string& dir, bool recursive, const std::string& target) {
+    std::error_code ec;
+    if (dir.empty() || !fs::is_directory(dir, ec)) return 0;
+    std::string want_prefix, want_ext;
+    if (!target.empty()) {
+        const fs::path t(target);
+        want_prefix = "." + t.stem().string() + ".clshade-tmp-";
+        want_ext = t.extension().string();
+    }
+    size_t removed = 0;
+    auto consider = [&](const fs::directory_entry& e) {
+        std::error_code ec2;
+        if (e.symlink_status(ec2).type() != fs::file_type::regular) return;
+        const std::string name = e.path().filename().string();
+        long pid = 0;
+        if (!parse_temp_name(name, pid)) return;
+        if (!target.empty() &&
+            (name.rfind(want_prefix, 0) != 0 || e.path().extension().string() != want_ext))
+            return;
+        if (process_alive(pid)) return;
+        if (fs::remove(e.path(), ec2)) ++removed;
+    };
+    if (recursive) {
+        for (auto it = fs::recursive_directory_iterator(
+                 dir, fs::directory_options::skip_permission_denied, ec);
+             !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+            consider(*it);
+    } else {
+        for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+             it.increment(ec))
+            consider(*it);
+    }
+    return removed;
 }
 
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write,

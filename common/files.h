@@ -24,6 +24,20 @@ std::string temp_path_beside(const std::string& path);
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write,
                       const std::string& what = "cannot write");
 
+// When `filename` (no folder) is one of clshade's temporaries — temp_path_beside's pattern, or
+// round 1's ".<stem>.clshade-tmp-<pid><ext>" — sets `pid` to the process that made it.
+bool parse_temp_name(const std::string& filename, long& pid);
+
+// A kill (SIGKILL, an out-of-memory kill, a lost node) leaves the temporary that was being written.
+// Removes, under `dir` (its subfolders too when `recursive`), the temporaries of clshade processes
+// that are gone: only files named by the pattern above, only regular files (no symbolic links
+// followed), never this process's own, and never one whose process still runs (kill(pid, 0)
+// succeeds: another shard writing into the same folder; a reused pid only delays the clean-up).
+// With `target` set, only the temporaries of that file (same folder, stem and extension).
+// Returns how many it removed; a folder that does not exist removes nothing.
+size_t remove_stale_temporaries(const std::string& dir, bool recursive,
+                                const std::string& target = "");
+
 // write_atomically for a text or binary blob. Throws InputError naming `path` on failure.
 void write_file_atomically(const std::string& path, const std::string& bytes,
                            const std::string& what = "cannot write");

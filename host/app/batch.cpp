@@ -237,6 +237,13 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     fs::create_directories(dir, ec);
     if (ec) throw InputError(o.out_dir, "", "cannot create the output folder: " + ec.message());
     const fs::path root = fs::weakly_canonical(dir);
+    // What killed runs left (docs/batch.md, "After a kill"): their temporaries, once their process
+    // is gone. A live shard's are left alone.
+    const size_t stale_removed = remove_stale_temporaries(dir.string(), true);
+    if (stale_removed > 0 && !o.quiet)
+        out << "clshade batch: removed " << stale_removed << " stale temporar"
+            << (stale_removed == 1 ? "y" : "ies") << " left in " << o.out_dir
+            << " by clshade processes that are gone\n";
 
     Progress progress(out, o.quiet ? Progress::Mode::None : (o.terminal ? Progress::Mode::Bar : Progress::Mode::Lines),
                       work.size(), jobs_in_run);
@@ -364,6 +371,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             {"environment_reduced", counts(assets.environment_reduced)},
             {"evicted", assets.evicted}}},
           {"program_build_ms", rt.build_ms()},
+          {"stale_temporaries_removed", stale_removed},
           {"seconds", total_seconds},
           {"frames_per_second", total_seconds > 0 ? rendered / total_seconds : 0.0}}},
         {"jobs", std::move(job_list)},

@@ -1,6 +1,7 @@
 #include "host/app/commands.h"
 
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
@@ -10,6 +11,7 @@
 #include "host/gpu/cl_runtime.h"
 #include "loaders/image_io.h"
 #include "common/errors.h"
+#include "common/files.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -66,6 +68,11 @@ int cmd_render(const RenderOptions& o, std::ostream& out, std::ostream& err) {
     Scene scene = load(o.scene, o, err);
     FramePipeline pipeline(o.device);
     const Rasterized r = FramePipeline::rasterize(scene);
+    // A killed earlier render of the same file left its temporary: remove it (docs/batch.md).
+    const std::string out_dir = std::filesystem::path(o.output).parent_path().string();
+    if (const size_t n = remove_stale_temporaries(out_dir.empty() ? "." : out_dir, false, o.output))
+        err << "clshade: removed " << n << " stale temporar" << (n == 1 ? "y" : "ies") << " of "
+            << o.output << " left by clshade processes that are gone\n";
     WriteOptions wo;
     wo.exposure = o.exposure;
     wo.aov = o.aov;
