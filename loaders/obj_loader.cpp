@@ -11,15 +11,52 @@
 // So this file reads OBJ statements itself, strictly, with a line number on every error; MTL
 // libraries go through mtl_loader.cpp (which uses tinyobjloader's texture-option parser) and
 // polygons through triangulate.cpp.
+//
+// How it reads (issue 9, "loading at the speed of the disk"). The file is read in windows of
+// kWindowChunks chunks of about kChunkBytes, each split at a line boundary; the chunks of a
+// window are parsed on all cores (common/parallel.h), in place, with no allocation per line,
+// into compact per-chunk arrays. A chunk does not know how many `v`/`vn`/`vt` came before it,
+// nor its first line number: it counts its own, keeps its relative indices (`f -1 -2 -3`) to fix
+// up, and records `usemtl`/`mtllib`/unknown statements as events. The chunks are then merged in
+// file order on one thread, which replays their events and appends their data. A chunk that met
+// anything unusual (any malformed statement, a relative index reaching before the chunk) is
+// parsed again at its merge, in file order, with everything before it known, by the same code
+// with the exact checks of a one-line-at-a-time reader: so an error is always the first one in
+// the file and its message is the same as a single-threaded parse's. The rules the reader kept:
+//   1. binary content anywhere in the file wins over every other error (it is checked first);
+//   2. then the first malformed line, or MTL library error, in file order;
+//   3. then, once the whole file is read, the first face naming a `v`/`vn`/`vt` past the end
+//      (forward references are legal OBJ): that chunk is read again from the file to name it;
+//   4. then "no faces".
+// The chunk size is fixed (not a function of the thread count), so the chunks, and everything
+// computed from them, are the same on any machine; the merge makes the result independent of
+// the chunking anyway (tests/loaders_obj_chunked_test.cpp parses with tiny chunks and compares).
+// CLSHADE_LOAD_THREADS (default: every core) and CLSHADE_LOAD_CHUNK_BYTES override both.
+//
+// Memory: the file is never whole in memory; positions and normals stay in double precision
+// (append_obj rounds them after transforming), indices are 32-bit, and load_obj_into feeds the
+// compact arrays straight into the Scene (releasing them as it goes) instead of building the
+// ObjFile of parse_obj, whose size_t triangles alone take 64 bytes each.
 #include "loaders/obj_loader.h"
 
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <new>
 #include <set>
+#include <string_view>
 
 #include "common/errors.h"
+#include "common/parallel.h"
 #include "loaders/mtl_loader.h"
 #include "loaders/text_lines.h"
 #include "loaders/triangulate.h"
@@ -30,31 +67,211 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr long long kNone = -1;
+constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;     // no `vn` at a corner
+constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;  // `v`s and `vn`s a file may have (32-bit refs)
+constexpr size_t kChunkBytes = size_t(1) << 20;   // parse work items
+constexpr size_t kWindowChunks = 16;              // chunks read and parsed together
 
-struct FaceRef {
-    long long v;   // 0-based, or a positive index still to check against the final count
-    long long vn;  // 0-based, or kNone
-    long long vt;  // 0-based, or kNone (checked, not used)
-};
+size_t env_size(const char* name, size_t fallback) {
+    const char* s = std::getenv(name);
+    if (!s || !*s) return fallback;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(s, &end, 10);
+    return (end && *end == '\0') ? static_cast<size_t>(v) : fallback;
+}
 
-struct Face {
-    size_t line;
-    size_t first_ref, count;
-    int material_slot;  // index into ObjParser::material_names_, or -1 for none
-    bool flat;          // some corner has no `vn`
-};
+// ---- storage -----------------------------------------------------------------------------------
 
-class ObjParser {
+// Memory straight from the kernel, so that what is released is given back (RSS falls) at once.
+class MappedBytes {
 public:
-    ObjParser(const std::string& path, const MtlReader& read_mtl)
-        : path_(path), folder_(fs::path(path).parent_path()), read_mtl_(read_mtl) {
-        obj_.path = path;
+    MappedBytes() = default;
+    explicit MappedBytes(size_t n) : size_(n) {
+        if (n == 0) return;
+        void* p = ::mmap(nullptr, n, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+        data_ = static_cast<char*>(p);
     }
-
-    ObjFile parse();
+    MappedBytes(MappedBytes&& o) noexcept : data_(o.data_), size_(o.size_) { o.data_ = nullptr; }
+    MappedBytes& operator=(MappedBytes&& o) noexcept {
+        std::swap(data_, o.data_);
+        std::swap(size_, o.size_);
+        return *this;
+    }
+    MappedBytes(const MappedBytes&) = delete;
+    ~MappedBytes() {
+        if (data_) ::munmap(data_, size_);
+    }
+    char* data() const { return data_; }
+    size_t size() const { return size_; }
 
 private:
+    char* data_ = nullptr;
+    size_t size_ = 0;
+};
+
+// An append-only array in fixed pages: no reallocation (so no moment with two copies) and no
+// slack beyond the last page; pages can be released from the front once read.
+template <typename T, unsigned Shift>
+class Paged {
+public:
+    static constexpr size_t kPage = size_t(1) << Shift;
+    size_t size() const { return size_; }
+    T& operator[](size_t i) { return page(i >> Shift)[i & (kPage - 1)]; }
+    const T& operator[](size_t i) const { return page(i >> Shift)[i & (kPage - 1)]; }
+    void append(const T* src, size_t n) {
+        while (n > 0) {
+            if ((size_ >> Shift) == pages_.size()) pages_.emplace_back(kPage * sizeof(T));
+            const size_t at = size_ & (kPage - 1), take = std::min(n, kPage - at);
+            std::memcpy(page(size_ >> Shift) + at, src, take * sizeof(T));
+            src += take;
+            n -= take;
+            size_ += take;
+        }
+    }
+    // Gives back the pages wholly below element i (they must not be read again).
+    void release_below(size_t i) {
+        for (size_t p = released_; p < pages_.size() && (p + 1) * kPage <= i; ++p, ++released_)
+            pages_[p] = MappedBytes();
+    }
+
+private:
+    T* page(size_t p) const { return reinterpret_cast<T*>(pages_[p].data()); }
+    std::vector<MappedBytes> pages_;
+    size_t size_ = 0, released_ = 0;
+};
+
+struct D3 {
+    double x, y, z;
+};
+
+// Faces in order as runs of the same corner count (one run for an all-triangle mesh).
+struct Run {
+    std::uint64_t faces;
+    std::uint32_t corners;
+};
+void add_faces(std::vector<Run>& runs, std::uint32_t corners, std::uint64_t faces) {
+    if (!runs.empty() && runs.back().corners == corners)
+        runs.back().faces += faces;
+    else
+        runs.push_back({faces, corners});
+}
+
+// A relative index of a chunk parsed without knowing what came before: the global index is the
+// count before the chunk plus `local` (the chunk's own count plus the index, maybe negative).
+struct Fixup {
+    std::uint32_t slot;  // into Chunk::refs: even = a vertex, odd = a normal
+    std::int64_t local;
+};
+
+struct Event {
+    enum Kind : std::uint8_t { kUsemtl, kMtllib, kUnknown } kind;
+    std::uint32_t line;          // in the chunk, 0-based
+    std::uint64_t face;          // faces of the chunk before it
+    std::uint32_t text, length;  // into Chunk::pool: the name, the libraries, the keyword
+};
+
+// One piece of the file, between line boundaries, and what parsing it gave.
+struct Chunk {
+    const char* begin = nullptr;
+    const char* end = nullptr;
+    std::uint64_t offset = 0;  // in the file
+    size_t binary_at = 0;      // the first non-text byte, or size(); newlines before it
+    size_t newlines = 0;
+    bool bailed = false;  // to be parsed again, exactly, at its merge
+    size_t lines = 0;     // physical lines
+    std::vector<D3> positions, normals;
+    std::vector<std::uint32_t> position_line, normal_line;  // 0-based in the chunk
+    std::uint64_t vt_count = 0;
+    std::vector<std::uint32_t> refs;  // per corner: v, vn (kNoRef: none)
+    std::vector<Run> runs;
+    std::uint64_t faces = 0;
+    std::vector<Fixup> fixups;
+    std::int64_t min_vt_local =
+        0;  // the lowest relative `vt` (as `local`); >= 0: none reaches back
+    std::int64_t max_v = -1, max_vn = -1, max_vt = -1;  // highest positive index, 0-based
+    std::vector<Event> events;
+    std::string pool;
+    std::set<std::string, std::less<>> unknown;  // keywords already in events
+
+    size_t size() const { return static_cast<size_t>(end - begin); }
+    void clear_results() {
+        bailed = false;
+        lines = 0;
+        positions.clear();
+        normals.clear();
+        position_line.clear();
+        normal_line.clear();
+        vt_count = 0;
+        refs.clear();
+        runs.clear();
+        faces = 0;
+        fixups.clear();
+        min_vt_local = 0;
+        max_v = max_vn = max_vt = -1;
+        events.clear();
+        pool.clear();
+        unknown.clear();
+    }
+};
+
+// What the merge keeps of every chunk: where it was, what came before it, its highest indices.
+struct ChunkInfo {
+    std::uint64_t offset, size;
+    size_t first_line;  // 1-based
+    std::uint64_t base_v, base_vn;
+    std::int64_t max_v, max_vn, max_vt;
+};
+
+struct Bail {};  // a chunk met something its parallel parse leaves to the exact one
+
+bool is_group_keyword(std::string_view k) {
+    // Grouping and display state: no effect on the flattened triangle soup.
+    return k == "g" || k == "o" || k == "s" || k == "mg" || k == "usemap" || k == "maplib" ||
+           k == "shadow_obj" || k == "trace_obj" || k == "lod" || k == "bevel" || k == "c_interp" ||
+           k == "d_interp";
+}
+
+// ---- the reader
+// ----------------------------------------------------------------------------------
+
+// One OBJ file, read and checked, in the compact form both parse_obj and load_obj_into start from.
+class ObjReader {
+public:
+    ObjReader(const std::string& path, const MtlReader& read_mtl)
+        : path_(path), folder_(fs::path(path).parent_path()), read_mtl_(read_mtl) {}
+
+    void read();  // the whole file; throws InputError by the rules at the top of this file
+
+    const std::string& path() const { return path_; }
+    const std::vector<Material>& materials() const { return materials_; }
+    const std::vector<std::string>& warnings() const { return warnings_; }
+    std::vector<std::string>& dependencies() { return dependencies_; }
+    size_t position_count() const { return positions_.size(); }
+    size_t normal_count() const { return normals_.size(); }
+    glm::dvec3 position(size_t i) const {
+        const D3& p = positions_[i];
+        return glm::dvec3(p.x, p.y, p.z);
+    }
+    glm::dvec3 normal(size_t i) const {
+        const D3& p = normals_[i];
+        return glm::dvec3(p.x, p.y, p.z);
+    }
+    size_t position_line(size_t i) const { return line_of(i, false); }
+    size_t normal_line(size_t i) const { return line_of(i, true); }
+    size_t triangle_bound() const {  // ear clipping gives at most n - 2 triangles
+        size_t n = 0;
+        for (const Run& r : runs_) n += static_cast<size_t>(r.faces) * (r.corners - 2);
+        return n;
+    }
+    // Every triangle in file order, as ObjFile::Tri; with `release`, the face data is given back
+    // as it is read (a second walk is then impossible).
+    template <typename F>
+    void for_each_triangle(F&& emit, bool release);
+
+private:
+    friend class ChunkParser;
+
     [[noreturn]] void fail(size_t line, const std::string& what) const {
         throw InputError(path_, "line " + std::to_string(line), what);
     }
@@ -63,62 +280,313 @@ private:
         push_warning(path_ + ": line " + std::to_string(line) + ": " + what);
     }
     void push_warning(const std::string& w) {
-        for (const std::string& old : obj_.warnings)
+        for (const std::string& old : warnings_)
             if (old == w) return;
-        obj_.warnings.push_back(w);
+        warnings_.push_back(w);
     }
 
-    double number(size_t line, const char* what, const std::string& tok) const {
-        double v = 0.0;
-        if (!text::parse_double(tok, v)) fail(line, std::string(what) + ": '" + tok + "' is not a number");
-        if (!std::isfinite(v)) fail(line, std::string(what) + ": " + tok + " is not finite (NaN or infinity)");
-        return v;
-    }
-
-    void parse_line(const text::Line& line);
-    void parse_face(size_t line, const std::vector<std::string>& t);
-    long long index(size_t line, const std::string& tok, size_t count, const char* what) const;
+    void parse_window(std::vector<Chunk>& chunks, size_t count, int threads);
+    void merge(Chunk& c);
+    void commit(Chunk& c, size_t first_line);
+    void apply(Event::Kind kind, size_t line, std::uint64_t face, std::string_view text);
+    void set_slot(std::uint64_t face, int slot);
     void load_mtllib(size_t line, const std::string& rest);
+    void name_forward_reference(const text::FileReader& file, const ChunkInfo& chunk) const;
     std::vector<size_t> resolve_materials();
-    void triangulate(const std::vector<size_t>& slot_material);
+    size_t line_of(std::uint64_t i, bool normal) const;
 
     std::string path_;
     fs::path folder_;
-    const MtlReader& read_mtl_;
-    ObjFile obj_;  // positions, normals and their lines are filled as the lines are read
+    const MtlReader read_mtl_;
 
-    size_t vt_count_ = 0;
-    std::vector<FaceRef> refs_;
-    std::vector<Face> faces_;
+    // Merged so far: counts, lines, and the data in file order.
+    std::uint64_t nv_ = 0, nvn_ = 0, nvt_ = 0, faces_ = 0;
+    size_t next_line_ = 1;        // the first line of the next chunk
+    size_t newlines_ = 0;         // '\n' bytes before it (binary content is reported by those)
+    std::exception_ptr pending_;  // the first error, held until no binary content follows it
+    std::vector<ChunkInfo> chunks_;
+    Paged<D3, 17> positions_, normals_;
+    Paged<std::uint32_t, 20> position_line_, normal_line_;  // in their chunk
+    Paged<std::uint32_t, 20> refs_;
+    std::vector<Run> runs_;
+    struct SlotChange {
+        std::uint64_t face;  // from this face on
+        int slot;
+    };
+    std::vector<SlotChange> changes_;
+    std::vector<size_t> slot_material_;
 
     // Materials: names met in `usemtl` (slots), and the ones this OBJ's MTLs define.
     std::vector<std::string> material_names_;
     std::map<std::string, int> material_slot_;
-    int current_slot_ = -1;
-    std::map<std::string, size_t> defined_;  // name -> index into obj_.materials
+    std::map<std::string, size_t> defined_;  // name -> index into materials_
     std::set<std::string> loaded_mtl_;
     bool missing_mtl_ = false;
     std::set<std::string> ignored_keywords_;
+    std::vector<Material> materials_;
+    std::vector<std::string> warnings_;
+    std::vector<std::string> dependencies_;
 };
 
-long long ObjParser::index(size_t line, const std::string& tok, size_t count, const char* what) const {
+// Parses one chunk. Parallel (exact == nullptr): knows nothing before the chunk, and throws Bail
+// at anything unusual. Exact: runs at the chunk's merge with the reader's state and checks every
+// line as a one-line-at-a-time reader would, with its messages (the slow path is that reader).
+class ChunkParser {
+public:
+    ChunkParser(Chunk& c, ObjReader* exact) : c_(c), exact_(exact) {
+        if (exact) {
+            base_v_ = exact->nv_;
+            base_vn_ = exact->nvn_;
+            base_vt_ = exact->nvt_;
+            first_line_ = exact->next_line_;
+        }
+    }
+
+    void run() {
+        const char* p = c_.begin;
+        if (c_.offset == 0 && c_.size() >= 3 && std::memcmp(p, "\xEF\xBB\xBF", 3) == 0)
+            p += 3;  // a UTF-8 byte-order mark (Windows editors)
+        text::LineWalker walker(p, c_.end);
+        const char *b, *e;
+        size_t number;
+        while (walker.next(b, e, number)) line(b, e, static_cast<std::uint32_t>(number));
+        c_.lines = walker.lines();
+    }
+
+private:
+    void line(const char* b, const char* e, std::uint32_t number);
+    bool vertex(const char* p, const char* e, std::uint32_t number);
+    bool normal(const char* p, const char* e, std::uint32_t number);
+    bool texcoord(const char* p, const char* e);
+    bool face(const char* p, const char* e);
+    bool corner(const char*& p, const char* e, std::int64_t& mv, std::int64_t& mvn,
+                std::int64_t& mvt, std::int64_t& min_vt);
+    bool reference(long long i, std::uint64_t local_count, std::uint64_t base, std::int64_t& max,
+                   size_t slot, std::uint32_t& out);
+    void other(std::string_view key, const char* line, const char* e, std::uint32_t number);
+    void event(Event::Kind kind, std::uint32_t number, const char* b, const char* e);
+    void unusual(const char* b, const char* e, std::uint32_t number);
+
+    // The exact path: the one-line-at-a-time reader's statements, for lines the fast path did
+    // not take (it throws the error they hold).
+    void slow_line(const std::string& line, std::uint32_t number);
+    void slow_face(size_t line, const std::vector<std::string>& t);
+    long long slow_index(size_t line, const std::string& tok, std::uint64_t count,
+                         const char* what) const;
+    double slow_number(size_t line, const char* what, const std::string& tok) const {
+        double v = 0.0;
+        if (!text::parse_double(tok, v))
+            exact_->fail(line, std::string(what) + ": '" + tok + "' is not a number");
+        if (!std::isfinite(v))
+            exact_->fail(line, std::string(what) + ": " + tok + " is not finite (NaN or infinity)");
+        return v;
+    }
+
+    Chunk& c_;
+    ObjReader* exact_;
+    std::uint64_t base_v_ = 0, base_vn_ = 0, base_vt_ = 0;
+    size_t first_line_ = 0;
+};
+
+// Numbers of a `v`/`vn`/`vt` line up to a comment token: at most `most` of them, all finite.
+// Returns how many, or -1 for more than `most` or a token that is not a finite number.
+inline int numbers(const char* p, const char* e, double* out, int keep, int most) {
+    int c = 0;
+    for (;;) {
+        while (p < e && text::is_blank(*p)) ++p;
+        if (p == e || *p == '#') return c;
+        if (c == most) return -1;
+        double v;
+        if (!text::parse_double_token(p, e, v) || !std::isfinite(v)) return -1;
+        if (c < keep) out[c] = v;
+        ++c;
+    }
+}
+
+bool ChunkParser::vertex(const char* p, const char* e, std::uint32_t number) {
+    double x[3];
+    const int c = numbers(p, e, x, 3, 7);  // x y z [w] or x y z r g b
+    if (c < 3) return false;
+    c_.positions.push_back({x[0], x[1], x[2]});
+    c_.position_line.push_back(number);
+    return true;
+}
+
+bool ChunkParser::normal(const char* p, const char* e, std::uint32_t number) {
+    double x[3];
+    if (numbers(p, e, x, 3, 3) != 3) return false;
+    c_.normals.push_back({x[0], x[1], x[2]});
+    c_.normal_line.push_back(number);
+    return true;
+}
+
+bool ChunkParser::texcoord(const char* p, const char* e) {
+    double x[1];
+    if (numbers(p, e, x, 0, 3) < 1) return false;
+    ++c_.vt_count;
+    return true;
+}
+
+// A `v` or `vn` index: positive ones are final (checked against the file's counts at the end),
+// relative ones are resolved now (exact) or fixed up at the merge (parallel).
+bool ChunkParser::reference(long long i, std::uint64_t local_count, std::uint64_t base,
+                            std::int64_t& max, size_t slot, std::uint32_t& out) {
+    if (i > 0) {
+        const std::uint64_t r = static_cast<std::uint64_t>(i) - 1;
+        max = std::max(max, static_cast<std::int64_t>(r));
+        out = r < kNoRef ? static_cast<std::uint32_t>(r) : kNoRef - 1;  // past kMaxCount: an error
+        return true;
+    }
+    const std::int64_t local = static_cast<std::int64_t>(local_count) + i;
+    if (exact_) {
+        if (static_cast<std::int64_t>(base) + local < 0) return false;
+        out = static_cast<std::uint32_t>(static_cast<std::int64_t>(base) + local);
+    } else {
+        c_.fixups.push_back({static_cast<std::uint32_t>(slot), local});
+        out = 0;
+    }
+    return true;
+}
+
+// v | v/vt | v//vn | v/vt/vn: the token at p, which ends at a blank or e; p is left there.
+bool ChunkParser::corner(const char*& p, const char* e, std::int64_t& mv, std::int64_t& mvn,
+                         std::int64_t& mvt, std::int64_t& min_vt) {
+    auto at_end = [&] { return p == e || text::is_blank(*p); };
+    long long i;
+    if (!text::parse_int_prefix(p, e, i) || i == 0) return false;
+    std::uint32_t v, vn = kNoRef;
+    if (!reference(i, c_.positions.size(), base_v_, mv, c_.refs.size(), v)) return false;
+    if (!at_end()) {
+        if (*p != '/') return false;
+        ++p;                         // the texture part
+        if (at_end()) return false;  // "1/": an empty texture index
+        if (*p != '/') {
+            if (!text::parse_int_prefix(p, e, i) || i == 0) return false;
+            if (i > 0) {
+                mvt = std::max(mvt, static_cast<std::int64_t>(i - 1));
+            } else {
+                const std::int64_t local = static_cast<std::int64_t>(c_.vt_count) + i;
+                if (exact_ && static_cast<std::int64_t>(base_vt_) + local < 0) return false;
+                min_vt = std::min(min_vt, local);
+            }
+        }
+        if (!at_end()) {
+            if (*p != '/') return false;
+            ++p;  // the normal part: not empty, and the last
+            if (!text::parse_int_prefix(p, e, i) || i == 0 || !at_end()) return false;
+            if (!reference(i, c_.normals.size(), base_vn_, mvn, c_.refs.size() + 1, vn))
+                return false;
+        }
+    }
+    c_.refs.push_back(v);
+    c_.refs.push_back(vn);
+    return true;
+}
+
+bool ChunkParser::face(const char* p, const char* e) {
+    const size_t mark = c_.refs.size(), fixups = c_.fixups.size();
+    std::int64_t mv = c_.max_v, mvn = c_.max_vn, mvt = c_.max_vt, min_vt = c_.min_vt_local;
+    std::uint32_t n = 0;
+    bool ok = true;
+    for (;;) {
+        while (p < e && text::is_blank(*p)) ++p;
+        if (p == e || *p == '#') break;  // a trailing comment
+        if (!corner(p, e, mv, mvn, mvt, min_vt)) {
+            ok = false;
+            break;
+        }
+        ++n;
+    }
+    if (!ok || n < 3) {
+        c_.refs.resize(mark);
+        c_.fixups.resize(fixups);
+        return false;
+    }
+    c_.max_v = mv;
+    c_.max_vn = mvn;
+    c_.max_vt = mvt;
+    c_.min_vt_local = min_vt;
+    add_faces(c_.runs, n, 1);
+    ++c_.faces;
+    return true;
+}
+
+void ChunkParser::line(const char* b, const char* e, std::uint32_t number) {
+    const char* const whole = b;
+    while (b < e && text::is_blank(*b)) ++b;
+    if (b == e || *b == '#') return;
+    const char* k = b;
+    while (b < e && !text::is_blank(*b)) ++b;
+    const std::string_view key(k, static_cast<size_t>(b - k));
+    bool ok;
+    if (key == "f" || key == "fo")
+        ok = face(b, e);
+    else if (key == "v")
+        ok = vertex(b, e, number);
+    else if (key == "vn")
+        ok = normal(b, e, number);
+    else if (key == "vt")
+        ok = texcoord(b, e);
+    else
+        return other(key, whole, e, number);
+    if (!ok) unusual(whole, e, number);
+}
+
+void ChunkParser::other(std::string_view key, const char* line, const char* e,
+                        std::uint32_t number) {
+    if (key == "usemtl" || key == "mtllib") {
+        const char* b = line;
+        text::rest_after_keyword(b, e);
+        event(key == "usemtl" ? Event::kUsemtl : Event::kMtllib, number, b, e);
+    } else if (!is_group_keyword(key) && c_.unknown.find(key) == c_.unknown.end()) {
+        // l, p, vp, curv, surf, ... or an unknown statement: said once per keyword.
+        c_.unknown.emplace(key);
+        event(Event::kUnknown, number, key.data(), key.data() + key.size());
+    }
+}
+
+void ChunkParser::event(Event::Kind kind, std::uint32_t number, const char* b, const char* e) {
+    if (exact_) {
+        exact_->apply(kind, first_line_ + number, exact_->faces_ + c_.faces,
+                      std::string_view(b, static_cast<size_t>(e - b)));
+        return;
+    }
+    c_.events.push_back({kind, number, c_.faces, static_cast<std::uint32_t>(c_.pool.size()),
+                         static_cast<std::uint32_t>(e - b)});
+    c_.pool.append(b, e);
+}
+
+void ChunkParser::unusual(const char* b, const char* e, std::uint32_t number) {
+    if (!exact_) throw Bail{};
+    slow_line(std::string(b, e), number);
+}
+
+long long ChunkParser::slow_index(size_t line, const std::string& tok, std::uint64_t count,
+                                  const char* what) const {
     long long i = 0;
     if (!text::parse_int(tok, i))
-        fail(line, std::string("face ") + what + " index '" + tok + "' is not an integer");
-    if (i == 0) fail(line, std::string("face ") + what + " index 0 (OBJ indices start at 1)");
-    if (i < 0) {  // relative: -1 is the latest one defined
+        exact_->fail(line, std::string("face ") + what + " index '" + tok + "' is not an integer");
+    if (i == 0)
+        exact_->fail(line, std::string("face ") + what + " index 0 (OBJ indices start at 1)");
+    if (i < 0) {                                 // relative: -1 is the latest one defined
         if (i < -static_cast<long long>(count))  // (never negate i: it may be LLONG_MIN)
-            fail(line, std::string("face ") + what + " index " + tok + " is out of range (only " +
-                           std::to_string(count) + " defined before this line)");
+            exact_->fail(line, std::string("face ") + what + " index " + tok +
+                                   " is out of range (only " + std::to_string(count) +
+                                   " defined before this line)");
         return static_cast<long long>(count) + i;
     }
     return i - 1;  // checked against the final count once the file is read
 }
 
-void ObjParser::parse_face(size_t line, const std::vector<std::string>& t) {
+void ChunkParser::slow_face(size_t line, const std::vector<std::string>& t) {
     if (t.size() < 4)
-        fail(line, "a face needs at least 3 vertices, got " + std::to_string(t.size() - 1));
-    Face f{line, refs_.size(), 0, current_slot_, false};
+        exact_->fail(line, "a face needs at least 3 vertices, got " + std::to_string(t.size() - 1));
+    const size_t mark = c_.refs.size();
+    std::uint32_t count = 0;
+    std::int64_t mv = c_.max_v, mvn = c_.max_vn, mvt = c_.max_vt;
+    auto store = [](long long r) {
+        return r >= 0 && r < kNoRef ? static_cast<std::uint32_t>(r) : kNoRef - 1;
+    };
     for (size_t k = 1; k < t.size(); ++k) {
         const std::string& tok = t[k];
         if (tok[0] == '#') break;  // trailing comment
@@ -127,28 +595,250 @@ void ObjParser::parse_face(size_t line, const std::vector<std::string>& t) {
         size_t start = 0;
         for (;;) {
             size_t slash = tok.find('/', start);
-            parts.push_back(tok.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
+            parts.push_back(
+                tok.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
             if (slash == std::string::npos) break;
             start = slash + 1;
         }
-        if (parts.size() > 3) fail(line, "face vertex '" + tok + "' has more than 3 parts");
-        FaceRef r{index(line, parts[0], obj_.positions.size(), "vertex"), kNone, kNone};
+        if (parts.size() > 3) exact_->fail(line, "face vertex '" + tok + "' has more than 3 parts");
+        const long long v = slow_index(line, parts[0], base_v_ + c_.positions.size(), "vertex");
+        long long vn = -1, vt = -1;
         if (parts.size() == 2 && parts[1].empty())
-            fail(line, "face vertex '" + tok + "' has an empty texture index");
-        if (parts.size() >= 2 && !parts[1].empty()) r.vt = index(line, parts[1], vt_count_, "texture");
+            exact_->fail(line, "face vertex '" + tok + "' has an empty texture index");
+        if (parts.size() >= 2 && !parts[1].empty())
+            vt = slow_index(line, parts[1], base_vt_ + c_.vt_count, "texture");
         if (parts.size() == 3) {
-            if (parts[2].empty()) fail(line, "face vertex '" + tok + "' has an empty normal index");
-            r.vn = index(line, parts[2], obj_.normals.size(), "normal");
+            if (parts[2].empty())
+                exact_->fail(line, "face vertex '" + tok + "' has an empty normal index");
+            vn = slow_index(line, parts[2], base_vn_ + c_.normals.size(), "normal");
         }
-        if (r.vn == kNone) f.flat = true;
-        refs_.push_back(r);
-        ++f.count;
+        mv = std::max<std::int64_t>(mv, v);
+        mvn = std::max<std::int64_t>(mvn, vn);
+        mvt = std::max<std::int64_t>(mvt, vt);
+        c_.refs.push_back(store(v));
+        c_.refs.push_back(vn < 0 ? kNoRef : store(vn));
+        ++count;
     }
-    if (f.count < 3) fail(line, "a face needs at least 3 vertices, got " + std::to_string(f.count));
-    faces_.push_back(f);
+    if (count < 3) {
+        c_.refs.resize(mark);
+        exact_->fail(line, "a face needs at least 3 vertices, got " + std::to_string(count));
+    }
+    c_.max_v = mv;
+    c_.max_vn = mvn;
+    c_.max_vt = mvt;
+    add_faces(c_.runs, count, 1);
+    ++c_.faces;
 }
 
-void ObjParser::load_mtllib(size_t line, const std::string& rest) {
+void ChunkParser::slow_line(const std::string& text, std::uint32_t number) {
+    const size_t n = first_line_ + number;
+    const std::vector<std::string> t = text::tokens(text);
+    if (t.empty() || t[0][0] == '#') return;
+    const std::string& key = t[0];
+    auto count_numbers = [&]() {  // tokens after the keyword, up to a trailing comment
+        size_t c = 0;
+        while (1 + c < t.size() && t[1 + c][0] != '#') ++c;
+        return c;
+    };
+    if (key == "v") {
+        const size_t c = count_numbers();
+        if (c < 3 || c > 7)
+            exact_->fail(n, "v: expected 3 to 7 numbers (x y z [w] or x y z r g b), got " +
+                                std::to_string(c));
+        double p[3] = {0, 0, 0};
+        for (size_t i = 0; i < c; ++i) {
+            const double x = slow_number(n, "v", t[1 + i]);
+            if (i < 3) p[i] = x;
+        }
+        c_.positions.push_back({p[0], p[1], p[2]});
+        c_.position_line.push_back(number);
+    } else if (key == "vn") {
+        const size_t c = count_numbers();
+        if (c != 3) exact_->fail(n, "vn: expected 3 numbers, got " + std::to_string(c));
+        double d[3];
+        for (size_t i = 0; i < 3; ++i) d[i] = slow_number(n, "vn", t[1 + i]);
+        c_.normals.push_back({d[0], d[1], d[2]});
+        c_.normal_line.push_back(number);
+    } else if (key == "vt") {
+        const size_t c = count_numbers();
+        if (c < 1 || c > 3)
+            exact_->fail(n, "vt: expected 1 to 3 numbers, got " + std::to_string(c));
+        for (size_t i = 0; i < c; ++i) slow_number(n, "vt", t[1 + i]);
+        ++c_.vt_count;
+    } else if (key == "f" || key == "fo") {
+        slow_face(n, t);
+    }
+    // (Every other statement is the fast path's: it never finds one unusual.)
+}
+
+void ObjReader::read() {
+    text::FileReader file(path_, "OBJ file");
+    const int threads = resolve_threads(static_cast<int>(env_size("CLSHADE_LOAD_THREADS", 0)));
+    const size_t chunk_bytes =
+        std::max<size_t>(1, env_size("CLSHADE_LOAD_CHUNK_BYTES", kChunkBytes));
+    size_t window = chunk_bytes * kWindowChunks;
+    MappedBytes buffer(window);
+    std::vector<Chunk> chunks(kWindowChunks);
+    const std::uint64_t size = file.size();
+    std::uint64_t offset = 0;
+    while (offset < size) {
+        const size_t want = static_cast<size_t>(std::min<std::uint64_t>(window, size - offset));
+        const size_t got = file.read(offset, buffer.data(), want);
+        if (got == 0) break;  // the file shrank since it was opened
+        const bool last = got < want || offset + got >= size;
+        const char* lo = buffer.data();
+        const char* hi = lo + got;
+        const char* usable = last ? hi : text::last_line_start(lo, hi);
+        if (usable == lo) {  // one line longer than the window: a larger one
+            window *= 2;
+            buffer = MappedBytes(window);
+            continue;
+        }
+        size_t count = 0;
+        for (const char* b = lo; b < usable; ++count) {
+            const char* e =
+                (count + 1 == kWindowChunks || static_cast<size_t>(usable - b) <= chunk_bytes)
+                    ? usable
+                    : text::next_line_start(lo, b + chunk_bytes, usable);
+            Chunk& c = chunks[count];
+            c.begin = b;
+            c.end = e;
+            c.offset = offset + static_cast<std::uint64_t>(b - lo);
+            b = e;
+        }
+        parse_window(chunks, count, threads);
+        for (size_t k = 0; k < count; ++k) {
+            Chunk& c = chunks[k];
+            if (c.binary_at < c.size())  // before any other error, wherever that was
+                text::throw_binary(path_, 1 + newlines_ + c.newlines,
+                                   static_cast<unsigned char>(c.begin[c.binary_at]),
+                                   c.offset + c.binary_at);
+            newlines_ += c.newlines;
+            if (pending_) continue;
+            try {
+                merge(c);
+            } catch (const InputError&) {
+                pending_ = std::current_exception();
+            }
+        }
+        offset += static_cast<std::uint64_t>(usable - lo);
+    }
+    chunks.clear();
+    buffer = MappedBytes();
+    if (pending_) std::rethrow_exception(pending_);
+
+    // Forward references are legal OBJ; positive indices are checked against the final counts.
+    for (const ChunkInfo& c : chunks_)
+        if (c.max_v >= static_cast<std::int64_t>(nv_) ||
+            c.max_vn >= static_cast<std::int64_t>(nvn_) ||
+            c.max_vt >= static_cast<std::int64_t>(nvt_))
+            name_forward_reference(file, c);
+    if (faces_ == 0) throw InputError(path_, "", "the OBJ holds no faces (nothing to render)");
+    slot_material_ = resolve_materials();
+}
+
+void ObjReader::parse_window(std::vector<Chunk>& chunks, size_t count, int threads) {
+    const bool parse = !pending_;  // after an error only binary content can still matter
+    std::atomic<size_t> next{0};
+    parallel_run(std::min(threads, static_cast<int>(count)), [&](int) {
+        for (size_t k = next++; k < count; k = next++) {
+            Chunk& c = chunks[k];
+            c.clear_results();
+            c.binary_at = text::find_binary(c.begin, c.size(), c.newlines);
+            if (c.binary_at < c.size() || !parse) continue;
+            try {
+                ChunkParser(c, nullptr).run();
+            } catch (const Bail&) {
+                c.bailed = true;
+            }
+        }
+    });
+}
+
+void ObjReader::merge(Chunk& c) {
+    const size_t first_line = next_line_;
+    if (!c.bailed) {  // relative indices that reach back before the chunk: do they land in the
+                      // file?
+        for (const Fixup& f : c.fixups)
+            if (static_cast<std::int64_t>((f.slot & 1) ? nvn_ : nv_) + f.local < 0) c.bailed = true;
+        if (static_cast<std::int64_t>(nvt_) + c.min_vt_local < 0) c.bailed = true;
+    }
+    if (c.bailed) {
+        // Again, exactly: applies its events as it goes, throws its first error.
+        c.clear_results();
+        ChunkParser(c, this).run();
+    } else {
+        for (const Event& ev : c.events)
+            apply(ev.kind, first_line + ev.line, faces_ + ev.face,
+                  std::string_view(c.pool.data() + ev.text, ev.length));
+    }
+    commit(c, first_line);
+    next_line_ += c.lines;
+}
+
+void ObjReader::commit(Chunk& c, size_t first_line) {
+    if (nv_ + c.positions.size() > kMaxCount)
+        fail(first_line + c.position_line[static_cast<size_t>(kMaxCount - nv_)],
+             "more than " + std::to_string(kMaxCount) + " vertices (the limit of 32-bit indices)");
+    if (nvn_ + c.normals.size() > kMaxCount)
+        fail(first_line + c.normal_line[static_cast<size_t>(kMaxCount - nvn_)],
+             "more than " + std::to_string(kMaxCount) + " normals (the limit of 32-bit indices)");
+    chunks_.push_back({c.offset, c.size(), first_line, nv_, nvn_, c.max_v, c.max_vn, c.max_vt});
+    for (const Fixup& f : c.fixups)
+        c.refs[f.slot] = static_cast<std::uint32_t>(
+            static_cast<std::int64_t>((f.slot & 1) ? nvn_ : nv_) + f.local);
+    positions_.append(c.positions.data(), c.positions.size());
+    position_line_.append(c.position_line.data(), c.position_line.size());
+    normals_.append(c.normals.data(), c.normals.size());
+    normal_line_.append(c.normal_line.data(), c.normal_line.size());
+    refs_.append(c.refs.data(), c.refs.size());
+    for (const Run& r : c.runs) add_faces(runs_, r.corners, r.faces);
+    nv_ += c.positions.size();
+    nvn_ += c.normals.size();
+    nvt_ += c.vt_count;
+    faces_ += c.faces;
+}
+
+void ObjReader::set_slot(std::uint64_t face, int slot) {
+    if (!changes_.empty() && changes_.back().face == face) {
+        changes_.back().slot = slot;
+    } else if ((changes_.empty() ? -1 : changes_.back().slot) != slot) {
+        changes_.push_back({face, slot});
+    }
+}
+
+void ObjReader::apply(Event::Kind kind, size_t line, std::uint64_t face, std::string_view text) {
+    switch (kind) {
+        case Event::kUsemtl: {
+            if (text.empty()) {
+                warn(line, "usemtl without a name: the default material is used");
+                set_slot(face, -1);
+                return;
+            }
+            const std::string name(text);
+            auto it = material_slot_.find(name);
+            if (it == material_slot_.end()) {
+                it = material_slot_.emplace(name, static_cast<int>(material_names_.size())).first;
+                material_names_.push_back(name);
+            }
+            set_slot(face, it->second);
+            return;
+        }
+        case Event::kMtllib:
+            load_mtllib(line, std::string(text));
+            return;
+        case Event::kUnknown: {
+            const std::string key(text);
+            if (ignored_keywords_.insert(key).second) {
+                std::string shown = key.size() > 32 ? key.substr(0, 32) + "..." : key;
+                warn(line, "'" + shown + "' statements are not supported and are ignored");
+            }
+            return;
+        }
+    }
+}
+
+void ObjReader::load_mtllib(size_t line, const std::string& rest) {
     if (rest.empty()) {
         warn(line, "mtllib without a file name is ignored");
         return;
@@ -158,16 +848,17 @@ void ObjParser::load_mtllib(size_t line, const std::string& rest) {
     std::error_code ec;
     if (rest.find_first_of(" \t") != std::string::npos) {
         const fs::path whole = folder_ / rest;
-        obj_.dependencies.push_back(whole.lexically_normal().string());  // its existence decides
+        dependencies_.push_back(whole.lexically_normal().string());  // its existence decides
         if (fs::is_regular_file(whole, ec)) names.push_back(rest);
     }
     if (names.empty()) names = text::tokens(rest);
     for (const std::string& name : names) {
-        const std::string resolved = (fs::path(name).is_absolute() ? fs::path(name) : folder_ / name)
-                                         .lexically_normal()
-                                         .string();
+        const std::string resolved =
+            (fs::path(name).is_absolute() ? fs::path(name) : folder_ / name)
+                .lexically_normal()
+                .string();
         if (!loaded_mtl_.insert(resolved).second) continue;
-        obj_.dependencies.push_back(resolved);
+        dependencies_.push_back(resolved);
         if (!fs::is_regular_file(resolved, ec)) {
             warn(line, "material library '" + name + "' not found (looked for " + resolved +
                            "); its materials fall back to the default material");
@@ -179,76 +870,63 @@ void ObjParser::load_mtllib(size_t line, const std::string& rest) {
         for (const std::string& w : mtl->warnings) push_warning(w);
         for (const Material& m : mtl->materials) {
             if (defined_.count(m.name)) continue;  // the first library to define a name wins
-            defined_[m.name] = obj_.materials.size();
-            obj_.materials.push_back(m);
+            defined_[m.name] = materials_.size();
+            materials_.push_back(m);
         }
     }
 }
 
-void ObjParser::parse_line(const text::Line& line) {
-    const std::vector<std::string> t = text::tokens(line.text);
-    if (t.empty() || t[0][0] == '#') return;
-    const std::string& key = t[0];
-    const size_t n = line.number;
-
-    auto count_numbers = [&]() {  // tokens after the keyword, up to a trailing comment
-        size_t c = 0;
-        while (1 + c < t.size() && t[1 + c][0] != '#') ++c;
-        return c;
+// The first face of a chunk that names a `v`, `vn` or `vt` past the file's counts (the chunk is
+// known to hold one): read again from the file, since its window is gone.
+void ObjReader::name_forward_reference(const text::FileReader& file, const ChunkInfo& chunk) const {
+    std::string bytes(static_cast<size_t>(chunk.size), '\0');
+    bytes.resize(file.read(chunk.offset, bytes.data(), bytes.size()));
+    const char* p = bytes.data();
+    if (chunk.offset == 0 && bytes.compare(0, 3, "\xEF\xBB\xBF") == 0) p += 3;
+    text::LineWalker walker(p, bytes.data() + bytes.size());
+    const char *b, *e;
+    size_t number;
+    auto positive = [](const std::string& tok, std::uint64_t& r) {
+        long long i = 0;
+        if (!text::parse_int(tok, i) || i <= 0)
+            return false;  // relative ones were resolved in range
+        r = static_cast<std::uint64_t>(i) - 1;
+        return true;
     };
-
-    if (key == "v") {
-        const size_t c = count_numbers();
-        if (c < 3 || c > 7) fail(n, "v: expected 3 to 7 numbers (x y z [w] or x y z r g b), got " + std::to_string(c));
-        glm::dvec3 p;
-        for (size_t i = 0; i < c; ++i) {
-            double x = number(n, "v", t[1 + i]);
-            if (i < 3) p[static_cast<int>(i)] = x;
+    while (walker.next(b, e, number)) {
+        const std::vector<std::string> t = text::tokens(std::string(b, e));
+        if (t.empty() || (t[0] != "f" && t[0] != "fo")) continue;
+        const size_t line = chunk.first_line + number;
+        for (size_t k = 1; k < t.size() && t[k][0] != '#'; ++k) {
+            std::vector<std::string> parts;
+            size_t start = 0;
+            for (;;) {
+                const size_t slash = t[k].find('/', start);
+                parts.push_back(t[k].substr(
+                    start, slash == std::string::npos ? std::string::npos : slash - start));
+                if (slash == std::string::npos) break;
+                start = slash + 1;
+            }
+            std::uint64_t r = 0;
+            if (positive(parts[0], r) && r >= nv_)
+                fail(line, "face vertex index " + std::to_string(r + 1) +
+                               " is out of range (the file has " + std::to_string(nv_) +
+                               " vertices)");
+            if (parts.size() == 3 && positive(parts[2], r) && r >= nvn_)
+                fail(line, "face normal index " + std::to_string(r + 1) +
+                               " is out of range (the file has " + std::to_string(nvn_) +
+                               " normals)");
+            if (parts.size() >= 2 && positive(parts[1], r) && r >= nvt_)
+                fail(line, "face texture index " + std::to_string(r + 1) +
+                               " is out of range (the file has " + std::to_string(nvt_) +
+                               " texture coordinates)");
         }
-        obj_.positions.push_back(p);
-        obj_.position_lines.push_back(n);
-    } else if (key == "vn") {
-        const size_t c = count_numbers();
-        if (c != 3) fail(n, "vn: expected 3 numbers, got " + std::to_string(c));
-        glm::dvec3 d;
-        for (int i = 0; i < 3; ++i) d[i] = number(n, "vn", t[1 + static_cast<size_t>(i)]);
-        obj_.normals.push_back(d);
-        obj_.normal_lines.push_back(n);
-    } else if (key == "vt") {
-        const size_t c = count_numbers();
-        if (c < 1 || c > 3) fail(n, "vt: expected 1 to 3 numbers, got " + std::to_string(c));
-        for (size_t i = 0; i < c; ++i) number(n, "vt", t[1 + i]);
-        ++vt_count_;
-    } else if (key == "f" || key == "fo") {
-        parse_face(n, t);
-    } else if (key == "usemtl") {
-        const std::string name = text::rest_after_keyword(line.text);
-        if (name.empty()) {
-            warn(n, "usemtl without a name: the default material is used");
-            current_slot_ = -1;
-            return;
-        }
-        auto it = material_slot_.find(name);
-        if (it == material_slot_.end()) {
-            it = material_slot_.emplace(name, static_cast<int>(material_names_.size())).first;
-            material_names_.push_back(name);
-        }
-        current_slot_ = it->second;
-    } else if (key == "mtllib") {
-        load_mtllib(n, text::rest_after_keyword(line.text));
-    } else if (key == "g" || key == "o" || key == "s" || key == "mg" || key == "usemap" ||
-               key == "maplib" || key == "shadow_obj" || key == "trace_obj" || key == "lod" ||
-               key == "bevel" || key == "c_interp" || key == "d_interp") {
-        // Grouping and display state: no effect on the flattened triangle soup.
-    } else if (ignored_keywords_.insert(key).second) {
-        // l, p, vp, curv, surf, ... or an unknown statement: ignored, said once per keyword.
-        std::string shown = key.size() > 32 ? key.substr(0, 32) + "..." : key;
-        warn(n, "'" + shown + "' statements are not supported and are ignored");
     }
+    throw InputError(path_, "", "the OBJ file changed while it was being read");
 }
 
-// slot (a `usemtl` name) -> index into obj_.materials, or ObjFile::kNone for the default.
-std::vector<size_t> ObjParser::resolve_materials() {
+// slot (a `usemtl` name) -> index into materials_, or ObjFile::kNone for the default.
+std::vector<size_t> ObjReader::resolve_materials() {
     std::vector<size_t> local(material_names_.size(), ObjFile::kNone);
     for (size_t s = 0; s < material_names_.size(); ++s) {
         auto it = defined_.find(material_names_[s]);
@@ -263,58 +941,88 @@ std::vector<size_t> ObjParser::resolve_materials() {
     return local;
 }
 
+size_t ObjReader::line_of(std::uint64_t i, bool normal) const {
+    // The last chunk that starts at or before element i holds it.
+    auto it = std::upper_bound(chunks_.begin(), chunks_.end(), i,
+                               [normal](std::uint64_t x, const ChunkInfo& c) {
+                                   return x < (normal ? c.base_vn : c.base_v);
+                               });
+    --it;
+    return it->first_line + (normal ? normal_line_[i] : position_line_[i]);
+}
+
 // Ear clipping in object space: an affine map keeps which corners form ears, so the triangles
 // are the same wherever the mesh is placed.
-void ObjParser::triangulate(const std::vector<size_t>& slot_material) {
+template <typename F>
+void ObjReader::for_each_triangle(F&& emit, bool release) {
+    std::uint64_t face = 0;
+    size_t ref = 0, change = 0;
+    int slot = -1;
     std::vector<glm::dvec3> polygon;
-    for (const Face& f : faces_) {
-        const size_t material = f.material_slot < 0 ? ObjFile::kNone : slot_material[static_cast<size_t>(f.material_slot)];
-        polygon.clear();
-        for (size_t k = 0; k < f.count; ++k)
-            polygon.push_back(obj_.positions[static_cast<size_t>(refs_[f.first_ref + k].v)]);
-        for (const auto& tri : triangulate_polygon(polygon)) {
-            ObjFile::Tri t;
-            t.material = material;
-            t.flat = f.flat;
-            for (int c = 0; c < 3; ++c) {
-                const FaceRef& r = refs_[f.first_ref + tri[static_cast<size_t>(c)]];
-                t.v[c] = static_cast<size_t>(r.v);
-                t.vn[c] = r.vn == kNone ? ObjFile::kNone : static_cast<size_t>(r.vn);
+    ObjFile::Tri t;
+    auto corner = [&](int c, size_t k) {
+        t.v[c] = refs_[ref + 2 * k];
+        const std::uint32_t vn = refs_[ref + 2 * k + 1];
+        t.vn[c] = vn == kNoRef ? ObjFile::kNone : vn;
+    };
+    for (const Run& run : runs_) {
+        const size_t n = run.corners;
+        for (std::uint64_t j = 0; j < run.faces; ++j, ++face) {
+            while (change < changes_.size() && changes_[change].face <= face)
+                slot = changes_[change++].slot;
+            t.material = slot < 0 ? ObjFile::kNone : slot_material_[static_cast<size_t>(slot)];
+            t.flat = false;  // some corner of the face has no `vn`
+            for (size_t k = 0; k < n; ++k) t.flat |= refs_[ref + 2 * k + 1] == kNoRef;
+            if (n == 3) {
+                corner(0, 0);
+                corner(1, 1);
+                corner(2, 2);
+                emit(t);
+            } else {
+                polygon.clear();
+                for (size_t k = 0; k < n; ++k) polygon.push_back(position(refs_[ref + 2 * k]));
+                for (const auto& tri : triangulate_polygon(polygon)) {
+                    for (int c = 0; c < 3; ++c) corner(c, tri[static_cast<size_t>(c)]);
+                    emit(t);
+                }
             }
-            obj_.triangles.push_back(t);
+            ref += 2 * n;
+            if (release) refs_.release_below(ref);
         }
     }
 }
 
-ObjFile ObjParser::parse() {
-    const std::string content = text::read_file(path_, "OBJ file");
-    text::reject_binary(path_, content);
+// ---- placing a parsed file into a Scene
+// ----------------------------------------------------------
 
-    for (const text::Line& line : text::split_lines(content)) parse_line(line);
-
-    // Forward references are legal OBJ; positive indices are checked against the final counts.
-    const size_t nv = obj_.positions.size(), nvn = obj_.normals.size();
-    for (const Face& f : faces_) {
-        for (size_t k = 0; k < f.count; ++k) {
-            const FaceRef& r = refs_[f.first_ref + k];
-            if (r.v >= static_cast<long long>(nv))
-                fail(f.line, "face vertex index " + std::to_string(r.v + 1) + " is out of range (the file has " +
-                                 std::to_string(nv) + " vertices)");
-            if (r.vn >= static_cast<long long>(nvn))
-                fail(f.line, "face normal index " + std::to_string(r.vn + 1) + " is out of range (the file has " +
-                                 std::to_string(nvn) + " normals)");
-            if (r.vt >= static_cast<long long>(vt_count_))
-                fail(f.line, "face texture index " + std::to_string(r.vt + 1) + " is out of range (the file has " +
-                                 std::to_string(vt_count_) + " texture coordinates)");
-        }
+// What append reads of an ObjFile; ObjReader offers the same members.
+struct ObjFileView {
+    const ObjFile& obj;
+    const std::string& path() const { return obj.path; }
+    const std::vector<Material>& materials() const { return obj.materials; }
+    const std::vector<std::string>& warnings() const { return obj.warnings; }
+    size_t position_count() const { return obj.positions.size(); }
+    size_t normal_count() const { return obj.normals.size(); }
+    const glm::dvec3& position(size_t i) const { return obj.positions[i]; }
+    const glm::dvec3& normal(size_t i) const { return obj.normals[i]; }
+    size_t position_line(size_t i) const { return obj.position_lines[i]; }
+    size_t normal_line(size_t i) const { return obj.normal_lines[i]; }
+    size_t triangle_bound() const { return obj.triangles.size(); }
+    template <typename F>
+    void for_each_triangle(F&& emit, bool) const {
+        for (const ObjFile::Tri& t : obj.triangles) emit(t);
     }
-    if (faces_.empty()) throw InputError(path_, "", "the OBJ holds no faces (nothing to render)");
-    triangulate(resolve_materials());
-    return std::move(obj_);
+};
+
+template <typename T>
+void reserve_more(std::vector<T>& v, size_t more) {  // geometric, for scenes of many meshes
+    const size_t need = v.size() + more;
+    if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
 }
 
 // Places one parsed file into the scene. The caller rolls the scene back if this throws.
-size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+template <typename Obj>
+size_t append(Scene& scene, Obj& obj, const glm::dmat4& transform, bool release) {
     auto push_warning = [&](const std::string& w) {
         // The same OBJ may be instanced by several meshes: say each thing once.
         for (const std::string& old : scene.warnings)
@@ -322,34 +1030,38 @@ size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
         scene.warnings.push_back(w);
     };
     auto fail = [&](size_t line, const std::string& what) {
-        throw InputError(obj.path, "line " + std::to_string(line), what);
+        throw InputError(obj.path(), "line " + std::to_string(line), what);
     };
 
     const glm::dmat3 linear(transform);
     const double det = glm::determinant(linear);
     if (!std::isfinite(det) || std::abs(det) < 1e-300)
-        throw InputError(obj.path, "", "the mesh transform is singular (a zero scale?)");
+        throw InputError(obj.path(), "", "the mesh transform is singular (a zero scale?)");
     const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(linear));
     const bool mirrored = det < 0.0;  // keep the winding consistent with the transformed normals
 
     if (scene.materials.empty()) scene.materials.push_back(Material{});
     const size_t material_base = scene.materials.size();
-    scene.materials.insert(scene.materials.end(), obj.materials.begin(), obj.materials.end());
-    for (const std::string& w : obj.warnings) push_warning(w);
+    scene.materials.insert(scene.materials.end(), obj.materials().begin(), obj.materials().end());
+    for (const std::string& w : obj.warnings()) push_warning(w);
+    reserve_more(scene.triangles, obj.triangle_bound());
+    reserve_more(scene.positions, obj.position_count());
+    reserve_more(scene.normals, obj.normal_count());
 
     // World-space vertices and normals. Only what faces use is appended.
-    std::vector<std::uint32_t> v_global(obj.positions.size(), Triangle::kNoNormal);
-    std::vector<std::uint32_t> vn_global(obj.normals.size(), Triangle::kNoNormal);
-    std::vector<char> vn_zero(obj.normals.size(), 0);
+    std::vector<std::uint32_t> v_global(obj.position_count(), Triangle::kNoNormal);
+    std::vector<std::uint32_t> vn_global(obj.normal_count(), Triangle::kNoNormal);
+    std::vector<char> vn_zero(obj.normal_count(), 0);
     constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
     auto vertex = [&](size_t i) {
         std::uint32_t& g = v_global[i];
         if (g == Triangle::kNoNormal) {
-            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(obj.positions[i], 1.0));
-            if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax && std::abs(w.z) <= kFloatMax))
-                fail(obj.position_lines[i], "vertex is outside the float range once transformed");
+            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(obj.position(i), 1.0));
+            if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax &&
+                  std::abs(w.z) <= kFloatMax))
+                fail(obj.position_line(i), "vertex is outside the float range once transformed");
             if (scene.positions.size() >= Triangle::kNoNormal)
-                throw InputError(obj.path, "", "too many vertices in the scene");
+                throw InputError(obj.path(), "", "too many vertices in the scene");
             g = static_cast<std::uint32_t>(scene.positions.size());
             scene.positions.emplace_back(w);
             scene.bounds.extend(glm::vec3(w));
@@ -359,17 +1071,17 @@ size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
     bool warned_zero_normal = false;
     auto normal = [&](size_t k) {
         if (vn_global[k] == Triangle::kNoNormal && !vn_zero[k]) {
-            const glm::dvec3 w = normal_matrix * obj.normals[k];
+            const glm::dvec3 w = normal_matrix * obj.normal(k);
             const double len = glm::length(w);
             if (!(len > 1e-30) || !std::isfinite(len)) {
                 vn_zero[k] = 1;
                 if (!warned_zero_normal)
-                    push_warning(obj.path + ": line " + std::to_string(obj.normal_lines[k]) +
+                    push_warning(obj.path() + ": line " + std::to_string(obj.normal_line(k)) +
                                  ": zero-length normal: faces using it are shaded flat");
                 warned_zero_normal = true;
             } else {
                 if (scene.normals.size() >= Triangle::kNoNormal)
-                    throw InputError(obj.path, "", "too many normals in the scene");
+                    throw InputError(obj.path(), "", "too many normals in the scene");
                 vn_global[k] = static_cast<std::uint32_t>(scene.normals.size());
                 scene.normals.emplace_back(glm::vec3(w / len));
             }
@@ -378,42 +1090,42 @@ size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
     };
 
     size_t added = 0;
-    for (const ObjFile::Tri& ot : obj.triangles) {
-        Triangle t;
-        t.material = ot.material == ObjFile::kNone ? 0u : static_cast<std::uint32_t>(material_base + ot.material);
-        bool flat = ot.flat;
-        for (int c = 0; c < 3; ++c) {
-            t.vertex[c] = vertex(ot.v[c]);
-            t.normal[c] = flat ? Triangle::kNoNormal : normal(ot.vn[c]);
-            if (t.normal[c] == Triangle::kNoNormal) flat = true;
-        }
-        if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
-        if (mirrored) {
-            std::swap(t.vertex[1], t.vertex[2]);
-            std::swap(t.normal[1], t.normal[2]);
-        }
-        scene.triangles.push_back(t);
-        ++added;
-    }
-    if (added == 0) throw InputError(obj.path, "", "the OBJ holds no triangles (every face is degenerate)");
+    obj.for_each_triangle(
+        [&](const ObjFile::Tri& ot) {
+            Triangle t;
+            t.material = ot.material == ObjFile::kNone
+                             ? 0u
+                             : static_cast<std::uint32_t>(material_base + ot.material);
+            bool flat = ot.flat;
+            for (int c = 0; c < 3; ++c) {
+                t.vertex[c] = vertex(ot.v[c]);
+                t.normal[c] = flat ? Triangle::kNoNormal : normal(ot.vn[c]);
+                if (t.normal[c] == Triangle::kNoNormal) flat = true;
+            }
+            if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+            if (mirrored) {
+                std::swap(t.vertex[1], t.vertex[2]);
+                std::swap(t.normal[1], t.normal[2]);
+            }
+            scene.triangles.push_back(t);
+            ++added;
+        },
+        release);
+    if (added == 0)
+        throw InputError(obj.path(), "", "the OBJ holds no triangles (every face is degenerate)");
     ++scene.mesh_count;
     return added;
 }
 
-}  // namespace
-
-ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl) {
-    return ObjParser(obj_path, read_mtl).parse();
-}
-
-size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
-    // All or nothing: a failure leaves the scene as it was.
+// All or nothing: a failure leaves the scene as it was.
+template <typename Obj>
+size_t append_or_restore(Scene& scene, Obj& obj, const glm::dmat4& transform, bool release) {
     const size_t materials = scene.materials.size(), positions = scene.positions.size(),
                  normals = scene.normals.size(), triangles = scene.triangles.size(),
                  warnings = scene.warnings.size();
     const Bounds bounds = scene.bounds;
     try {
-        return append(scene, obj, transform);
+        return append(scene, obj, transform, release);
     } catch (...) {
         scene.materials.resize(materials);
         scene.positions.resize(positions);
@@ -425,8 +1137,44 @@ size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform)
     }
 }
 
+}  // namespace
+
+ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl) {
+    ObjReader r(obj_path, read_mtl);
+    r.read();
+    ObjFile obj;
+    obj.path = obj_path;
+    obj.positions.reserve(r.position_count());
+    obj.position_lines.reserve(r.position_count());
+    for (size_t i = 0; i < r.position_count(); ++i) {
+        obj.positions.push_back(r.position(i));
+        obj.position_lines.push_back(r.position_line(i));
+    }
+    obj.normals.reserve(r.normal_count());
+    obj.normal_lines.reserve(r.normal_count());
+    for (size_t i = 0; i < r.normal_count(); ++i) {
+        obj.normals.push_back(r.normal(i));
+        obj.normal_lines.push_back(r.normal_line(i));
+    }
+    obj.triangles.reserve(r.triangle_bound());
+    r.for_each_triangle([&](const ObjFile::Tri& t) { obj.triangles.push_back(t); }, true);
+    obj.materials = r.materials();
+    obj.warnings = r.warnings();
+    obj.dependencies = std::move(r.dependencies());
+    return obj;
+}
+
+size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+    const ObjFileView view{obj};
+    return append_or_restore(scene, view, transform, false);
+}
+
 size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4& transform) {
-    return append_obj(scene, parse_obj(obj_path), transform);
+    // parse_obj + append_obj, without the ObjFile in between: the same values in the same order
+    // (append reads both through one template), at a third of the memory.
+    ObjReader r(obj_path, {});
+    r.read();
+    return append_or_restore(scene, r, transform, true);
 }
 
 }  // namespace clshade
