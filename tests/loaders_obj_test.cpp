@@ -481,7 +481,7 @@ TEST(MtlErrors, MalformedNumbersNameTheMtlLine) {
     expect_mtl_error("newmtl a\nillum 2.5\n", "line 2", "illum");
     expect_mtl_error("newmtl a\nd nan\n", "line 2", "not finite");
     expect_mtl_error("newmtl a\nd 1.5\n", "line 2", "outside [0, 1]");
-    expect_mtl_error("newmtl\n", "line 1", "without a material name");
+    // "newmtl" with no name is Blender's unnamed material and loads (issue 10): LoaderNames.*
 }
 
 TEST(MtlErrors, NegativeColours) {
