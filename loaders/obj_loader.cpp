@@ -119,14 +119,19 @@ public:
     size_t size() const { return size_; }
     T& operator[](size_t i) { return page(i >> Shift)[i & (kPage - 1)]; }
     const T& operator[](size_t i) const { return page(i >> Shift)[i & (kPage - 1)]; }
-    void append(const T* src, size_t n) {
+    // Makes room for n elements in all (their values are set with write).
+    void grow(size_t n) {
+        while ((pages_.size() << Shift) < n) pages_.emplace_back(kPage * sizeof(T));
+        size_ = std::max(size_, n);
+    }
+    // Sets elements [at, at + n); different threads may write different ranges at once.
+    void write(size_t at, const T* src, size_t n) {
         while (n > 0) {
-            if ((size_ >> Shift) == pages_.size()) pages_.emplace_back(kPage * sizeof(T));
-            const size_t at = size_ & (kPage - 1), take = std::min(n, kPage - at);
-            std::memcpy(page(size_ >> Shift) + at, src, take * sizeof(T));
+            const size_t in = at & (kPage - 1), take = std::min(n, kPage - in);
+            std::memcpy(page(at >> Shift) + in, src, take * sizeof(T));
             src += take;
             n -= take;
-            size_ += take;
+            at += take;
         }
     }
     // Gives back the pages wholly below element i (they must not be read again).
@@ -193,6 +198,8 @@ struct Chunk {
     std::vector<Event> events;
     std::string pool;
     std::set<std::string, std::less<>> unknown;  // keywords already in events
+    // Set by the merge: where the chunk's data goes in the file's arrays.
+    std::uint64_t base_v = 0, base_vn = 0, base_refs = 0;
 
     size_t size() const { return static_cast<size_t>(end - begin); }
     void clear_results() {
@@ -224,6 +231,13 @@ struct ChunkInfo {
 };
 
 struct Bail {};  // a chunk met something its parallel parse leaves to the exact one
+
+// The 0-based index an OBJ index i (not 0) names, `count` being how many were defined before its
+// line (relative indices count back from there). The fast and the exact path both resolve so.
+inline long long resolve_index(long long i, long long count) {
+    if (i < 0) return static_cast<long long>(count) + i;
+    return i - 1;  // checked against the final count once the file is read
+}
 
 bool is_group_keyword(std::string_view k) {
     // Grouping and display state: no effect on the flattened triangle soup.
@@ -285,9 +299,11 @@ private:
         warnings_.push_back(w);
     }
 
-    void parse_window(std::vector<Chunk>& chunks, size_t count, int threads);
+    template <typename Prefetch>
+    void parse_window(std::vector<Chunk>& chunks, size_t count, int threads, Prefetch&& prefetch);
     void merge(Chunk& c);
     void commit(Chunk& c, size_t first_line);
+    void copy_window(std::vector<Chunk>& chunks, size_t count, int threads);
     void apply(Event::Kind kind, size_t line, std::uint64_t face, std::string_view text);
     void set_slot(std::uint64_t face, int slot);
     void load_mtllib(size_t line, const std::string& rest);
@@ -300,7 +316,7 @@ private:
     const MtlReader read_mtl_;
 
     // Merged so far: counts, lines, and the data in file order.
-    std::uint64_t nv_ = 0, nvn_ = 0, nvt_ = 0, faces_ = 0;
+    std::uint64_t nv_ = 0, nvn_ = 0, nvt_ = 0, faces_ = 0, refs_count_ = 0;
     size_t next_line_ = 1;        // the first line of the next chunk
     size_t newlines_ = 0;         // '\n' bytes before it (binary content is reported by those)
     std::exception_ptr pending_;  // the first error, held until no binary content follows it
@@ -432,12 +448,12 @@ bool ChunkParser::texcoord(const char* p, const char* e) {
 bool ChunkParser::reference(long long i, std::uint64_t local_count, std::uint64_t base,
                             std::int64_t& max, size_t slot, std::uint32_t& out) {
     if (i > 0) {
-        const std::uint64_t r = static_cast<std::uint64_t>(i) - 1;
+        const std::uint64_t r = static_cast<std::uint64_t>(resolve_index(i, 0));
         max = std::max(max, static_cast<std::int64_t>(r));
         out = r < kNoRef ? static_cast<std::uint32_t>(r) : kNoRef - 1;  // past kMaxCount: an error
         return true;
     }
-    const std::int64_t local = static_cast<std::int64_t>(local_count) + i;
+    const std::int64_t local = resolve_index(i, static_cast<long long>(local_count));
     if (exact_) {
         if (static_cast<std::int64_t>(base) + local < 0) return false;
         out = static_cast<std::uint32_t>(static_cast<std::int64_t>(base) + local);
@@ -463,9 +479,9 @@ bool ChunkParser::corner(const char*& p, const char* e, std::int64_t& mv, std::i
         if (*p != '/') {
             if (!text::parse_int_prefix(p, e, i) || i == 0) return false;
             if (i > 0) {
-                mvt = std::max(mvt, static_cast<std::int64_t>(i - 1));
+                mvt = std::max(mvt, static_cast<std::int64_t>(resolve_index(i, 0)));
             } else {
-                const std::int64_t local = static_cast<std::int64_t>(c_.vt_count) + i;
+                const std::int64_t local = resolve_index(i, static_cast<long long>(c_.vt_count));
                 if (exact_ && static_cast<std::int64_t>(base_vt_) + local < 0) return false;
                 min_vt = std::min(min_vt, local);
             }
@@ -573,9 +589,8 @@ long long ChunkParser::slow_index(size_t line, const std::string& tok, std::uint
             exact_->fail(line, std::string("face ") + what + " index " + tok +
                                    " is out of range (only " + std::to_string(count) +
                                    " defined before this line)");
-        return static_cast<long long>(count) + i;
     }
-    return i - 1;  // checked against the final count once the file is read
+    return resolve_index(i, static_cast<long long>(count));
 }
 
 void ChunkParser::slow_face(size_t line, const std::vector<std::string>& t) {
@@ -677,21 +692,27 @@ void ObjReader::read() {
     const size_t chunk_bytes =
         std::max<size_t>(1, env_size("CLSHADE_LOAD_CHUNK_BYTES", kChunkBytes));
     size_t window = chunk_bytes * kWindowChunks;
-    MappedBytes buffer(window);
+    // Two windows: the next one is read while this one is parsed.
+    MappedBytes buffers[2];
+    buffers[0] = MappedBytes(window);
     std::vector<Chunk> chunks(kWindowChunks);
     const std::uint64_t size = file.size();
     std::uint64_t offset = 0;
-    while (offset < size) {
-        const size_t want = static_cast<size_t>(std::min<std::uint64_t>(window, size - offset));
-        const size_t got = file.read(offset, buffer.data(), want);
-        if (got == 0) break;  // the file shrank since it was opened
+    int current = 0;
+    size_t want = static_cast<size_t>(std::min<std::uint64_t>(window, size));
+    size_t got = file.read(0, buffers[0].data(), want);
+    while (offset < size && got > 0) {  // (nothing read: the file shrank since it was opened)
         const bool last = got < want || offset + got >= size;
-        const char* lo = buffer.data();
+        const char* lo = buffers[current].data();
         const char* hi = lo + got;
         const char* usable = last ? hi : text::last_line_start(lo, hi);
-        if (usable == lo) {  // one line longer than the window: a larger one
+        if (usable == lo) {  // one line longer than the window: larger ones
             window *= 2;
-            buffer = MappedBytes(window);
+            buffers[0] = MappedBytes(window);
+            buffers[1] = MappedBytes();
+            current = 0;
+            want = static_cast<size_t>(std::min<std::uint64_t>(window, size - offset));
+            got = file.read(offset, buffers[0].data(), want);
             continue;
         }
         size_t count = 0;
@@ -706,7 +727,16 @@ void ObjReader::read() {
             c.offset = offset + static_cast<std::uint64_t>(b - lo);
             b = e;
         }
-        parse_window(chunks, count, threads);
+        const std::uint64_t next = offset + static_cast<std::uint64_t>(usable - lo);
+        const size_t next_want = static_cast<size_t>(std::min<std::uint64_t>(window, size - next));
+        size_t next_got = 0;
+        parse_window(chunks, count, threads, [&] {
+            if (next_want == 0) return;
+            MappedBytes& other = buffers[1 - current];
+            if (other.size() != window) other = MappedBytes(window);
+            next_got = file.read(next, other.data(), next_want);
+        });
+        size_t merged = 0;
         for (size_t k = 0; k < count; ++k) {
             Chunk& c = chunks[k];
             if (c.binary_at < c.size())  // before any other error, wherever that was
@@ -717,14 +747,20 @@ void ObjReader::read() {
             if (pending_) continue;
             try {
                 merge(c);
+                merged = k + 1;
             } catch (const InputError&) {
                 pending_ = std::current_exception();
             }
         }
-        offset += static_cast<std::uint64_t>(usable - lo);
+        if (!pending_) copy_window(chunks, merged, threads);
+        offset = next;
+        want = next_want;
+        got = next_got;
+        current = 1 - current;
     }
     chunks.clear();
-    buffer = MappedBytes();
+    buffers[0] = MappedBytes();
+    buffers[1] = MappedBytes();
     if (pending_) std::rethrow_exception(pending_);
 
     // Forward references are legal OBJ; positive indices are checked against the final counts.
@@ -737,10 +773,15 @@ void ObjReader::read() {
     slot_material_ = resolve_materials();
 }
 
-void ObjReader::parse_window(std::vector<Chunk>& chunks, size_t count, int threads) {
+// Scans and parses the window's chunks on all threads; the first also runs `prefetch` (reading
+// the next window) before it takes its share.
+template <typename Prefetch>
+void ObjReader::parse_window(std::vector<Chunk>& chunks, size_t count, int threads,
+                             Prefetch&& prefetch) {
     const bool parse = !pending_;  // after an error only binary content can still matter
     std::atomic<size_t> next{0};
-    parallel_run(std::min(threads, static_cast<int>(count)), [&](int) {
+    parallel_run(std::max(1, std::min(threads, static_cast<int>(count))), [&](int t) {
+        if (t == 0) prefetch();
         for (size_t k = next++; k < count; k = next++) {
             Chunk& c = chunks[k];
             c.clear_results();
@@ -757,8 +798,7 @@ void ObjReader::parse_window(std::vector<Chunk>& chunks, size_t count, int threa
 
 void ObjReader::merge(Chunk& c) {
     const size_t first_line = next_line_;
-    if (!c.bailed) {  // relative indices that reach back before the chunk: do they land in the
-                      // file?
+    if (!c.bailed) {  // relative indices that reach back before the chunk: are they in the file?
         for (const Fixup& f : c.fixups)
             if (static_cast<std::int64_t>((f.slot & 1) ? nvn_ : nv_) + f.local < 0) c.bailed = true;
         if (static_cast<std::int64_t>(nvt_) + c.min_vt_local < 0) c.bailed = true;
@@ -776,6 +816,7 @@ void ObjReader::merge(Chunk& c) {
     next_line_ += c.lines;
 }
 
+// Takes the chunk into the counts; copy_window moves its data.
 void ObjReader::commit(Chunk& c, size_t first_line) {
     if (nv_ + c.positions.size() > kMaxCount)
         fail(first_line + c.position_line[static_cast<size_t>(kMaxCount - nv_)],
@@ -784,19 +825,39 @@ void ObjReader::commit(Chunk& c, size_t first_line) {
         fail(first_line + c.normal_line[static_cast<size_t>(kMaxCount - nvn_)],
              "more than " + std::to_string(kMaxCount) + " normals (the limit of 32-bit indices)");
     chunks_.push_back({c.offset, c.size(), first_line, nv_, nvn_, c.max_v, c.max_vn, c.max_vt});
-    for (const Fixup& f : c.fixups)
-        c.refs[f.slot] = static_cast<std::uint32_t>(
-            static_cast<std::int64_t>((f.slot & 1) ? nvn_ : nv_) + f.local);
-    positions_.append(c.positions.data(), c.positions.size());
-    position_line_.append(c.position_line.data(), c.position_line.size());
-    normals_.append(c.normals.data(), c.normals.size());
-    normal_line_.append(c.normal_line.data(), c.normal_line.size());
-    refs_.append(c.refs.data(), c.refs.size());
+    c.base_v = nv_;
+    c.base_vn = nvn_;
+    c.base_refs = refs_count_;
     for (const Run& r : c.runs) add_faces(runs_, r.corners, r.faces);
     nv_ += c.positions.size();
     nvn_ += c.normals.size();
     nvt_ += c.vt_count;
     faces_ += c.faces;
+    refs_count_ += c.refs.size();
+}
+
+// The merged chunks' data into the file's arrays, each chunk on whichever thread is free.
+void ObjReader::copy_window(std::vector<Chunk>& chunks, size_t count, int threads) {
+    if (count == 0) return;
+    positions_.grow(nv_);
+    position_line_.grow(nv_);
+    normals_.grow(nvn_);
+    normal_line_.grow(nvn_);
+    refs_.grow(refs_count_);
+    std::atomic<size_t> next{0};
+    parallel_run(std::max(1, std::min(threads, static_cast<int>(count))), [&](int) {
+        for (size_t k = next++; k < count; k = next++) {
+            Chunk& c = chunks[k];
+            for (const Fixup& f : c.fixups)
+                c.refs[f.slot] = static_cast<std::uint32_t>(
+                    static_cast<std::int64_t>((f.slot & 1) ? c.base_vn : c.base_v) + f.local);
+            positions_.write(c.base_v, c.positions.data(), c.positions.size());
+            position_line_.write(c.base_v, c.position_line.data(), c.position_line.size());
+            normals_.write(c.base_vn, c.normals.data(), c.normals.size());
+            normal_line_.write(c.base_vn, c.normal_line.data(), c.normal_line.size());
+            refs_.write(c.base_refs, c.refs.data(), c.refs.size());
+        }
+    });
 }
 
 void ObjReader::set_slot(std::uint64_t face, int slot) {
