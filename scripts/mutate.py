@@ -168,8 +168,11 @@ def apply_mutant(mu, root):
 
 # --- running tests ----------------------------------------------------------------------------
 
+GTEST_ARGS = ["--gtest_fail_fast", "--gtest_brief=1"]  # + --gtest_filter from --exclude
+
 _children = set()
 _children_lock = threading.Lock()
+_stopping = threading.Event()  # set on SIGTERM / Ctrl-C: no new processes
 _print_lock = threading.Lock()
 
 
@@ -180,6 +183,8 @@ def say(text):
 
 def run_process(cmd, env, timeout, cwd=None):
     """Runs cmd in its own process group; returns (rc, output, timed_out). rc < 0: a signal."""
+    if _stopping.is_set():
+        raise KeyboardInterrupt
     proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, start_new_session=True)
     with _children_lock:
@@ -204,6 +209,7 @@ def kill_group(proc):
 
 
 def kill_all_children():
+    _stopping.set()
     with _children_lock:
         for proc in list(_children):
             kill_group(proc)
@@ -243,7 +249,7 @@ class TestRun:
 def run_test(exe, env, timeout):
     start = time.monotonic()
     # --gtest_fail_fast: the first failing test ends the executable (a mutant needs one).
-    rc, out, timed_out = run_process([exe, "--gtest_fail_fast", "--gtest_brief=1"], env, timeout)
+    rc, out, timed_out = run_process([exe] + GTEST_ARGS, env, timeout)
     return TestRun(exe, rc, out, timed_out, time.monotonic() - start)
 
 
@@ -269,8 +275,10 @@ def run_tests_parallel(exes, env, timeout, jobs):
     def one(exe):
         if failed.is_set():
             return
+        if _stopping.is_set():
+            raise KeyboardInterrupt
         start = time.monotonic()
-        proc = subprocess.Popen([exe, "--gtest_fail_fast", "--gtest_brief=1"], env=env,
+        proc = subprocess.Popen([exe] + GTEST_ARGS, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 start_new_session=True)
         with _children_lock:
@@ -351,7 +359,8 @@ def judge(mutant, runs, seconds, build_seconds=0.0):
         return Result(mutant, "SURVIVED", "every test passed", seconds, runs, build_seconds)
     first = failed[0]
     if first.stillborn:
-        return Result(mutant, "STILLBORN", "the kernels do not compile:\n" + first.tail(12),
+        log = [l for l in first.output.splitlines() if l.startswith("error:")] or [first.tail(12)]
+        return Result(mutant, "STILLBORN", "the kernels do not compile: " + "\n".join(log[:5]),
                       seconds, runs, build_seconds)
     return Result(mutant, "killed", first.reason(), seconds, runs, build_seconds)
 
@@ -492,7 +501,10 @@ def copy_source_tree(src, dst, commit=None):
                                  check=True, stdout=subprocess.PIPE).stdout
         with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
             members = [m for m in tar.getmembers() if m.isfile() or m.isdir()]
-            tar.extractall(dst, members=members)
+            try:
+                tar.extractall(dst, members=members, filter="data")
+            except TypeError:  # Python < 3.11.4: no extraction filters
+                tar.extractall(dst, members=members)
             return sum(1 for m in members if m.isfile())
     out = subprocess.run(["git", "-C", src, "ls-files", "-z", "--cached", "--others",
                           "--exclude-standard"], check=True, stdout=subprocess.PIPE).stdout
@@ -633,8 +645,13 @@ def main():
     parser.add_argument("--keep", action="store_true", help="--rebuild: keep the temporary tree")
     parser.add_argument("--commit", metavar="REV", help="--rebuild: mutate the committed tree of "
                         "REV (e.g. HEAD) instead of the working tree (others' unfinished edits)")
+    parser.add_argument("--exclude", action="append", default=[], metavar="TEST",
+                        help="leave out the GoogleTest tests matching TEST (a gtest filter "
+                        "pattern, e.g. 'MtlErrors.*'; repeatable): a known failure elsewhere")
     args = parser.parse_args()
     args.jobs = max(1, args.jobs)
+    if args.exclude:
+        GTEST_ARGS.append("--gtest_filter=-" + ":".join(args.exclude))
     default = "host.txt" if args.rebuild else "kernels.txt"
     list_path = args.list or os.path.join(SCRIPT_DIR, "mutants", default)
 

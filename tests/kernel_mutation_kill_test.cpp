@@ -138,6 +138,27 @@ TEST(KernelSpecPow, ZeroBaseGivesZeroEvenForNsZero) {
     EXPECT_NEAR(L[1].x, 1.25f, 1e-5f);
 }
 
+// brdf.h: "x ≤ 0 gives 0 ...; so does a result below 2^-64", which keeps every product with S out
+// of the subnormal range. 0.5^100 = 2^-100 and 0.5^65 = 2^-65 must be exactly 0, 0.5^63 = 2^-63
+// not (Phong, V = N: x = N·vL = cos 60° = 0.5 exactly in float).
+// Kills: pow-negligible-unmasked (and pow-negligible-threshold from below).
+TEST(KernelSpecPow, ResultsBelowTwoToTheMinus64AreZero) {
+    Scene s;
+    s.specular = SpecularModel::Phong;
+    s.lights = {directional({-0.86602540f, -0.5f, 0.0f})};
+    ASSERT_EQ(packed_to_light(s.lights[0].as<DirectionalLight>()->direction).y, 0.5);
+    GPoint p;
+    p.Ks = glm::vec3(1.0f);
+    std::vector<GPoint> pts(3, p);
+    pts[0].Ns = 100;
+    pts[1].Ns = 65;
+    pts[2].Ns = 63;
+    const auto L = testing::shade_points(pts, s);
+    EXPECT_EQ(L[0].x, 0.0f);
+    EXPECT_EQ(L[1].x, 0.0f);
+    EXPECT_NEAR(L[2].x / std::ldexp(1.0, -63), 1.0, 4e-5);
+}
+
 // --- the double-precision sign of N·vL (kernels/shade.cl, kernels/lights/*.h) ------------------
 
 // Realistic near-terminator points: N is a double unit vector split into float + residual as
