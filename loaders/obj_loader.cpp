@@ -12,31 +12,35 @@
 // libraries go through mtl_loader.cpp (which uses tinyobjloader's texture-option parser) and
 // polygons through triangulate.cpp.
 //
-// How it reads (issue 9, "loading at the speed of the disk"). The file is read in windows of
-// kWindowChunks chunks of about kChunkBytes, each split at a line boundary; the chunks of a
-// window are parsed on all cores (common/parallel.h), in place, with no allocation per line,
-// into compact per-chunk arrays. A chunk does not know how many `v`/`vn`/`vt` came before it,
-// nor its first line number: it counts its own, keeps its relative indices (`f -1 -2 -3`) to fix
-// up, and records `usemtl`/`mtllib`/unknown statements as events. The chunks are then merged in
-// file order on one thread, which replays their events and appends their data. A chunk that met
-// anything unusual (any malformed statement, a relative index reaching before the chunk) is
-// parsed again at its merge, in file order, with everything before it known, by the same code
-// with the exact checks of a one-line-at-a-time reader: so an error is always the first one in
-// the file and its message is the same as a single-threaded parse's. The rules the reader kept:
+// How it reads (issue 9, "loading at the speed of the disk"). The file is read with pread in
+// windows of kWindowChunks chunks of about kChunkBytes, each split at a line boundary (the next
+// window is read while this one is parsed); the chunks of a window are parsed on all cores
+// (common/parallel.h), in place, with no allocation per line, into compact per-chunk arrays
+// (positions and normals in double precision, 32-bit indices). A chunk does not know how many
+// `v`/`vn`/`vt` came before it, nor its first line number: it counts its own, keeps its relative
+// indices (`f -1 -2 -3`) to fix up, and records `usemtl`/`mtllib`/unknown statements as events.
+// The chunks are then merged in file order on one thread, which replays their events and counts
+// their data (copied into the file's arrays on all cores). A chunk that met anything unusual
+// (any malformed statement, a relative index reaching before the chunk) is parsed again at its
+// merge, in file order, with everything before it known, by the same code with the exact checks
+// of a one-line-at-a-time reader: so an error is always the first one in the file and its
+// message is the same as a single-threaded parse's. The rules the reader kept:
 //   1. binary content anywhere in the file wins over every other error (it is checked first);
 //   2. then the first malformed line, or MTL library error, in file order;
 //   3. then, once the whole file is read, the first face naming a `v`/`vn`/`vt` past the end
 //      (forward references are legal OBJ): that chunk is read again from the file to name it;
-//   4. then "no faces".
+//   4. then "no faces"; then (load_obj_into, append_obj) what placing the mesh finds.
 // The chunk size is fixed (not a function of the thread count), so the chunks, and everything
 // computed from them, are the same on any machine; the merge makes the result independent of
-// the chunking anyway (tests/loaders_obj_chunked_test.cpp parses with tiny chunks and compares).
-// CLSHADE_LOAD_THREADS (default: every core) and CLSHADE_LOAD_CHUNK_BYTES override both.
+// the chunking anyway (tests/loaders_obj_chunked_test.cpp parses with tiny chunks and compares
+// with the reader this one replaced). CLSHADE_LOAD_THREADS (default: every core) and
+// CLSHADE_LOAD_CHUNK_BYTES override both.
 //
-// Memory: the file is never whole in memory; positions and normals stay in double precision
-// (append_obj rounds them after transforming), indices are 32-bit, and load_obj_into feeds the
-// compact arrays straight into the Scene (releasing them as it goes) instead of building the
-// ObjFile of parse_obj, whose size_t triangles alone take 64 bytes each.
+// load_obj_into does not build the ObjFile of parse_obj (whose size_t triangles alone take 64
+// bytes each): one window's faces go into the Scene (Appender, the same code append_obj runs)
+// while the next window is parsed, as long as every vertex they name has been read; from the
+// first chunk with a forward reference on, faces are kept and placed at the end. Either way the
+// same values in the same order, and the file is never whole in memory.
 #include "loaders/obj_loader.h"
 
 #include <sys/mman.h>
@@ -69,7 +73,7 @@ namespace fs = std::filesystem;
 
 constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;     // no `vn` at a corner
 constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;  // `v`s and `vn`s a file may have (32-bit refs)
-constexpr size_t kChunkBytes = size_t(1) << 20;   // parse work items
+constexpr size_t kChunkBytes = size_t(1) << 16;   // parse work items (64 KB)
 constexpr size_t kWindowChunks = 16;              // chunks read and parsed together
 
 size_t env_size(const char* name, size_t fallback) {
@@ -80,7 +84,7 @@ size_t env_size(const char* name, size_t fallback) {
     return (end && *end == '\0') ? static_cast<size_t>(v) : fallback;
 }
 
-// ---- storage -----------------------------------------------------------------------------------
+// ---- storage ------------------------------------------------------------------------------------
 
 // Memory straight from the kernel, so that what is released is given back (RSS falls) at once.
 class MappedBytes {
@@ -198,8 +202,10 @@ struct Chunk {
     std::vector<Event> events;
     std::string pool;
     std::set<std::string, std::less<>> unknown;  // keywords already in events
-    // Set by the merge: where the chunk's data goes in the file's arrays.
+    // Set by the merge: where the chunk's data goes in the file's arrays; whether its faces go
+    // straight to the scene (then they are not kept).
     std::uint64_t base_v = 0, base_vn = 0, base_refs = 0;
+    bool streamed = false;
 
     size_t size() const { return static_cast<size_t>(end - begin); }
     void clear_results() {
@@ -246,8 +252,160 @@ bool is_group_keyword(std::string_view k) {
            k == "d_interp";
 }
 
-// ---- the reader
-// ----------------------------------------------------------------------------------
+// ---- placing a parsed file into a Scene ---------------------------------------------------------
+
+template <typename T>
+void reserve_more(std::vector<T>& v, size_t more) {  // geometric, for scenes of many meshes
+    const size_t need = v.size() + more;
+    if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
+}
+
+// Places the triangles of one parsed file into a scene, one at a time, in file order: world-space
+// positions (transformed), normals (inverse transpose, normalised), only the vertices faces use,
+// in first-use order. append_obj feeds it an ObjFile; load_obj_into feeds it while the file is
+// still being read. Either way the same arithmetic in the same order. The caller restores the
+// scene if anything throws (all or nothing).
+class Appender {
+public:
+    static bool singular(const glm::dmat4& transform) {
+        const double det = glm::determinant(glm::dmat3(transform));
+        return !std::isfinite(det) || std::abs(det) < 1e-300;
+    }
+
+    Appender(Scene& scene, const std::string& path, const glm::dmat4& transform)
+        : scene_(scene), path_(path), transform_(transform) {
+        const glm::dmat3 linear(transform);
+        const double det = glm::determinant(linear);
+        if (singular(transform))
+            throw InputError(path, "", "the mesh transform is singular (a zero scale?)");
+        const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(linear));
+        normal_matrix_ = normal_matrix;
+        mirrored_ = det < 0.0;  // keep the winding consistent with the transformed normals
+        if (scene.materials.empty()) scene.materials.push_back(Material{});
+        material_base_ = scene.materials.size();
+        first_triangle_ = scene.triangles.size();
+    }
+
+    void reserve(size_t triangles, size_t positions, size_t normals) {
+        reserve_more(scene_.triangles, triangles);
+        reserve_more(scene_.positions, positions);
+        reserve_more(scene_.normals, normals);
+    }
+    // The file's `v` and `vn` counts so far (the maps of the ones already placed grow with them).
+    void track(size_t positions, size_t normals) {
+        if (v_global_.size() < positions) v_global_.resize(positions, Triangle::kNoNormal);
+        if (vn_global_.size() < normals) {
+            vn_global_.resize(normals, Triangle::kNoNormal);
+            vn_zero_.resize(normals, 0);
+        }
+    }
+
+    // One triangle; ot.material indexes the file's materials (or, for load_obj_into, is a
+    // `usemtl` slot that finish maps).
+    template <typename Obj>
+    void triangle(const Obj& obj, const ObjFile::Tri& ot) {
+        Triangle t;
+        t.material = ot.material == ObjFile::kNone
+                         ? 0u
+                         : static_cast<std::uint32_t>(material_base_ + ot.material);
+        bool flat = ot.flat;
+        for (int c = 0; c < 3; ++c) {
+            t.vertex[c] = vertex(obj, ot.v[c]);
+            t.normal[c] = flat ? Triangle::kNoNormal : normal(obj, ot.vn[c]);
+            if (t.normal[c] == Triangle::kNoNormal) flat = true;
+        }
+        if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+        if (mirrored_) {
+            std::swap(t.vertex[1], t.vertex[2]);
+            std::swap(t.normal[1], t.normal[2]);
+        }
+        scene_.triangles.push_back(t);
+        ++added_;
+    }
+
+    // The file's materials and warnings (after the scene's own, then the zero-length normal's);
+    // `slot_material` maps the slots triangle() was given. Returns the triangles added.
+    size_t finish(const std::vector<Material>& materials, const std::vector<std::string>& warnings,
+                  const std::vector<size_t>* slot_material) {
+        scene_.materials.insert(scene_.materials.end(), materials.begin(), materials.end());
+        for (const std::string& w : warnings) push_warning(w);
+        if (!zero_normal_warning_.empty()) push_warning(zero_normal_warning_);
+        if (slot_material && !slot_material->empty()) {
+            for (size_t i = first_triangle_; i < scene_.triangles.size(); ++i) {
+                std::uint32_t& m = scene_.triangles[i].material;
+                if (m == 0) continue;
+                const size_t local = (*slot_material)[m - material_base_];
+                m = local == ObjFile::kNone ? 0u
+                                            : static_cast<std::uint32_t>(material_base_ + local);
+            }
+        }
+        if (added_ == 0)
+            throw InputError(path_, "", "the OBJ holds no triangles (every face is degenerate)");
+        ++scene_.mesh_count;
+        return added_;
+    }
+
+private:
+    void push_warning(const std::string& w) {
+        // The same OBJ may be instanced by several meshes: say each thing once.
+        for (const std::string& old : scene_.warnings)
+            if (old == w) return;
+        scene_.warnings.push_back(w);
+    }
+    [[noreturn]] void fail(size_t line, const std::string& what) const {
+        throw InputError(path_, "line " + std::to_string(line), what);
+    }
+
+    template <typename Obj>
+    std::uint32_t vertex(const Obj& obj, size_t i) {
+        constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
+        std::uint32_t& g = v_global_[i];
+        if (g == Triangle::kNoNormal) {
+            const glm::dvec3 w = glm::dvec3(transform_ * glm::dvec4(obj.position(i), 1.0));
+            if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax &&
+                  std::abs(w.z) <= kFloatMax))
+                fail(obj.position_line(i), "vertex is outside the float range once transformed");
+            if (scene_.positions.size() >= Triangle::kNoNormal)
+                throw InputError(path_, "", "too many vertices in the scene");
+            g = static_cast<std::uint32_t>(scene_.positions.size());
+            scene_.positions.emplace_back(w);
+            scene_.bounds.extend(glm::vec3(w));
+        }
+        return g;
+    }
+
+    template <typename Obj>
+    std::uint32_t normal(const Obj& obj, size_t k) {
+        if (vn_global_[k] == Triangle::kNoNormal && !vn_zero_[k]) {
+            const glm::dvec3 w = normal_matrix_ * obj.normal(k);
+            const double len = glm::length(w);
+            if (!(len > 1e-30) || !std::isfinite(len)) {
+                vn_zero_[k] = 1;
+                if (zero_normal_warning_.empty())
+                    zero_normal_warning_ = path_ + ": line " + std::to_string(obj.normal_line(k)) +
+                                           ": zero-length normal: faces using it are shaded flat";
+            } else {
+                if (scene_.normals.size() >= Triangle::kNoNormal)
+                    throw InputError(path_, "", "too many normals in the scene");
+                vn_global_[k] = static_cast<std::uint32_t>(scene_.normals.size());
+                scene_.normals.emplace_back(glm::vec3(w / len));
+            }
+        }
+        return vn_global_[k];
+    }
+
+    Scene& scene_;
+    std::string path_;
+    glm::dmat4 transform_;
+    glm::dmat3 normal_matrix_;
+    bool mirrored_ = false;
+    size_t material_base_ = 0, first_triangle_ = 0, added_ = 0;
+    std::vector<std::uint32_t> v_global_, vn_global_;  // file index -> scene index
+    std::vector<char> vn_zero_;
+    std::string zero_normal_warning_;  // said once, after the file's own warnings
+};
+
+// ---- the reader ---------------------------------------------------------------------------------
 
 // One OBJ file, read and checked, in the compact form both parse_obj and load_obj_into start from.
 class ObjReader {
@@ -255,7 +413,10 @@ public:
     ObjReader(const std::string& path, const MtlReader& read_mtl)
         : path_(path), folder_(fs::path(path).parent_path()), read_mtl_(read_mtl) {}
 
-    void read();  // the whole file; throws InputError by the rules at the top of this file
+    // The whole file; throws InputError by the rules at the top of this file. With `stream`,
+    // each window's faces go into it as soon as everything they name is known (the first chunk
+    // with a forward reference ends that: its faces and all later ones wait for the end).
+    void read(Appender* stream = nullptr);
 
     const std::string& path() const { return path_; }
     const std::vector<Material>& materials() const { return materials_; }
@@ -278,10 +439,11 @@ public:
         for (const Run& r : runs_) n += static_cast<size_t>(r.faces) * (r.corners - 2);
         return n;
     }
-    // Every triangle in file order, as ObjFile::Tri; with `release`, the face data is given back
-    // as it is read (a second walk is then impossible).
+    // Every triangle not streamed yet, in file order, as ObjFile::Tri (material: the file's, or
+    // with !resolved the `usemtl` slot); the face data is given back as it is read.
     template <typename F>
-    void for_each_triangle(F&& emit, bool release);
+    void for_each_triangle(F&& emit, bool resolved);
+    const std::vector<size_t>& slot_material() const { return slot_material_; }
 
 private:
     friend class ChunkParser;
@@ -304,6 +466,9 @@ private:
     void merge(Chunk& c);
     void commit(Chunk& c, size_t first_line);
     void copy_window(std::vector<Chunk>& chunks, size_t count, int threads);
+    void stream_window(std::vector<Chunk>& chunks, size_t count);
+    template <typename Ref, typename F>
+    void face(size_t n, Ref&& ref, bool resolved, F&& emit);
     void apply(Event::Kind kind, size_t line, std::uint64_t face, std::string_view text);
     void set_slot(std::uint64_t face, int slot);
     void load_mtllib(size_t line, const std::string& rest);
@@ -331,6 +496,17 @@ private:
     };
     std::vector<SlotChange> changes_;
     std::vector<size_t> slot_material_;
+
+    // Walking the faces (streamed, then the rest): the next face and its `usemtl` slot.
+    std::uint64_t walk_face_ = 0;
+    size_t walk_change_ = 0;
+    int walk_slot_ = -1;
+    std::vector<glm::dvec3> polygon_;
+    Appender* stream_ = nullptr;
+    std::uint64_t file_size_ = 0;
+    bool reserved_ = false;            // room made in the scene
+    bool streaming_ = false;           // chunks still go to stream_ (no forward reference yet)
+    std::exception_ptr append_error_;  // stream_'s first error: thrown after the file's own
 
     // Materials: names met in `usemtl` (slots), and the ones this OBJ's MTLs define.
     std::vector<std::string> material_names_;
@@ -686,7 +862,9 @@ void ChunkParser::slow_line(const std::string& text, std::uint32_t number) {
     // (Every other statement is the fast path's: it never finds one unusual.)
 }
 
-void ObjReader::read() {
+void ObjReader::read(Appender* stream) {
+    stream_ = stream;
+    streaming_ = stream != nullptr;
     text::FileReader file(path_, "OBJ file");
     const int threads = resolve_threads(static_cast<int>(env_size("CLSHADE_LOAD_THREADS", 0)));
     const size_t chunk_bytes =
@@ -695,8 +873,14 @@ void ObjReader::read() {
     // Two windows: the next one is read while this one is parsed.
     MappedBytes buffers[2];
     buffers[0] = MappedBytes(window);
-    std::vector<Chunk> chunks(kWindowChunks);
+    // Two sets of chunks: one window's faces go to stream_ while the next window is parsed.
+    std::vector<Chunk> sets[2] = {std::vector<Chunk>(kWindowChunks),
+                                  std::vector<Chunk>(kWindowChunks)};
+    std::vector<Chunk>* walk = nullptr;  // the last merged window's, not streamed yet
+    size_t walk_count = 0;
+    int set = 0;
     const std::uint64_t size = file.size();
+    file_size_ = size;
     std::uint64_t offset = 0;
     int current = 0;
     size_t want = static_cast<size_t>(std::min<std::uint64_t>(window, size));
@@ -715,6 +899,7 @@ void ObjReader::read() {
             got = file.read(offset, buffers[0].data(), want);
             continue;
         }
+        std::vector<Chunk>& chunks = sets[set];
         size_t count = 0;
         for (const char* b = lo; b < usable; ++count) {
             const char* e =
@@ -731,6 +916,7 @@ void ObjReader::read() {
         const size_t next_want = static_cast<size_t>(std::min<std::uint64_t>(window, size - next));
         size_t next_got = 0;
         parse_window(chunks, count, threads, [&] {
+            if (walk) stream_window(*walk, walk_count);
             if (next_want == 0) return;
             MappedBytes& other = buffers[1 - current];
             if (other.size() != window) other = MappedBytes(window);
@@ -753,12 +939,16 @@ void ObjReader::read() {
             }
         }
         if (!pending_) copy_window(chunks, merged, threads);
+        walk = pending_ ? nullptr : &chunks;
+        walk_count = merged;
+        set = 1 - set;
         offset = next;
         want = next_want;
         got = next_got;
         current = 1 - current;
     }
-    chunks.clear();
+    if (walk && !pending_) stream_window(*walk, walk_count);
+    for (std::vector<Chunk>& chunks : sets) chunks.clear();
     buffers[0] = MappedBytes();
     buffers[1] = MappedBytes();
     if (pending_) std::rethrow_exception(pending_);
@@ -771,6 +961,7 @@ void ObjReader::read() {
             name_forward_reference(file, c);
     if (faces_ == 0) throw InputError(path_, "", "the OBJ holds no faces (nothing to render)");
     slot_material_ = resolve_materials();
+    if (append_error_) std::rethrow_exception(append_error_);  // placing comes after reading
 }
 
 // Scans and parses the window's chunks on all threads; the first also runs `prefetch` (reading
@@ -827,13 +1018,19 @@ void ObjReader::commit(Chunk& c, size_t first_line) {
     chunks_.push_back({c.offset, c.size(), first_line, nv_, nvn_, c.max_v, c.max_vn, c.max_vt});
     c.base_v = nv_;
     c.base_vn = nvn_;
-    c.base_refs = refs_count_;
-    for (const Run& r : c.runs) add_faces(runs_, r.corners, r.faces);
     nv_ += c.positions.size();
     nvn_ += c.normals.size();
     nvt_ += c.vt_count;
     faces_ += c.faces;
-    refs_count_ += c.refs.size();
+    // Its faces go straight to the scene if all they name is known once it is merged.
+    c.streamed = streaming_ && c.max_v < static_cast<std::int64_t>(nv_) &&
+                 c.max_vn < static_cast<std::int64_t>(nvn_);
+    streaming_ = c.streamed;
+    if (!c.streamed) {
+        c.base_refs = refs_count_;
+        refs_count_ += c.refs.size();
+        for (const Run& r : c.runs) add_faces(runs_, r.corners, r.faces);
+    }
 }
 
 // The merged chunks' data into the file's arrays, each chunk on whichever thread is free.
@@ -844,6 +1041,9 @@ void ObjReader::copy_window(std::vector<Chunk>& chunks, size_t count, int thread
     normals_.grow(nvn_);
     normal_line_.grow(nvn_);
     refs_.grow(refs_count_);
+    size_t bytes = 0;
+    for (size_t k = 0; k < count; ++k) bytes += chunks[k].size();
+    if (bytes < kChunkBytes) threads = 1;  // not worth a thread
     std::atomic<size_t> next{0};
     parallel_run(std::max(1, std::min(threads, static_cast<int>(count))), [&](int) {
         for (size_t k = next++; k < count; k = next++) {
@@ -855,9 +1055,50 @@ void ObjReader::copy_window(std::vector<Chunk>& chunks, size_t count, int thread
             position_line_.write(c.base_v, c.position_line.data(), c.position_line.size());
             normals_.write(c.base_vn, c.normals.data(), c.normals.size());
             normal_line_.write(c.base_vn, c.normal_line.data(), c.normal_line.size());
-            refs_.write(c.base_refs, c.refs.data(), c.refs.size());
+            if (!c.streamed) refs_.write(c.base_refs, c.refs.data(), c.refs.size());
         }
     });
+}
+
+// The window's streamed chunks into stream_ (on one thread, while the next window is parsed).
+void ObjReader::stream_window(std::vector<Chunk>& chunks, size_t count) {
+    if (!stream_ || append_error_) return;
+    if (!reserved_) {
+        // Room in the scene for what the rest of the file holds at the densest chunk's rate of
+        // triangles per byte (too much costs nothing until it is written).
+        double rate = 0.0, triangles = 0.0;
+        std::uint64_t end = 0;
+        for (size_t k = 0; k < count && chunks[k].streamed; ++k) {
+            double t = 0.0;
+            for (const Run& r : chunks[k].runs) t += double(r.faces) * (r.corners - 2.0);
+            triangles += t;
+            rate = std::max(rate, t / double(std::max<size_t>(chunks[k].size(), 1)));
+            end = chunks[k].offset + chunks[k].size();
+        }
+        if (triangles > 0) {
+            stream_->reserve(static_cast<size_t>(triangles + rate * double(file_size_ - end)) + 64,
+                             nv_, nvn_);
+            reserved_ = true;
+        }
+    }
+    try {
+        stream_->track(nv_, nvn_);
+        auto place = [&](const ObjFile::Tri& t) { stream_->triangle(*this, t); };
+        for (size_t k = 0; k < count && chunks[k].streamed; ++k) {
+            const Chunk& c = chunks[k];
+            size_t ref = 0;
+            for (const Run& r : c.runs) {
+                for (std::uint64_t j = 0; j < r.faces; ++j) {
+                    face(
+                        r.corners, [&](size_t i) { return c.refs[ref + i]; }, false, place);
+                    ref += 2 * size_t(r.corners);
+                }
+            }
+        }
+    } catch (const InputError&) {
+        append_error_ = std::current_exception();
+        streaming_ = false;
+    }
 }
 
 void ObjReader::set_slot(std::uint64_t face, int slot) {
@@ -1012,191 +1253,84 @@ size_t ObjReader::line_of(std::uint64_t i, bool normal) const {
     return it->first_line + (normal ? normal_line_[i] : position_line_[i]);
 }
 
+// One face (n corners, ref(2k) its k-th `v`, ref(2k + 1) its `vn` or kNoRef) as triangles.
 // Ear clipping in object space: an affine map keeps which corners form ears, so the triangles
 // are the same wherever the mesh is placed.
-template <typename F>
-void ObjReader::for_each_triangle(F&& emit, bool release) {
-    std::uint64_t face = 0;
-    size_t ref = 0, change = 0;
-    int slot = -1;
-    std::vector<glm::dvec3> polygon;
+template <typename Ref, typename F>
+void ObjReader::face(size_t n, Ref&& ref, bool resolved, F&& emit) {
+    while (walk_change_ < changes_.size() && changes_[walk_change_].face <= walk_face_)
+        walk_slot_ = changes_[walk_change_++].slot;
     ObjFile::Tri t;
+    const size_t slot = static_cast<size_t>(walk_slot_);
+    t.material = walk_slot_ < 0 ? ObjFile::kNone : resolved ? slot_material_[slot] : slot;
+    t.flat = false;  // some corner of the face has no `vn`
+    for (size_t k = 0; k < n; ++k) t.flat |= ref(2 * k + 1) == kNoRef;
     auto corner = [&](int c, size_t k) {
-        t.v[c] = refs_[ref + 2 * k];
-        const std::uint32_t vn = refs_[ref + 2 * k + 1];
+        t.v[c] = ref(2 * k);
+        const std::uint32_t vn = ref(2 * k + 1);
         t.vn[c] = vn == kNoRef ? ObjFile::kNone : vn;
     };
+    if (n == 3) {
+        corner(0, 0);
+        corner(1, 1);
+        corner(2, 2);
+        emit(t);
+    } else {
+        polygon_.clear();
+        for (size_t k = 0; k < n; ++k) polygon_.push_back(position(ref(2 * k)));
+        for (const auto& tri : triangulate_polygon(polygon_)) {
+            for (int c = 0; c < 3; ++c) corner(c, tri[static_cast<size_t>(c)]);
+            emit(t);
+        }
+    }
+    ++walk_face_;
+}
+
+template <typename F>
+void ObjReader::for_each_triangle(F&& emit, bool resolved) {
+    size_t ref = 0;
     for (const Run& run : runs_) {
-        const size_t n = run.corners;
-        for (std::uint64_t j = 0; j < run.faces; ++j, ++face) {
-            while (change < changes_.size() && changes_[change].face <= face)
-                slot = changes_[change++].slot;
-            t.material = slot < 0 ? ObjFile::kNone : slot_material_[static_cast<size_t>(slot)];
-            t.flat = false;  // some corner of the face has no `vn`
-            for (size_t k = 0; k < n; ++k) t.flat |= refs_[ref + 2 * k + 1] == kNoRef;
-            if (n == 3) {
-                corner(0, 0);
-                corner(1, 1);
-                corner(2, 2);
-                emit(t);
-            } else {
-                polygon.clear();
-                for (size_t k = 0; k < n; ++k) polygon.push_back(position(refs_[ref + 2 * k]));
-                for (const auto& tri : triangulate_polygon(polygon)) {
-                    for (int c = 0; c < 3; ++c) corner(c, tri[static_cast<size_t>(c)]);
-                    emit(t);
-                }
-            }
-            ref += 2 * n;
-            if (release) refs_.release_below(ref);
+        for (std::uint64_t j = 0; j < run.faces; ++j) {
+            face(
+                run.corners, [&](size_t i) { return refs_[ref + i]; }, resolved, emit);
+            ref += 2 * size_t(run.corners);
+            refs_.release_below(ref);
         }
     }
 }
 
-// ---- placing a parsed file into a Scene
-// ----------------------------------------------------------
-
-// What append reads of an ObjFile; ObjReader offers the same members.
+// What Appender reads of an ObjFile (ObjReader has the same members).
 struct ObjFileView {
     const ObjFile& obj;
-    const std::string& path() const { return obj.path; }
-    const std::vector<Material>& materials() const { return obj.materials; }
-    const std::vector<std::string>& warnings() const { return obj.warnings; }
-    size_t position_count() const { return obj.positions.size(); }
-    size_t normal_count() const { return obj.normals.size(); }
     const glm::dvec3& position(size_t i) const { return obj.positions[i]; }
     const glm::dvec3& normal(size_t i) const { return obj.normals[i]; }
     size_t position_line(size_t i) const { return obj.position_lines[i]; }
     size_t normal_line(size_t i) const { return obj.normal_lines[i]; }
-    size_t triangle_bound() const { return obj.triangles.size(); }
-    template <typename F>
-    void for_each_triangle(F&& emit, bool) const {
-        for (const ObjFile::Tri& t : obj.triangles) emit(t);
-    }
 };
 
-template <typename T>
-void reserve_more(std::vector<T>& v, size_t more) {  // geometric, for scenes of many meshes
-    const size_t need = v.size() + more;
-    if (need > v.capacity()) v.reserve(std::max(need, 2 * v.capacity()));
-}
-
-// Places one parsed file into the scene. The caller rolls the scene back if this throws.
-template <typename Obj>
-size_t append(Scene& scene, Obj& obj, const glm::dmat4& transform, bool release) {
-    auto push_warning = [&](const std::string& w) {
-        // The same OBJ may be instanced by several meshes: say each thing once.
-        for (const std::string& old : scene.warnings)
-            if (old == w) return;
-        scene.warnings.push_back(w);
-    };
-    auto fail = [&](size_t line, const std::string& what) {
-        throw InputError(obj.path(), "line " + std::to_string(line), what);
-    };
-
-    const glm::dmat3 linear(transform);
-    const double det = glm::determinant(linear);
-    if (!std::isfinite(det) || std::abs(det) < 1e-300)
-        throw InputError(obj.path(), "", "the mesh transform is singular (a zero scale?)");
-    const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(linear));
-    const bool mirrored = det < 0.0;  // keep the winding consistent with the transformed normals
-
-    if (scene.materials.empty()) scene.materials.push_back(Material{});
-    const size_t material_base = scene.materials.size();
-    scene.materials.insert(scene.materials.end(), obj.materials().begin(), obj.materials().end());
-    for (const std::string& w : obj.warnings()) push_warning(w);
-    reserve_more(scene.triangles, obj.triangle_bound());
-    reserve_more(scene.positions, obj.position_count());
-    reserve_more(scene.normals, obj.normal_count());
-
-    // World-space vertices and normals. Only what faces use is appended.
-    std::vector<std::uint32_t> v_global(obj.position_count(), Triangle::kNoNormal);
-    std::vector<std::uint32_t> vn_global(obj.normal_count(), Triangle::kNoNormal);
-    std::vector<char> vn_zero(obj.normal_count(), 0);
-    constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
-    auto vertex = [&](size_t i) {
-        std::uint32_t& g = v_global[i];
-        if (g == Triangle::kNoNormal) {
-            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(obj.position(i), 1.0));
-            if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax &&
-                  std::abs(w.z) <= kFloatMax))
-                fail(obj.position_line(i), "vertex is outside the float range once transformed");
-            if (scene.positions.size() >= Triangle::kNoNormal)
-                throw InputError(obj.path(), "", "too many vertices in the scene");
-            g = static_cast<std::uint32_t>(scene.positions.size());
-            scene.positions.emplace_back(w);
-            scene.bounds.extend(glm::vec3(w));
-        }
-        return g;
-    };
-    bool warned_zero_normal = false;
-    auto normal = [&](size_t k) {
-        if (vn_global[k] == Triangle::kNoNormal && !vn_zero[k]) {
-            const glm::dvec3 w = normal_matrix * obj.normal(k);
-            const double len = glm::length(w);
-            if (!(len > 1e-30) || !std::isfinite(len)) {
-                vn_zero[k] = 1;
-                if (!warned_zero_normal)
-                    push_warning(obj.path() + ": line " + std::to_string(obj.normal_line(k)) +
-                                 ": zero-length normal: faces using it are shaded flat");
-                warned_zero_normal = true;
-            } else {
-                if (scene.normals.size() >= Triangle::kNoNormal)
-                    throw InputError(obj.path(), "", "too many normals in the scene");
-                vn_global[k] = static_cast<std::uint32_t>(scene.normals.size());
-                scene.normals.emplace_back(glm::vec3(w / len));
-            }
-        }
-        return vn_global[k];
-    };
-
-    size_t added = 0;
-    obj.for_each_triangle(
-        [&](const ObjFile::Tri& ot) {
-            Triangle t;
-            t.material = ot.material == ObjFile::kNone
-                             ? 0u
-                             : static_cast<std::uint32_t>(material_base + ot.material);
-            bool flat = ot.flat;
-            for (int c = 0; c < 3; ++c) {
-                t.vertex[c] = vertex(ot.v[c]);
-                t.normal[c] = flat ? Triangle::kNoNormal : normal(ot.vn[c]);
-                if (t.normal[c] == Triangle::kNoNormal) flat = true;
-            }
-            if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
-            if (mirrored) {
-                std::swap(t.vertex[1], t.vertex[2]);
-                std::swap(t.normal[1], t.normal[2]);
-            }
-            scene.triangles.push_back(t);
-            ++added;
-        },
-        release);
-    if (added == 0)
-        throw InputError(obj.path(), "", "the OBJ holds no triangles (every face is degenerate)");
-    ++scene.mesh_count;
-    return added;
-}
-
-// All or nothing: a failure leaves the scene as it was.
-template <typename Obj>
-size_t append_or_restore(Scene& scene, Obj& obj, const glm::dmat4& transform, bool release) {
-    const size_t materials = scene.materials.size(), positions = scene.positions.size(),
-                 normals = scene.normals.size(), triangles = scene.triangles.size(),
-                 warnings = scene.warnings.size();
-    const Bounds bounds = scene.bounds;
-    try {
-        return append(scene, obj, transform, release);
-    } catch (...) {
+// The scene's sizes before an append, to put it back as it was when the append fails.
+struct SceneMark {
+    explicit SceneMark(const Scene& scene)
+        : materials(scene.materials.size()),
+          positions(scene.positions.size()),
+          normals(scene.normals.size()),
+          triangles(scene.triangles.size()),
+          warnings(scene.warnings.size()),
+          mesh_count(scene.mesh_count),
+          bounds(scene.bounds) {}
+    void restore(Scene& scene) const {
         scene.materials.resize(materials);
         scene.positions.resize(positions);
         scene.normals.resize(normals);
         scene.triangles.resize(triangles);
         scene.warnings.resize(warnings);
+        scene.mesh_count = mesh_count;
         scene.bounds = bounds;
-        throw;
     }
-}
+    size_t materials, positions, normals, triangles, warnings;
+    int mesh_count;
+    Bounds bounds;
+};
 
 }  // namespace
 
@@ -1226,16 +1360,41 @@ ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl) {
 }
 
 size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
-    const ObjFileView view{obj};
-    return append_or_restore(scene, view, transform, false);
+    const SceneMark mark(scene);  // all or nothing
+    try {
+        Appender app(scene, obj.path, transform);
+        app.reserve(obj.triangles.size(), obj.positions.size(), obj.normals.size());
+        app.track(obj.positions.size(), obj.normals.size());
+        const ObjFileView view{obj};
+        for (const ObjFile::Tri& t : obj.triangles) app.triangle(view, t);
+        return app.finish(obj.materials, obj.warnings, nullptr);
+    } catch (...) {
+        mark.restore(scene);
+        throw;
+    }
 }
 
 size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4& transform) {
-    // parse_obj + append_obj, without the ObjFile in between: the same values in the same order
-    // (append reads both through one template), at a third of the memory.
-    ObjReader r(obj_path, {});
-    r.read();
-    return append_or_restore(scene, r, transform, true);
+    // parse_obj + append_obj without the ObjFile in between: the faces go into the scene while
+    // the file is read (the same Appender, the same values in the same order), and the ones that
+    // could not (after a forward reference) at the end. A third of the memory, and the placing
+    // overlaps the parsing.
+    const SceneMark mark(scene);  // all or nothing
+    try {
+        ObjReader r(obj_path, {});
+        std::unique_ptr<Appender> app;
+        if (!Appender::singular(transform))
+            app = std::make_unique<Appender>(scene, obj_path, transform);
+        r.read(app.get());
+        if (!app) app = std::make_unique<Appender>(scene, obj_path, transform);  // throws: singular
+        app->reserve(r.triangle_bound(), 0, 0);
+        app->track(r.position_count(), r.normal_count());
+        r.for_each_triangle([&](const ObjFile::Tri& t) { app->triangle(r, t); }, false);
+        return app->finish(r.materials(), r.warnings(), &r.slot_material());
+    } catch (...) {
+        mark.restore(scene);
+        throw;
+    }
 }
 
 }  // namespace clshade

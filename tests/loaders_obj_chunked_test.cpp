@@ -2,8 +2,9 @@
 // one-line-at-a-time reader it replaced, kept below verbatim as `legacy` (with reject_binary, which
 // text_lines.cpp now builds on its chunk scanner): every generated file, valid or mutated, must
 // give the same ObjFile bit for bit, or the same error message, whatever the chunk size and the
-// thread count (CLSHADE_LOAD_CHUNK_BYTES, CLSHADE_LOAD_THREADS); load_obj_into must give the
-// same Scene as append_obj(parse_obj(...)).
+// thread count (CLSHADE_LOAD_CHUNK_BYTES, CLSHADE_LOAD_THREADS); load_obj_into (which places
+// faces while it reads) and append_obj(parse_obj(...)) must give the Scene the legacy
+// append_obj(parse_obj(...)) gives, or its error.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -31,7 +32,7 @@
 namespace clshade {
 namespace legacy {
 
-// ---- the reader before issue 9 (loaders/obj_loader.cpp at 0443d1d), parse_obj only -------------
+// ---- the reader before issue 9 (loaders/obj_loader.cpp at 0443d1d): parse_obj and append_obj ----
 
 void reject_binary(const std::string& path, const std::string& content) {
     size_t line = 1;
@@ -353,10 +354,120 @@ ObjFile ObjParser::parse() {
     return std::move(obj_);
 }
 
+// Places one parsed file into the scene. The caller rolls the scene back if this throws.
+size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+    auto push_warning = [&](const std::string& w) {
+        // The same OBJ may be instanced by several meshes: say each thing once.
+        for (const std::string& old : scene.warnings)
+            if (old == w) return;
+        scene.warnings.push_back(w);
+    };
+    auto fail = [&](size_t line, const std::string& what) {
+        throw InputError(obj.path, "line " + std::to_string(line), what);
+    };
+
+    const glm::dmat3 linear(transform);
+    const double det = glm::determinant(linear);
+    if (!std::isfinite(det) || std::abs(det) < 1e-300)
+        throw InputError(obj.path, "", "the mesh transform is singular (a zero scale?)");
+    const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(linear));
+    const bool mirrored = det < 0.0;  // keep the winding consistent with the transformed normals
+
+    if (scene.materials.empty()) scene.materials.push_back(Material{});
+    const size_t material_base = scene.materials.size();
+    scene.materials.insert(scene.materials.end(), obj.materials.begin(), obj.materials.end());
+    for (const std::string& w : obj.warnings) push_warning(w);
+
+    // World-space vertices and normals. Only what faces use is appended.
+    std::vector<std::uint32_t> v_global(obj.positions.size(), Triangle::kNoNormal);
+    std::vector<std::uint32_t> vn_global(obj.normals.size(), Triangle::kNoNormal);
+    std::vector<char> vn_zero(obj.normals.size(), 0);
+    constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
+    auto vertex = [&](size_t i) {
+        std::uint32_t& g = v_global[i];
+        if (g == Triangle::kNoNormal) {
+            const glm::dvec3 w = glm::dvec3(transform * glm::dvec4(obj.positions[i], 1.0));
+            if (!(std::abs(w.x) <= kFloatMax && std::abs(w.y) <= kFloatMax &&
+                  std::abs(w.z) <= kFloatMax))
+                fail(obj.position_lines[i], "vertex is outside the float range once transformed");
+            if (scene.positions.size() >= Triangle::kNoNormal)
+                throw InputError(obj.path, "", "too many vertices in the scene");
+            g = static_cast<std::uint32_t>(scene.positions.size());
+            scene.positions.emplace_back(w);
+            scene.bounds.extend(glm::vec3(w));
+        }
+        return g;
+    };
+    bool warned_zero_normal = false;
+    auto normal = [&](size_t k) {
+        if (vn_global[k] == Triangle::kNoNormal && !vn_zero[k]) {
+            const glm::dvec3 w = normal_matrix * obj.normals[k];
+            const double len = glm::length(w);
+            if (!(len > 1e-30) || !std::isfinite(len)) {
+                vn_zero[k] = 1;
+                if (!warned_zero_normal)
+                    push_warning(obj.path + ": line " + std::to_string(obj.normal_lines[k]) +
+                                 ": zero-length normal: faces using it are shaded flat");
+                warned_zero_normal = true;
+            } else {
+                if (scene.normals.size() >= Triangle::kNoNormal)
+                    throw InputError(obj.path, "", "too many normals in the scene");
+                vn_global[k] = static_cast<std::uint32_t>(scene.normals.size());
+                scene.normals.emplace_back(glm::vec3(w / len));
+            }
+        }
+        return vn_global[k];
+    };
+
+    size_t added = 0;
+    for (const ObjFile::Tri& ot : obj.triangles) {
+        Triangle t;
+        t.material = ot.material == ObjFile::kNone
+                         ? 0u
+                         : static_cast<std::uint32_t>(material_base + ot.material);
+        bool flat = ot.flat;
+        for (int c = 0; c < 3; ++c) {
+            t.vertex[c] = vertex(ot.v[c]);
+            t.normal[c] = flat ? Triangle::kNoNormal : normal(ot.vn[c]);
+            if (t.normal[c] == Triangle::kNoNormal) flat = true;
+        }
+        if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+        if (mirrored) {
+            std::swap(t.vertex[1], t.vertex[2]);
+            std::swap(t.normal[1], t.normal[2]);
+        }
+        scene.triangles.push_back(t);
+        ++added;
+    }
+    if (added == 0)
+        throw InputError(obj.path, "", "the OBJ holds no triangles (every face is degenerate)");
+    ++scene.mesh_count;
+    return added;
+}
+
 }  // namespace
 
 ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl = {}) {
     return ObjParser(obj_path, read_mtl).parse();
+}
+
+size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
+    // All or nothing: a failure leaves the scene as it was.
+    const size_t materials = scene.materials.size(), positions = scene.positions.size(),
+                 normals = scene.normals.size(), triangles = scene.triangles.size(),
+                 warnings = scene.warnings.size();
+    const Bounds bounds = scene.bounds;
+    try {
+        return append(scene, obj, transform);
+    } catch (...) {
+        scene.materials.resize(materials);
+        scene.positions.resize(positions);
+        scene.normals.resize(normals);
+        scene.triangles.resize(triangles);
+        scene.warnings.resize(warnings);
+        scene.bounds = bounds;
+        throw;
+    }
 }
 
 }  // namespace legacy
@@ -530,9 +641,10 @@ struct Shape {
     bool polygons = true;
     bool extras = true;  // groups, comments, usemtl/mtllib, unknown statements
     bool bom = true;
+    bool huge = true;  // numbers past the float range
 };
 
-std::string number_text(std::mt19937& rng) {
+std::string number_text(std::mt19937& rng, bool huge) {
     std::uniform_real_distribution<double> u(-3.0, 3.0);
     char buf[64];
     switch (rng() % 24) {
@@ -551,7 +663,7 @@ std::string number_text(std::mt19937& rng) {
         case 6:
             return "4.9e-324";
         case 7:
-            return "1.7976931348623157e308";
+            return huge ? "1.7976931348623157e308" : "-3.4e37";
         case 8:
             return "123456789012345678901234567890";
         case 9:
@@ -640,18 +752,20 @@ std::string random_obj(std::mt19937& rng, size_t statements, const Shape& shape)
             case kV: {
                 t = {"v"};
                 const unsigned n = rng() % 10 == 0 ? (rng() % 2 ? 4u : 6u) : 3u;
-                for (unsigned i = 0; i < n; ++i) t.push_back(number_text(rng));
+                for (unsigned i = 0; i < n; ++i) t.push_back(number_text(rng, shape.huge));
                 ++nv;
                 break;
             }
             case kVt: {
                 t = {"vt"};
-                for (unsigned i = 0, n = 1 + rng() % 3; i < n; ++i) t.push_back(number_text(rng));
+                for (unsigned i = 0, n = 1 + rng() % 3; i < n; ++i)
+                    t.push_back(number_text(rng, shape.huge));
                 ++nvt;
                 break;
             }
             case kVn:
-                t = {"vn", number_text(rng), number_text(rng), number_text(rng)};
+                t = {"vn", number_text(rng, shape.huge), number_text(rng, shape.huge),
+                     number_text(rng, shape.huge)};
                 ++nvn;
                 break;
             case kF: {
@@ -850,6 +964,57 @@ TEST(ObjChunked, AFifoIsReadWhole) {
     }
 }
 
+// load_obj_into (which places faces into the scene while it reads the file) against append_obj
+// of the legacy reader's ObjFile, into a scene that already holds a mesh: the same Scene bit for
+// bit, or the same error (and the scene left as it was).
+void expect_same_scene(const ScratchDir& dir, const std::string& path, const glm::dmat4& m,
+                       const std::vector<Config>& configs, const std::string& where) {
+    const std::string first =
+        dir.write("first.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\nl 1 2\n");
+    Scene want;
+    legacy::append_obj(want, legacy::parse_obj(first), glm::dmat4(1.0));
+    const Scene before = want;
+    std::string want_error;
+    try {
+        legacy::append_obj(want, legacy::parse_obj(path), m);
+    } catch (const InputError& e) {
+        want_error = e.what();
+    }
+    for (const Config& c : configs) {
+        EnvVar chunk("CLSHADE_LOAD_CHUNK_BYTES", c.chunk);
+        EnvVar threads("CLSHADE_LOAD_THREADS", std::to_string(c.threads));
+        Scene got;
+        legacy::append_obj(got, legacy::parse_obj(first), glm::dmat4(1.0));
+        std::string got_error;
+        try {
+            load_obj_into(got, path, m);
+        } catch (const InputError& e) {
+            got_error = e.what();
+        }
+        const std::string config =
+            where + ", chunk '" + c.chunk + "', " + std::to_string(c.threads) + " threads";
+        EXPECT_EQ(got_error, want_error) << config;
+        EXPECT_EQ(got_error.find("not found"), std::string::npos) << got_error;
+        EXPECT_EQ(difference(want, got), "") << config;
+        if (!want_error.empty()) {
+            EXPECT_EQ(difference(before, got), "") << config;
+        }
+        // parse_obj + append_obj, the asset cache's way, too.
+        Scene cached;
+        legacy::append_obj(cached, legacy::parse_obj(first), glm::dmat4(1.0));
+        std::string cached_error;
+        try {
+            append_obj(cached, parse_obj(path), m);
+        } catch (const InputError& e) {
+            cached_error = e.what();
+        }
+        EXPECT_EQ(cached_error, want_error) << config;
+        EXPECT_EQ(difference(want, cached), "") << config;
+    }
+}
+
+const std::vector<Config> kSceneConfigs = {{"", 1}, {"", 2}, {"9", 3}, {"300", 2}};
+
 TEST(ObjChunked, LoadObjIntoIsParseThenAppendBitForBit) {
     ScratchDir dir;
     dir.write("m.mtl", kMtl);
@@ -861,34 +1026,43 @@ TEST(ObjChunked, LoadObjIntoIsParseThenAppendBitForBit) {
         glm::rotate(glm::dmat4(1.0), 0.7, glm::dvec3(1, 2, 3)),
         glm::scale(glm::dmat4(1.0), glm::dvec3(1e36)),  // 1.7e308 vertices leave the float range
     };
-    int compared = 0;
-    for (int file = 0; file < 12; ++file) {
-        std::string text = random_obj(rng, 300, Shape{});
-        if (file % 4 == 0) text += "vn 0 0 0\nf 1//-1 2//-1 3//-1\n";  // a zero-length normal
+    for (int file = 0; file < 16; ++file) {
+        Shape shape;
+        shape.forward = file % 2 == 0;  // forward references stop the streaming where they are
+        shape.huge = file % 8 == 7;
+        std::string text = random_obj(rng, 300 + 40 * file, shape);
+        if (file % 4 == 0) text += "\nvn 0 0 0\nf 1//-1 2//-1 3//-1\n";  // a zero-length normal
         const std::string path = dir.write("s.obj", text);
-        for (const glm::dmat4& m : transforms) {
-            for (const Config& c : {Config{"", 2}, Config{"9", 3}}) {
-                EnvVar chunk("CLSHADE_LOAD_CHUNK_BYTES", c.chunk);
-                EnvVar threads("CLSHADE_LOAD_THREADS", std::to_string(c.threads));
-                Scene a, b;
-                std::string ea, eb;
-                try {
-                    append_obj(a, legacy::parse_obj(path), m);
-                } catch (const InputError& e) {
-                    ea = e.what();
-                }
-                try {
-                    load_obj_into(b, path, m);
-                } catch (const InputError& e) {
-                    eb = e.what();
-                }
-                EXPECT_EQ(ea, eb);
-                EXPECT_EQ(difference(a, b), "") << "file " << file;
-                ++compared;
-            }
-        }
+        for (size_t t = 0; t < 4; ++t)
+            expect_same_scene(dir, path, transforms[t], kSceneConfigs,
+                              "file " + std::to_string(file) + ", transform " + std::to_string(t));
     }
-    EXPECT_EQ(compared, 12 * 4 * 2);
+}
+
+TEST(ObjChunked, PlacingErrorsComeAfterTheFilesOwn) {
+    ScratchDir dir;
+    std::string body;
+    for (int i = 0; i < 300; ++i) body += "v " + std::to_string(i) + " 1 2\nvn 0 1 0\n";
+    for (int i = 1; i + 2 <= 300; ++i)
+        body += "f " + std::to_string(i) + "//" + std::to_string(i) + " " + std::to_string(i + 1) +
+                " " + std::to_string(i + 2) + "//1\n";
+    const std::string huge = "v 1e300 0 0\nf -1 1 2\n";  // leaves the float range scaled by 1e10
+    const glm::dmat4 scale = glm::scale(glm::dmat4(1.0), glm::dvec3(1e10));
+    const std::vector<std::pair<std::string, glm::dmat4>> cases = {
+        {body + huge + body, scale},                    // placing fails
+        {body + huge + body + "f 1 2 x\n", scale},      // ... but a later malformed line wins
+        {body + huge + body + "f 1 2 99999\n", scale},  // ... and so does a face past the end
+        {body + "f 1 2 99999\n" + huge, scale},
+        {body + "vn 0 0 0\nf 1//-1 2//-1 3//-1\n" + body,
+         glm::dmat4(1.0)},                                                 // one warning, in order
+        {body, glm::scale(glm::dmat4(1.0), glm::dvec3(1, 0, 1))},          // singular
+        {body + "f 1 2 x\n", glm::scale(glm::dmat4(1.0), glm::dvec3(0))},  // ... but the file first
+        {"v 1 2 3\nf 1 1 1\n", glm::dmat4(1.0)},  // degenerate only: no triangles
+    };
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const std::string path = dir.write("p.obj", cases[i].first);
+        expect_same_scene(dir, path, cases[i].second, kSceneConfigs, "case " + std::to_string(i));
+    }
 }
 
 // Real files: Debian's assimp-testmodels (tests/cli_assimp_models_test.cpp needs it too).
@@ -974,6 +1148,7 @@ TEST(ObjChunked, SphereWithTexcoordsAndNormals) {
     }
     EXPECT_EQ(difference(one, many), "");
     EXPECT_EQ(one.triangles.size(), faces);
+    expect_same_scene(dir, path, glm::dmat4(1.0), {{"", 2}, {"20000", 2}}, "sphere");
 }
 
 }  // namespace
