@@ -31,7 +31,9 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-void spit(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+void spit(const fs::path& p, const std::string& text) {
+    std::ofstream(p, std::ios::binary) << text;
+}
 
 // A UV sphere (smooth normals) on a floor quad: a few hundred triangles.
 std::string sphere_obj() {
@@ -41,8 +43,10 @@ std::string sphere_obj() {
     for (int i = 0; i <= stacks; ++i)
         for (int j = 0; j < slices; ++j) {
             const double th = pi * i / stacks, ph = 2 * pi * j / slices;
-            const double x = std::sin(th) * std::cos(ph), y = std::cos(th), z = std::sin(th) * std::sin(ph);
-            o << "v " << 0.6 * x << " " << 0.6 + 0.6 * y << " " << 0.6 * z << "\nvn " << x << " " << y << " " << z << "\n";
+            const double x = std::sin(th) * std::cos(ph), y = std::cos(th),
+                         z = std::sin(th) * std::sin(ph);
+            o << "v " << 0.6 * x << " " << 0.6 + 0.6 * y << " " << 0.6 * z << "\nvn " << x << " "
+              << y << " " << z << "\n";
         }
     auto idx = [&](int i, int j) { return i * slices + (j % slices) + 1; };
     for (int i = 0; i < stacks; ++i)
@@ -52,8 +56,8 @@ std::string sphere_obj() {
             o << "f " << a << "//" << a << " " << c << "//" << c << " " << b << "//" << b << "\n";
         }
     const int base = (stacks + 1) * slices;
-    o << "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nf " << base + 4 << " " << base + 3 << " " << base + 2 << " "
-      << base + 1 << "\n";
+    o << "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nf " << base + 4 << " " << base + 3 << " "
+      << base + 2 << " " << base + 1 << "\n";
     return o.str();
 }
 
@@ -66,14 +70,15 @@ struct BatchCase {
     }
     std::string scene(int i) const { return (dir / ("s" + std::to_string(i) + ".json")).string(); }
     bool run_batch() const {
-        return std::system(("'" + clshade.string() + "' batch '" + (dir / "m.json").string() + "' -o '" +
-                            (dir / "batch").string() + "' --quiet")
+        return std::system(("'" + clshade.string() + "' batch '" + (dir / "m.json").string() +
+                            "' -o '" + (dir / "batch").string() + "' --quiet")
                                .c_str()) == 0;
     }
     bool run_renders() const {
         for (int i = 0; i < n; ++i)
             if (std::system(("'" + clshade.string() + "' render '" + scene(i) + "' -o '" +
-                             (dir / "render" / ("s" + std::to_string(i) + ".png")).string() + "' > /dev/null")
+                             (dir / "render" / ("s" + std::to_string(i) + ".png")).string() +
+                             "' > /dev/null")
                                 .c_str()) != 0)
                 return false;
         return true;
@@ -96,11 +101,12 @@ std::shared_ptr<BatchCase> make_case(int n) {
         std::ostringstream s;
         s << R"({"camera": {"position": [0, 1.5, 3.5], "look_at": [0, 0.5, 0], "width": 256, "height": 256},)"
           << R"("meshes": [{"obj": "sphere.obj"}], "ambient": 0.05,)"
-          << R"("lights": [{"type": "point", "position": [)" << 3 * std::cos(a) << ", 3, " << 3 * std::sin(a)
+          << R"("lights": [{"type": "point", "position": [)" << 3 * std::cos(a) << ", 3, "
+          << 3 * std::sin(a)
           << R"(], "intensity": 20}, {"type": "directional", "direction": [-1, -1, -0.5], "radiance": 0.3}]})";
         spit(c->scene(i), s.str());
-        jobs += std::string(i ? ",\n" : "") + R"({"scene": "s)" + std::to_string(i) + R"(.json", "output": "s)" +
-                std::to_string(i) + R"(.png"})";
+        jobs += std::string(i ? ",\n" : "") + R"({"scene": "s)" + std::to_string(i) +
+                R"(.json", "output": "s)" + std::to_string(i) + R"(.png"})";
     }
     spit(c->dir / "m.json", "{\"jobs\": [\n" + jobs + "]}\n");
     return c;
@@ -108,7 +114,8 @@ std::shared_ptr<BatchCase> make_case(int n) {
 
 std::string check(const BatchCase& c) {
     if (c.dir.empty()) return "cannot make a temporary folder";
-    if (!fs::exists(c.clshade)) return "no clshade binary beside clshade-bench: " + c.clshade.string();
+    if (!fs::exists(c.clshade))
+        return "no clshade binary beside clshade-bench: " + c.clshade.string();
     if (!c.run_batch()) return "clshade batch failed";
     if (!c.run_renders()) return "clshade render failed";
     for (int i = 0; i < c.n; ++i) {
@@ -121,28 +128,34 @@ std::string check(const BatchCase& c) {
 
 void register_batch(int n) {
     const std::string name = "batch/" + std::to_string(n);
-    register_checked(name, "batch", [n] {
-        auto c = make_case(n);
-        auto impl = std::make_shared<CheckedImpl>();
-        impl->check = [c] { return check(*c); };
-        impl->counters = {{"failed_runs", 0.0}};
-        CheckedImpl* self = impl.get();
-        impl->run = [c, self] { self->counters[0].second += c->run_batch() ? 0 : 1; };
-        impl->items = n;
-        return impl;
-    }, 0.5);
-    register_checked(name, "render", [n] {
-        auto c = make_case(n);
-        auto impl = std::make_shared<CheckedImpl>();
-        impl->check = [c] { return check(*c); };
-        impl->counters = {{"failed_runs", 0.0}};
-        CheckedImpl* self = impl.get();
-        impl->run = [c, self] { self->counters[0].second += c->run_renders() ? 0 : 1; };
-        impl->items = n;
-        return impl;
-    }, 0.5);
-    register_summary_ratio(name + ": one batch / " + std::to_string(n) + " renders (frames/s)", name, "batch",
-                           name, "render", n >= 16 ? 5 : 0);
+    register_checked(
+        name, "batch",
+        [n] {
+            auto c = make_case(n);
+            auto impl = std::make_shared<CheckedImpl>();
+            impl->check = [c] { return check(*c); };
+            impl->counters = {{"failed_runs", 0.0}};
+            CheckedImpl* self = impl.get();
+            impl->run = [c, self] { self->counters[0].second += c->run_batch() ? 0 : 1; };
+            impl->items = n;
+            return impl;
+        },
+        0.5);
+    register_checked(
+        name, "render",
+        [n] {
+            auto c = make_case(n);
+            auto impl = std::make_shared<CheckedImpl>();
+            impl->check = [c] { return check(*c); };
+            impl->counters = {{"failed_runs", 0.0}};
+            CheckedImpl* self = impl.get();
+            impl->run = [c, self] { self->counters[0].second += c->run_renders() ? 0 : 1; };
+            impl->items = n;
+            return impl;
+        },
+        0.5);
+    register_summary_ratio(name + ": one batch / " + std::to_string(n) + " renders (frames/s)",
+                           name, "batch", name, "render", n >= 16 ? 5 : 0);
 }
 
 const bool registered = [] {

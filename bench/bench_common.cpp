@@ -41,7 +41,9 @@ glm::vec3 random_unit(std::mt19937& rng) {
 
 reference::SurfacePoint surface_point(const ShadeCase& c, size_t i) {
     reference::SurfacePoint s;
-    auto v3 = [&](int p) { return glm::dvec3(c.plane(p, i), c.plane(p + 1, i), c.plane(p + 2, i)); };
+    auto v3 = [&](int p) {
+        return glm::dvec3(c.plane(p, i), c.plane(p + 1, i), c.plane(p + 2, i));
+    };
     s.P = v3(CLS_PLANE_PX);
     s.N = v3(CLS_PLANE_NX);
     s.V = v3(CLS_PLANE_VX);
@@ -58,21 +60,35 @@ PeerLights peer_lights(const Scene& scene) {
     PackedLights packed = pack_lights(scene);  // the host's own conversion (cosines, 1/band)
     PeerLights L;
     for (const ClsPointLight& p : packed.point) {
-        L.px.push_back(p.position_inv_range.s[0]); L.py.push_back(p.position_inv_range.s[1]);
-        L.pz.push_back(p.position_inv_range.s[2]); L.p_inv_range.push_back(p.position_inv_range.s[3]);
-        L.pr.push_back(p.intensity.s[0]); L.pg.push_back(p.intensity.s[1]); L.pb.push_back(p.intensity.s[2]);
+        L.px.push_back(p.position_inv_range.s[0]);
+        L.py.push_back(p.position_inv_range.s[1]);
+        L.pz.push_back(p.position_inv_range.s[2]);
+        L.p_inv_range.push_back(p.position_inv_range.s[3]);
+        L.pr.push_back(p.intensity.s[0]);
+        L.pg.push_back(p.intensity.s[1]);
+        L.pb.push_back(p.intensity.s[2]);
     }
     for (const ClsSpotLight& s : packed.spot) {
-        L.sx.push_back(s.position_inv_range.s[0]); L.sy.push_back(s.position_inv_range.s[1]);
-        L.sz.push_back(s.position_inv_range.s[2]); L.s_inv_range.push_back(s.position_inv_range.s[3]);
-        L.sr.push_back(s.intensity.s[0]); L.sg.push_back(s.intensity.s[1]); L.sb.push_back(s.intensity.s[2]);
+        L.sx.push_back(s.position_inv_range.s[0]);
+        L.sy.push_back(s.position_inv_range.s[1]);
+        L.sz.push_back(s.position_inv_range.s[2]);
+        L.s_inv_range.push_back(s.position_inv_range.s[3]);
+        L.sr.push_back(s.intensity.s[0]);
+        L.sg.push_back(s.intensity.s[1]);
+        L.sb.push_back(s.intensity.s[2]);
         L.s_cos_total.push_back(s.intensity.s[3]);
-        L.sdx.push_back(s.direction.s[0]); L.sdy.push_back(s.direction.s[1]);
-        L.sdz.push_back(s.direction.s[2]); L.s_inv_band.push_back(s.direction.s[3]);
+        L.sdx.push_back(s.direction.s[0]);
+        L.sdy.push_back(s.direction.s[1]);
+        L.sdz.push_back(s.direction.s[2]);
+        L.s_inv_band.push_back(s.direction.s[3]);
     }
     for (const ClsDirectionalLight& d : packed.directional) {
-        L.dx.push_back(d.to_light.s[0]); L.dy.push_back(d.to_light.s[1]); L.dz.push_back(d.to_light.s[2]);
-        L.dr.push_back(d.radiance.s[0]); L.dg.push_back(d.radiance.s[1]); L.db.push_back(d.radiance.s[2]);
+        L.dx.push_back(d.to_light.s[0]);
+        L.dy.push_back(d.to_light.s[1]);
+        L.dz.push_back(d.to_light.s[2]);
+        L.dr.push_back(d.radiance.s[0]);
+        L.dg.push_back(d.radiance.s[1]);
+        L.db.push_back(d.radiance.s[2]);
     }
     L.phong = scene.specular == SpecularModel::Phong;
     return L;
@@ -188,7 +204,8 @@ ShadeCase make_shade_case(const std::string& name, size_t count, LightMix mix, S
     for (int i = 0; i < mix.directionals; ++i) {
         DirectionalLight l;
         l.direction = random_unit(rng);
-        l.radiance = glm::vec3(0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng));
+        l.radiance =
+            glm::vec3(0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng), 0.1f + 0.9f * u01(rng));
         s.lights.push_back(l);
     }
     return c;
@@ -219,7 +236,8 @@ std::string check_against_reference(const ShadeCase& c, const std::vector<float>
     ValidationMetrics m = compare_images(as_image(rgb, plane_stride, n), ref, 1e-3);
     if (m.pass) return "";
     char msg[200];
-    std::snprintf(msg, sizeof msg, "disagrees with the reference: max rel %.3g at point %d (%zu of %zu points fail)",
+    std::snprintf(msg, sizeof msg,
+                  "disagrees with the reference: max rel %.3g at point %d (%zu of %zu points fail)",
                   m.max_rel_err, m.worst_x, m.failing_pixels, n);
     return msg;
 }
@@ -272,8 +290,9 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
         auto s = std::make_shared<State>();
         impl->prepare = [c, s] {
             cl::Context& ctx = runtime().context();
-            s->gbuf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                 c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
+            s->gbuf =
+                cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
             s->out = cl::Buffer(ctx, CL_MEM_WRITE_ONLY, 3 * c->stride * sizeof(float));
             s->lights = shader().upload(pack_lights(c->scene));
         };
@@ -352,8 +371,9 @@ void register_shade_case(const std::string& name, std::function<ShadeCase()> mak
         auto s = std::make_shared<State>();
         impl->prepare = [c, s, n] {
             cl::Context& ctx = runtime().context();
-            s->gbuf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                 c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
+            s->gbuf =
+                cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
             s->out = cl::Buffer(ctx, CL_MEM_WRITE_ONLY, 3 * c->stride * sizeof(float));
             s->lights = shader().upload(pack_lights(c->scene));
             s->kernel = cl::Kernel(naive_program(c->scene.specular), "shade_naive");
@@ -401,7 +421,8 @@ double kernel_flops_per_eval(const Scene& scene) {
     const double specular = phong ? kFlopsPhong : kFlopsBlinnPhong;
     double total = 0, n = 0;
     for (const Light& l : scene.lights) {
-        const double incident = std::visit([](const auto& t) { return t.kernel_flops(); }, l.params);
+        const double incident =
+            std::visit([](const auto& t) { return t.kernel_flops(); }, l.params);
         total += incident + specular + kFlopsSpecPow + kFlopsAccumulate;
         n += 1;
     }
@@ -459,8 +480,10 @@ void SummaryReporter::ReportRuns(const std::vector<Run>& runs) {
         auto same = std::find_if(rows_.begin(), rows_.end(), [&](const Row& o) {
             return o.case_name == row.case_name && o.impl == row.impl;
         });
-        if (same != rows_.end()) *same = row;
-        else rows_.push_back(row);
+        if (same != rows_.end())
+            *same = row;
+        else
+            rows_.push_back(row);
     }
 }
 
@@ -469,8 +492,12 @@ void SummaryReporter::Finalize() {
     double peak = 0;
     std::vector<std::string> cases, impls;
     for (const Row& r : rows_) {
-        if (r.case_name == "peak" && r.impl == "fma") { peak = r.items_per_second; continue; }
-        if (std::find(cases.begin(), cases.end(), r.case_name) == cases.end()) cases.push_back(r.case_name);
+        if (r.case_name == "peak" && r.impl == "fma") {
+            peak = r.items_per_second;
+            continue;
+        }
+        if (std::find(cases.begin(), cases.end(), r.case_name) == cases.end())
+            cases.push_back(r.case_name);
         if (std::find(impls.begin(), impls.end(), r.impl) == impls.end()) impls.push_back(r.impl);
     }
     if (cases.empty()) return;
@@ -482,44 +509,56 @@ void SummaryReporter::Finalize() {
     std::fflush(stdout);
     GetOutputStream().flush();
     FILE* f = summary_to_stdout_ ? stdout : stderr;
-    std::fprintf(f, "\nSummary: items/s (evaluations: pixel x light for shading, pixels for frame/raster)\n");
+    std::fprintf(
+        f,
+        "\nSummary: items/s (evaluations: pixel x light for shading, pixels for frame/raster)\n");
     if (peak > 0) std::fprintf(f, "FMA peak (all cores, measured): %.1f GFLOP/s\n", peak * 1e-9);
     std::vector<int> width;
     for (const std::string& i : impls) width.push_back(std::max<int>(12, int(i.size())));
     std::fprintf(f, "%-28s", "case");
-    for (size_t i = 0; i < impls.size(); ++i) std::fprintf(f, " %*s", width[i] + 1, impls[i].c_str());
+    for (size_t i = 0; i < impls.size(); ++i)
+        std::fprintf(f, " %*s", width[i] + 1, impls[i].c_str());
     std::fprintf(f, " %12s %12s %10s\n", "kern/peer", "kern/ref", "kern%peak");
     for (const std::string& c : cases) {
         std::fprintf(f, "%-28s", c.c_str());
         for (size_t i = 0; i < impls.size(); ++i) {
             const Row* r = find(c, impls[i]);
-            if (!r) std::fprintf(f, " %*s", width[i] + 1, "-");
-            else if (!r->error.empty()) std::fprintf(f, " %*s", width[i] + 1, "FAILED");
-            else std::fprintf(f, " %*.4gM", width[i], r->items_per_second * 1e-6);
+            if (!r)
+                std::fprintf(f, " %*s", width[i] + 1, "-");
+            else if (!r->error.empty())
+                std::fprintf(f, " %*s", width[i] + 1, "FAILED");
+            else
+                std::fprintf(f, " %*.4gM", width[i], r->items_per_second * 1e-6);
         }
         const Row* k = find(c, "kernel");
         auto ratio = [&](const char* other) {
             const Row* o = find(c, other);
             if (!k || !o || !k->error.empty() || !o->error.empty() || o->items_per_second <= 0)
                 std::fprintf(f, " %12s", "-");
-            else std::fprintf(f, " %11.2fx", k->items_per_second / o->items_per_second);
+            else
+                std::fprintf(f, " %11.2fx", k->items_per_second / o->items_per_second);
         };
         ratio("peer_omp");
         ratio("reference");
         if (k && k->error.empty() && peak > 0 && k->flops_per_eval > 0)
             std::fprintf(f, " %9.1f%%", 100.0 * k->items_per_second * k->flops_per_eval / peak);
-        else std::fprintf(f, " %10s", "-");
+        else
+            std::fprintf(f, " %10s", "-");
         std::fprintf(f, "\n");
     }
     for (const Row& r : rows_)
         if (!r.error.empty())
-            std::fprintf(f, "FAILED %s/%s: %s\n", r.case_name.c_str(), r.impl.c_str(), r.error.c_str());
+            std::fprintf(f, "FAILED %s/%s: %s\n", r.case_name.c_str(), r.impl.c_str(),
+                         r.error.c_str());
     for (const SummaryRatio& q : summary_ratios()) {
         const Row *a = find(q.num_case, q.num_impl), *b = find(q.den_case, q.den_impl);
-        if (!a || !b || !a->error.empty() || !b->error.empty() || b->items_per_second <= 0) continue;
+        if (!a || !b || !a->error.empty() || !b->error.empty() || b->items_per_second <= 0)
+            continue;
         const double ratio = a->items_per_second / b->items_per_second;
         std::fprintf(f, "ratio %s: %.2fx", q.label.c_str(), ratio);
-        if (q.target > 0) std::fprintf(f, " (target >= %gx: %s)", q.target, ratio >= q.target ? "met" : "NOT met");
+        if (q.target > 0)
+            std::fprintf(f, " (target >= %gx: %s)", q.target,
+                         ratio >= q.target ? "met" : "NOT met");
         std::fprintf(f, "\n");
     }
     std::fflush(f);

@@ -31,11 +31,11 @@ KernelShader& shader();
 // A G-buffer-like set of shading points in the kernels' plane layout (kernels/clshade_types.h:
 // plane p of point i at gbuf[p * stride + i]) plus the lights that shade them.
 struct ShadeCase {
-    std::string name;            // e.g. "point/256"
-    size_t count = 0;            // shading points
-    size_t stride = 0;           // count rounded up to the kernel's padding
-    std::vector<float> gbuf;     // CLS_PLANE_COUNT * stride floats, zero past count
-    Scene scene;                 // lights and specular model; ambient (1,1,1) so L = base + Σ
+    std::string name;         // e.g. "point/256"
+    size_t count = 0;         // shading points
+    size_t stride = 0;        // count rounded up to the kernel's padding
+    std::vector<float> gbuf;  // CLS_PLANE_COUNT * stride floats, zero past count
+    Scene scene;              // lights and specular model; ambient (1,1,1) so L = base + Σ
     size_t lights() const { return scene.lights.size(); }
     float plane(int p, size_t i) const { return gbuf[size_t(p) * stride + i]; }
 };
@@ -67,10 +67,10 @@ size_t subset(const ShadeCase& c, double evals, size_t at_least = 1024);
 // then times `run` (one evaluation of `items` items per call) for as many iterations as Google
 // Benchmark asks. Setup (`prepare`) runs once, untimed, before the check.
 struct CheckedImpl {
-    std::function<void()> prepare;        // may be empty
-    std::function<std::string()> check;   // "" = agrees with the reference
-    std::function<void()> run;            // the timed work
-    double items = 0;                     // evaluations per run()
+    std::function<void()> prepare;                         // may be empty
+    std::function<std::string()> check;                    // "" = agrees with the reference
+    std::function<void()> run;                             // the timed work
+    double items = 0;                                      // evaluations per run()
     std::vector<std::pair<std::string, double>> counters;  // reported beside items_per_second
 };
 

@@ -42,10 +42,10 @@ struct BuildCase {
             fs::remove_all(dir / "clshade", ec);
         }
         fs::create_directories(dir / "pocl");
-        const std::string cmd = "POCL_CACHE_DIR='" + (dir / "pocl").string() + "' CLSHADE_CACHE_DIR='" +
-                                (dir / "clshade").string() + "' '" + clshade.string() + "' render '" +
-                                scene.string() + "' --width 320 --height 180 -o '" +
-                                (dir / png).string() + "' 2>/dev/null";
+        const std::string cmd =
+            "POCL_CACHE_DIR='" + (dir / "pocl").string() + "' CLSHADE_CACHE_DIR='" +
+            (dir / "clshade").string() + "' '" + clshade.string() + "' render '" + scene.string() +
+            "' --width 320 --height 180 -o '" + (dir / png).string() + "' 2>/dev/null";
         RenderTimes t;
         FILE* p = ::popen(cmd.c_str(), "r");
         if (!p) return t;
@@ -55,7 +55,8 @@ struct BuildCase {
         t.ok = ::pclose(p) == 0;
         // "... shade 14.5 ms (build 4.3 ms, <device>)"
         const size_t s = out.find(", shade "), b = out.find("(build ");
-        if (s == std::string::npos || b == std::string::npos) t.ok = false;
+        if (s == std::string::npos || b == std::string::npos)
+            t.ok = false;
         else {
             t.shade_ms = std::atof(out.c_str() + s + 8);
             t.build_ms = std::atof(out.c_str() + b + 7);
@@ -82,7 +83,8 @@ std::string slurp(const fs::path& p) {
 
 std::string check(const BuildCase& c) {
     if (c.dir.empty()) return "cannot make a temporary folder";
-    if (!fs::exists(c.clshade)) return "no clshade binary beside clshade-bench: " + c.clshade.string();
+    if (!fs::exists(c.clshade))
+        return "no clshade binary beside clshade-bench: " + c.clshade.string();
     RenderTimes cold = c.render(true, "cold.png"), warm = c.render(false, "warm.png");
     if (!cold.ok || !warm.ok) return "clshade render failed or printed no build time";
     const std::string a = slurp(c.dir / "cold.png"), b = slurp(c.dir / "warm.png");
@@ -92,24 +94,27 @@ std::string check(const BuildCase& c) {
 
 void register_build(bool cold) {
     const std::string name = cold ? "build/cold" : "build/warm";
-    register_checked(name, "render", [cold] {
-        auto c = make_case();
-        auto impl = std::make_shared<CheckedImpl>();
-        impl->check = [c] { return check(*c); };  // leaves the caches filled: warm is ready
-        impl->counters = {{"build_ms", 0.0}, {"shade_ms", 0.0}, {"failed_runs", 0.0}};
-        auto runs = std::make_shared<double>(0);
-        CheckedImpl* self = impl.get();
-        impl->run = [c, cold, self, runs] {
-            RenderTimes t = c->render(cold);
-            *runs += 1;
-            auto mean = [&](double& m, double v) { m += (v - m) / *runs; };
-            mean(self->counters[0].second, t.build_ms);
-            mean(self->counters[1].second, t.shade_ms);
-            if (!t.ok) self->counters[2].second += 1;
-        };
-        impl->items = 1;
-        return impl;
-    }, 0.5);
+    register_checked(
+        name, "render",
+        [cold] {
+            auto c = make_case();
+            auto impl = std::make_shared<CheckedImpl>();
+            impl->check = [c] { return check(*c); };  // leaves the caches filled: warm is ready
+            impl->counters = {{"build_ms", 0.0}, {"shade_ms", 0.0}, {"failed_runs", 0.0}};
+            auto runs = std::make_shared<double>(0);
+            CheckedImpl* self = impl.get();
+            impl->run = [c, cold, self, runs] {
+                RenderTimes t = c->render(cold);
+                *runs += 1;
+                auto mean = [&](double& m, double v) { m += (v - m) / *runs; };
+                mean(self->counters[0].second, t.build_ms);
+                mean(self->counters[1].second, t.shade_ms);
+                if (!t.ok) self->counters[2].second += 1;
+            };
+            impl->items = 1;
+            return impl;
+        },
+        0.5);
 }
 
 const bool registered = [] {

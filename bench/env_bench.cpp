@@ -29,10 +29,10 @@
 #include "host/gpu/environment.h"
 #include "host/raster/raster.h"
 #include "host/validate/approximations.h"
-#include "loaders/lights/light.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
 #include "loaders/environment.h"
+#include "loaders/lights/light.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -62,7 +62,8 @@ std::shared_ptr<const EnvironmentMap> synthetic_sky(int W, int H) {
         for (int i = 0; i < W; ++i) {
             const double theta = pi * (j + 0.5) / H, phi = 2 * pi * ((i + 0.5) / W - 0.5);
             const double up = std::cos(theta), horizon = std::exp(-8 * up * up);
-            const double sun = std::exp(-200 * ((theta - 0.9) * (theta - 0.9) + (phi - 0.6) * (phi - 0.6)));
+            const double sun =
+                std::exp(-200 * ((theta - 0.9) * (theta - 0.9) + (phi - 0.6) * (phi - 0.6)));
             float* t = &m->rgb[(size_t(j) * W + i) * 3];
             t[0] = float(0.3 + 0.5 * horizon + 50 * sun + (up < 0 ? 0.1 : 0));
             t[1] = float(0.45 + 0.3 * horizon + 45 * sun + (up < 0 ? 0.1 : 0));
@@ -115,8 +116,8 @@ size_t points_for(const ShadeCase& c, size_t texels, double evals, size_t at_lea
 }
 
 void register_env(int W, int H) {
-    const std::string name =
-        std::string(have_hdri() ? "env/" : "env_synthetic_sky/") + std::to_string(W) + "x" + std::to_string(H);
+    const std::string name = std::string(have_hdri() ? "env/" : "env_synthetic_sky/") +
+                             std::to_string(W) + "x" + std::to_string(H);
 
     register_checked(name, "kernel", [name, W, H] {
         auto c = env_case(name, W, H);
@@ -131,8 +132,9 @@ void register_env(int W, int H) {
         const size_t texels = nonzero_texels(*c->scene.lights[0].as<EnvironmentLight>()->map);
         impl->prepare = [c, s] {
             cl::Context& ctx = runtime().context();
-            s->gbuf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                 c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
+            s->gbuf =
+                cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           c->gbuf.size() * sizeof(float), const_cast<float*>(c->gbuf.data()));
             s->out = cl::Buffer(ctx, CL_MEM_WRITE_ONLY, 3 * c->stride * sizeof(float));
             PackedLights packed = pack_lights(c->scene);  // texels -> directionals
             s->texels = packed.directional.size();
@@ -144,7 +146,8 @@ void register_env(int W, int H) {
                        std::to_string(texels) + " non-zero texels";
             shader().shade_gbuffer(s->gbuf, c->stride, s->lights, c->scene.specular, s->out);
             std::vector<float> host(3 * c->stride);
-            runtime().queue().enqueueReadBuffer(s->out, CL_TRUE, 0, host.size() * sizeof(float), host.data());
+            runtime().queue().enqueueReadBuffer(s->out, CL_TRUE, 0, host.size() * sizeof(float),
+                                                host.data());
             return check_against_reference(*c, host, c->stride, points_for(*c, texels, 16e6, 1024));
         };
         impl->run = [c, s] {
@@ -165,9 +168,11 @@ void register_env(int W, int H) {
         PackedLights packed;
         c->scene.lights[0].as<EnvironmentLight>()->pack(packed);
         for (const ClsDirectionalLight& d : packed.directional) {
-            lights->dx.push_back(d.to_light.s[0]); lights->dy.push_back(d.to_light.s[1]);
+            lights->dx.push_back(d.to_light.s[0]);
+            lights->dy.push_back(d.to_light.s[1]);
             lights->dz.push_back(d.to_light.s[2]);
-            lights->dr.push_back(d.radiance.s[0]); lights->dg.push_back(d.radiance.s[1]);
+            lights->dr.push_back(d.radiance.s[0]);
+            lights->dg.push_back(d.radiance.s[1]);
             lights->db.push_back(d.radiance.s[2]);
         }
         lights->phong = c->scene.specular == SpecularModel::Phong;
@@ -195,8 +200,9 @@ void register_env(int W, int H) {
             benchmark::DoNotOptimize(rgb.data());
         };
         impl->check = [c, n] {  // one thread gives what all threads give, bit for bit
-            return reference_rgb(*c, n, 1) == reference_rgb(*c, n) ? std::string()
-                                                                   : std::string("reference is not deterministic");
+            return reference_rgb(*c, n, 1) == reference_rgb(*c, n)
+                       ? std::string()
+                       : std::string("reference is not deterministic");
         };
         impl->items = double(n) * double(texels);
         impl->counters = {{"points", double(n)}, {"texels", double(texels)}};
@@ -224,7 +230,8 @@ std::shared_ptr<const EnvFrame> env_frame() {
     SceneLoadOptions opts;
     opts.width = kFrameW;
     opts.height = kFrameH;
-    Scene scene = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/env_courtyard.json", opts);
+    Scene scene =
+        load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/env_courtyard.json", opts);
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         EnvironmentLight* l = scene.lights[i].as<EnvironmentLight>();
         if (!l) continue;
@@ -255,7 +262,8 @@ std::shared_ptr<const EnvFrame> env_frame() {
     const size_t pixels = vis.prim.size();
     const size_t covered_in_sample = [&] {
         size_t n = 0;
-        for (size_t p = 0; p < pixels; p += kSampleEvery) n += vis.prim[p] != VisibilityBuffer::kMiss;
+        for (size_t p = 0; p < pixels; p += kSampleEvery)
+            n += vis.prim[p] != VisibilityBuffer::kMiss;
         return n;
     }();
     const size_t ref_every = std::max<size_t>(1, covered_in_sample / kReferencePixels);
@@ -268,8 +276,10 @@ std::shared_ptr<const EnvFrame> env_frame() {
         ++f->sampled;
         if (vis.prim[p] == VisibilityBuffer::kMiss) continue;
         ++f->covered;
-        if (ref_left > 0 && k++ % ref_every == 0) --ref_left;
-        else f->ref_sample.prim[p] = VisibilityBuffer::kMiss;
+        if (ref_left > 0 && k++ % ref_every == 0)
+            --ref_left;
+        else
+            f->ref_sample.prim[p] = VisibilityBuffer::kMiss;
     }
     made = f;
     return made;
@@ -277,19 +287,22 @@ std::shared_ptr<const EnvFrame> env_frame() {
 
 std::string disagreement(const ValidationMetrics& m) {
     char msg[200];
-    std::snprintf(msg, sizeof msg, "disagrees with the reference: max rel %.3g at [%d, %d], %zu failing pixels",
+    std::snprintf(msg, sizeof msg,
+                  "disagrees with the reference: max rel %.3g at [%d, %d], %zu failing pixels",
                   m.max_rel_err, m.worst_x, m.worst_y, m.failing_pixels);
     return msg;
 }
 
 void register_env_frame() {
-    const std::string exact_case = "frame/env_exact/1024x512", fast_case = "frame/env_median_cut/1024x512";
+    const std::string exact_case = "frame/env_exact/1024x512",
+                      fast_case = "frame/env_median_cut/1024x512";
     register_checked(exact_case, "kernel", [] {
         auto f = env_frame();
         auto impl = std::make_shared<CheckedImpl>();
         impl->check = [f] {
             ShadedImage k = shader().shade(f->exact, f->ref_sample);
-            ValidationMetrics m = compare_images(k, reference::shade(f->exact, f->ref_sample), 1e-3);
+            ValidationMetrics m =
+                compare_images(k, reference::shade(f->exact, f->ref_sample), 1e-3);
             return m.pass ? std::string() : disagreement(m);
         };
         impl->run = [f] {
@@ -297,7 +310,8 @@ void register_env_frame() {
             benchmark::DoNotOptimize(img.rgb.data());
         };
         impl->items = double(f->sampled);
-        impl->counters = {{"sampled_pixels", double(f->sampled)}, {"covered_sampled", double(f->covered)},
+        impl->counters = {{"sampled_pixels", double(f->sampled)},
+                          {"covered_sampled", double(f->covered)},
                           {"lights", double(pack_lights(f->exact).count())}};
         return impl;
     });
@@ -314,12 +328,15 @@ void register_env_frame() {
             const double mean = e.value("mean_rel_err", 0.0);
             self->counters.push_back({"mean_rel_vs_exact", mean});
             self->counters.push_back({"p99_rel_vs_exact", e.value("p99_rel_err", 0.0)});
-            self->counters.push_back({"diffuse_mean_rel_vs_exact",
-                                      e["by_material"]["diffuse_dominated"].value("mean_rel_err", 0.0)});
+            self->counters.push_back(
+                {"diffuse_mean_rel_vs_exact",
+                 e["by_material"]["diffuse_dominated"].value("mean_rel_err", 0.0)});
             if (!(mean <= 0.05)) {
                 char msg[160];
-                std::snprintf(msg, sizeof msg, "median cut is wildly off exact: mean rel %.3g over %zu sampled pixels",
-                              mean, f->covered);
+                std::snprintf(
+                    msg, sizeof msg,
+                    "median cut is wildly off exact: mean rel %.3g over %zu sampled pixels", mean,
+                    f->covered);
                 return std::string(msg);
             }
             return std::string();
@@ -331,12 +348,13 @@ void register_env_frame() {
         };
         return impl;
     });
-    register_summary_ratio("median-cut / exact, 1920x1080 frame, full 1024x512 map (pixels/s)", fast_case,
-                           "kernel", exact_case, "kernel", 100);
+    register_summary_ratio("median-cut / exact, 1920x1080 frame, full 1024x512 map (pixels/s)",
+                           fast_case, "kernel", exact_case, "kernel", 100);
 }
 
 const bool registered = [] {
-    for (auto [W, H] : {std::pair{64, 32}, std::pair{128, 64}, std::pair{256, 128}}) register_env(W, H);
+    for (auto [W, H] : {std::pair{64, 32}, std::pair{128, 64}, std::pair{256, 128}})
+        register_env(W, H);
     register_env_frame();
     return true;
 }();

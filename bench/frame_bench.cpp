@@ -51,8 +51,9 @@ void register_frame(const std::string& name, const std::string& path) {
             ShadedImage k = shader().shade(*scene, vis);
             ValidationMetrics m = compare_images(k, reference::shade(*scene, vis), 1e-3);
             return m.pass ? std::string()
-                          : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err) +
-                                " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
+                          : "disagrees with the reference: max rel " +
+                                std::to_string(m.max_rel_err) + " at [" +
+                                std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
                                 "], " + std::to_string(m.failing_pixels) + " failing pixels";
         };
         impl->items = pixels;

@@ -54,8 +54,9 @@ void register_size(const Size& size, bool aov) {
             shader().shade_frame(s->scene, *s->device, s->device->lights, sparse, false, acc);
             const ValidationMetrics m =
                 compare_images(acc.image, reference::shade(s->scene, sparse), 1e-3);
-            return m.pass ? std::string()
-                          : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err);
+            return m.pass
+                       ? std::string()
+                       : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err);
         };
         impl->run = [s, aov] {
             DiscardSink sink;
@@ -72,8 +73,8 @@ const bool registered = [] {
         register_size(s, true);
     }
     // pixels/s at 8K over pixels/s at 1080p: 1 is linear; ≥ 1/1.3 meets issue 8's target.
-    register_summary_ratio("8k/1080p pixels per second (linear = 1)", "frame_size/8k/rgb",
-                           "kernel", "frame_size/1080p/rgb", "kernel", 1 / 1.3);
+    register_summary_ratio("8k/1080p pixels per second (linear = 1)", "frame_size/8k/rgb", "kernel",
+                           "frame_size/1080p/rgb", "kernel", 1 / 1.3);
     register_summary_ratio("8k aov/rgb pixels per second (aov costs 1/x)", "frame_size/8k/aov",
                            "kernel", "frame_size/8k/rgb", "kernel", 1 / 1.5);
     register_summary_ratio("4k aov/rgb pixels per second", "frame_size/4k/aov", "kernel",

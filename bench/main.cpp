@@ -19,9 +19,15 @@ int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     std::unique_ptr<benchmark::BenchmarkReporter> inner;
-    if (format == "json") inner = std::make_unique<benchmark::JSONReporter>();
-    else if (format == "csv") inner = std::make_unique<benchmark::CSVReporter>();
-    else inner = std::make_unique<benchmark::ConsoleReporter>();
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"  // Google Benchmark 1.7's CSVReporter
+    if (format == "json")
+        inner = std::make_unique<benchmark::JSONReporter>();
+    else if (format == "csv")
+        inner = std::make_unique<benchmark::CSVReporter>();
+    else
+        inner = std::make_unique<benchmark::ConsoleReporter>();
+#pragma GCC diagnostic pop
     clshade::bench::SummaryReporter reporter(std::move(inner), format == "console");
     benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();

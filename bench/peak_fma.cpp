@@ -2,16 +2,16 @@
 // every core runs independent chains of 16-lane fused multiply-adds that never leave registers.
 // Compiled with -O3 -march=native (bench/CMakeLists.txt).
 #include <immintrin.h>
-#include <cstring>
 #include <omp.h>
+#include <cstring>
 
 #include "bench/bench_common.h"
 
 namespace clshade::bench {
 namespace {
 
-constexpr int kChains = 16;         // independent accumulators: enough to hide FMA latency
-constexpr long kSteps = 1L << 21;   // FMAs per chain per call
+constexpr int kChains = 16;        // independent accumulators: enough to hide FMA latency
+constexpr long kSteps = 1L << 21;  // FMAs per chain per call
 
 float fma_loop(float seed) {
 #if defined(__AVX512F__)

@@ -48,7 +48,9 @@ inline float poly_pow(float x, float n) {
     float y = fmaxf(n * log2x, -126.0f);
     float k = nearbyintf(y);
     float f = (y - k) * 0.6931471806f;
-    float p = 1.0f + f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
+    float p =
+        1.0f +
+        f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
     std::int32_t sbits = (std::int32_t(k) + 127) << 23;
     float scale;
     std::memcpy(&scale, &sbits, 4);
@@ -75,12 +77,12 @@ template <bool kPhong, bool kPolyPow>
 void shade_block(Block& b, int n, const PeerLights& L) {
     // Local restrict copies: through `b`, a store to b.dr[i] could change b.Px itself as far
     // as GCC knows, and the loops would not vectorise.
-    const float *__restrict Px = b.Px, *__restrict Py = b.Py, *__restrict Pz = b.Pz;
-    const float *__restrict Nx = b.Nx, *__restrict Ny = b.Ny, *__restrict Nz = b.Nz;
-    const float *__restrict Vx = b.Vx, *__restrict Vy = b.Vy, *__restrict Vz = b.Vz;
-    const float *__restrict Ns = b.Ns, *__restrict NoV = b.NoV;
-    float *__restrict dr = b.dr, *__restrict dg = b.dg, *__restrict db = b.db;
-    float *__restrict sr = b.sr, *__restrict sg = b.sg, *__restrict sb = b.sb;
+    const float* __restrict Px = b.Px, * __restrict Py = b.Py, * __restrict Pz = b.Pz;
+    const float* __restrict Nx = b.Nx, * __restrict Ny = b.Ny, * __restrict Nz = b.Nz;
+    const float* __restrict Vx = b.Vx, * __restrict Vy = b.Vy, * __restrict Vz = b.Vz;
+    const float* __restrict Ns = b.Ns, * __restrict NoV = b.NoV;
+    float* __restrict dr = b.dr, * __restrict dg = b.dg, * __restrict db = b.db;
+    float* __restrict sr = b.sr, * __restrict sg = b.sg, * __restrict sb = b.sb;
     for (size_t l = 0; l < L.px.size(); ++l) {
         const float lx = L.px[l], ly = L.py[l], lz = L.pz[l], inv_range = L.p_inv_range[l];
         const float cr = L.pr[l], cg = L.pg[l], cb = L.pb[l];
@@ -100,8 +102,12 @@ void shade_block(Block& b, int n, const PeerLights& L) {
             }
             float ad = att * fmaxf(NoL, 0.0f);
             float as = att * specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
-            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
-            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+            dr[i] += cr * ad;
+            dg[i] += cg * ad;
+            db[i] += cb * ad;
+            sr[i] += cr * as;
+            sg[i] += cg * as;
+            sb[i] += cb * as;
         }
     }
     for (size_t l = 0; l < L.sx.size(); ++l) {
@@ -129,8 +135,12 @@ void shade_block(Block& b, int n, const PeerLights& L) {
             att *= d2 * d2;
             float ad = att * fmaxf(NoL, 0.0f);
             float as = att * specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
-            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
-            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+            dr[i] += cr * ad;
+            dg[i] += cg * ad;
+            db[i] += cb * ad;
+            sr[i] += cr * as;
+            sg[i] += cg * as;
+            sb[i] += cb * as;
         }
     }
     for (size_t l = 0; l < L.dx.size(); ++l) {
@@ -144,8 +154,12 @@ void shade_block(Block& b, int n, const PeerLights& L) {
             float HoH = hx * hx + hy * hy + hz * hz;
             float ad = fmaxf(NoL, 0.0f);
             float as = specular<kPhong, kPolyPow>(NoL, NoV[i], VoL, HoH, Ns[i]);
-            dr[i] += cr * ad; dg[i] += cg * ad; db[i] += cb * ad;
-            sr[i] += cr * as; sg[i] += cg * as; sb[i] += cb * as;
+            dr[i] += cr * ad;
+            dg[i] += cg * ad;
+            db[i] += cb * ad;
+            sr[i] += cr * as;
+            sg[i] += cg * as;
+            sb[i] += cb * as;
         }
     }
 }
@@ -158,48 +172,58 @@ void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLight
     if (threads <= 0) threads = omp_get_num_procs();
 #pragma omp parallel num_threads(threads)
     {
-    // Flush-to-zero and denormals-are-zero in every OpenMP thread, as a performance engineer
-    // would set them: otherwise each subnormal x^Ns (and product with it) costs an Intel core a
-    // microcode assist. Restored when the thread's share is done.
-    const unsigned saved_csr = _mm_getcsr();
-    _mm_setcsr(saved_csr | 0x8040);  // FTZ (bit 15) | DAZ (bit 6)
+        // Flush-to-zero and denormals-are-zero in every OpenMP thread, as a performance engineer
+        // would set them: otherwise each subnormal x^Ns (and product with it) costs an Intel core a
+        // microcode assist. Restored when the thread's share is done.
+        const unsigned saved_csr = _mm_getcsr();
+        _mm_setcsr(saved_csr | 0x8040);  // FTZ (bit 15) | DAZ (bit 6)
 #pragma omp for schedule(static)
-    for (long blk = 0; blk < blocks; ++blk) {
-        const size_t first = static_cast<size_t>(blk) * kBlock;
-        const int n = static_cast<int>(std::min<size_t>(kBlock, count - first));
-        auto plane = [&](int p) { return g + size_t(p) * stride + first; };
-        Block b;
-        b.Px = plane(CLS_PLANE_PX); b.Py = plane(CLS_PLANE_PY); b.Pz = plane(CLS_PLANE_PZ);
-        b.Nx = plane(CLS_PLANE_NX); b.Ny = plane(CLS_PLANE_NY); b.Nz = plane(CLS_PLANE_NZ);
-        b.Vx = plane(CLS_PLANE_VX); b.Vy = plane(CLS_PLANE_VY); b.Vz = plane(CLS_PLANE_VZ);
-        b.Ns = plane(CLS_PLANE_NS);
+        for (long blk = 0; blk < blocks; ++blk) {
+            const size_t first = static_cast<size_t>(blk) * kBlock;
+            const int n = static_cast<int>(std::min<size_t>(kBlock, count - first));
+            auto plane = [&](int p) { return g + size_t(p) * stride + first; };
+            Block b;
+            b.Px = plane(CLS_PLANE_PX);
+            b.Py = plane(CLS_PLANE_PY);
+            b.Pz = plane(CLS_PLANE_PZ);
+            b.Nx = plane(CLS_PLANE_NX);
+            b.Ny = plane(CLS_PLANE_NY);
+            b.Nz = plane(CLS_PLANE_NZ);
+            b.Vx = plane(CLS_PLANE_VX);
+            b.Vy = plane(CLS_PLANE_VY);
+            b.Vz = plane(CLS_PLANE_VZ);
+            b.Ns = plane(CLS_PLANE_NS);
 #pragma omp simd
-        for (int i = 0; i < n; ++i) {
-            b.NoV[i] = b.Nx[i] * b.Vx[i] + b.Ny[i] * b.Vy[i] + b.Nz[i] * b.Vz[i];
-            b.dr[i] = b.dg[i] = b.db[i] = b.sr[i] = b.sg[i] = b.sb[i] = 0.0f;
-        }
-        if (lights.phong) {
-            if (poly_pow) shade_block<true, true>(b, n, lights);
-            else shade_block<true, false>(b, n, lights);
-        } else {
-            if (poly_pow) shade_block<false, true>(b, n, lights);
-            else shade_block<false, false>(b, n, lights);
-        }
-        const float *Kdr = plane(CLS_PLANE_KDR), *Kdg = plane(CLS_PLANE_KDG),
-                    *Kdb = plane(CLS_PLANE_KDB), *Ksr = plane(CLS_PLANE_KSR),
-                    *Ksg = plane(CLS_PLANE_KSG), *Ksb = plane(CLS_PLANE_KSB),
-                    *Br = plane(CLS_PLANE_BASER), *Bg = plane(CLS_PLANE_BASEG),
-                    *Bb = plane(CLS_PLANE_BASEB), *unlit = plane(CLS_PLANE_UNLIT);
-        float *R = out + first, *G = out + stride + first, *B = out + 2 * stride + first;
+            for (int i = 0; i < n; ++i) {
+                b.NoV[i] = b.Nx[i] * b.Vx[i] + b.Ny[i] * b.Vy[i] + b.Nz[i] * b.Vz[i];
+                b.dr[i] = b.dg[i] = b.db[i] = b.sr[i] = b.sg[i] = b.sb[i] = 0.0f;
+            }
+            if (lights.phong) {
+                if (poly_pow)
+                    shade_block<true, true>(b, n, lights);
+                else
+                    shade_block<true, false>(b, n, lights);
+            } else {
+                if (poly_pow)
+                    shade_block<false, true>(b, n, lights);
+                else
+                    shade_block<false, false>(b, n, lights);
+            }
+            const float *Kdr = plane(CLS_PLANE_KDR), *Kdg = plane(CLS_PLANE_KDG),
+                        *Kdb = plane(CLS_PLANE_KDB), *Ksr = plane(CLS_PLANE_KSR),
+                        *Ksg = plane(CLS_PLANE_KSG), *Ksb = plane(CLS_PLANE_KSB),
+                        *Br = plane(CLS_PLANE_BASER), *Bg = plane(CLS_PLANE_BASEG),
+                        *Bb = plane(CLS_PLANE_BASEB), *unlit = plane(CLS_PLANE_UNLIT);
+            float *R = out + first, *G = out + stride + first, *B = out + 2 * stride + first;
 #pragma omp simd
-        for (int i = 0; i < n; ++i) {
-            bool u = unlit[i] != 0.0f;
-            R[i] = u ? Kdr[i] : Br[i] + Kdr[i] * b.dr[i] + Ksr[i] * b.sr[i];
-            G[i] = u ? Kdg[i] : Bg[i] + Kdg[i] * b.dg[i] + Ksg[i] * b.sg[i];
-            B[i] = u ? Kdb[i] : Bb[i] + Kdb[i] * b.db[i] + Ksb[i] * b.sb[i];
+            for (int i = 0; i < n; ++i) {
+                bool u = unlit[i] != 0.0f;
+                R[i] = u ? Kdr[i] : Br[i] + Kdr[i] * b.dr[i] + Ksr[i] * b.sr[i];
+                G[i] = u ? Kdg[i] : Bg[i] + Kdg[i] * b.dg[i] + Ksg[i] * b.sg[i];
+                B[i] = u ? Kdb[i] : Bb[i] + Kdb[i] * b.db[i] + Ksb[i] * b.sb[i];
+            }
         }
-    }
-    _mm_setcsr(saved_csr);
+        _mm_setcsr(saved_csr);
     }
 }
 

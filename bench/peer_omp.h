@@ -1,8 +1,8 @@
 // clshade-bench — the peer: the same shading (SPEC §3.2, Blinn-Phong or Phong, point, spot and
 // directional lights with the range window) as a C++ programmer would write it without OpenCL:
 // structure of arrays, OpenMP `parallel for` over blocks of pixels, `omp simd` over the pixels of
-// a block, the library's expf/logf for x^Ns (vectorised by glibc's libmvec under -ffast-math). bench/peer_omp.cpp
-// is compiled with -O3 -march=native -ffast-math (bench/CMakeLists.txt).
+// a block, the library's expf/logf for x^Ns (vectorised by glibc's libmvec under -ffast-math).
+// bench/peer_omp.cpp is compiled with -O3 -march=native -ffast-math (bench/CMakeLists.txt).
 #pragma once
 
 #include <cstddef>

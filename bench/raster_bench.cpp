@@ -41,8 +41,8 @@ std::shared_ptr<RasterData> make_data(int triangles) {
 }
 
 const bool registered = [] {
-    const std::pair<const char*, int> cases[] = {{"raster/10k", 10000}, {"raster/100k", 100000},
-                                                 {"raster/1M", 1000000}};
+    const std::pair<const char*, int> cases[] = {
+        {"raster/10k", 10000}, {"raster/100k", 100000}, {"raster/1M", 1000000}};
     for (const auto& [name, triangles] : cases) {
         const int tris = triangles;
         register_checked(name, "raster", [tris] {
@@ -52,7 +52,9 @@ const bool registered = [] {
                 VisibilityBuffer vis = rasterize(d->scene, d->frame);
                 benchmark::DoNotOptimize(vis.prim.data());
             };
-            impl->check = [d] { return agreement(rasterize(d->scene, d->frame), d->embree->trace(d->frame)); };
+            impl->check = [d] {
+                return agreement(rasterize(d->scene, d->frame), d->embree->trace(d->frame));
+            };
             impl->items = double(kWidth) * kHeight;
             impl->counters = {{"triangles", double(d->scene.triangles.size())}};
             return impl;
@@ -64,7 +66,9 @@ const bool registered = [] {
                 VisibilityBuffer vis = d->embree->trace(d->frame);
                 benchmark::DoNotOptimize(vis.prim.data());
             };
-            impl->check = [d] { return agreement(d->embree->trace(d->frame), rasterize(d->scene, d->frame)); };
+            impl->check = [d] {
+                return agreement(d->embree->trace(d->frame), rasterize(d->scene, d->frame));
+            };
             impl->items = double(kWidth) * kHeight;
             impl->counters = {{"triangles", double(d->scene.triangles.size())},
                               {"build_ms", d->embree->build_ms()}};

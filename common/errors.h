@@ -14,7 +14,8 @@ public:
     // file: the path as the user named it (or resolved); place: "line 12", "lights[2].range",
     // "texel (3, 7)" — empty when the whole file is at fault.
     InputError(std::string file, std::string place, const std::string& what)
-        : std::runtime_error(format(file, place, what)), file_(std::move(file)),
+        : std::runtime_error(format(file, place, what)),
+          file_(std::move(file)),
           place_(std::move(place)) {}
 
     const std::string& file() const { return file_; }

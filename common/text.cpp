@@ -13,10 +13,14 @@ bool is_valid_utf8(const std::string& s) {
         }
         size_t len;
         unsigned cp;
-        if ((c & 0xE0) == 0xC0) len = 2, cp = c & 0x1F;
-        else if ((c & 0xF0) == 0xE0) len = 3, cp = c & 0x0F;
-        else if ((c & 0xF8) == 0xF0) len = 4, cp = c & 0x07;
-        else return false;
+        if ((c & 0xE0) == 0xC0)
+            len = 2, cp = c & 0x1F;
+        else if ((c & 0xF0) == 0xE0)
+            len = 3, cp = c & 0x0F;
+        else if ((c & 0xF8) == 0xF0)
+            len = 4, cp = c & 0x07;
+        else
+            return false;
         if (i + len > n) return false;
         for (size_t k = 1; k < len; ++k) {
             if ((p[i + k] & 0xC0) != 0x80) return false;
@@ -43,8 +47,6 @@ std::string latin1_to_utf8(const std::string& s) {
     return out;
 }
 
-std::string readable_utf8(const std::string& s) {
-    return is_valid_utf8(s) ? s : latin1_to_utf8(s);
-}
+std::string readable_utf8(const std::string& s) { return is_valid_utf8(s) ? s : latin1_to_utf8(s); }
 
 }  // namespace clshade

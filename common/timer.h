@@ -11,7 +11,9 @@ public:
     using Clock = std::chrono::steady_clock;
     Stopwatch() : start_(Clock::now()) {}
     void restart() { start_ = Clock::now(); }
-    double ms() const { return std::chrono::duration<double, std::milli>(Clock::now() - start_).count(); }
+    double ms() const {
+        return std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+    }
     double seconds() const { return ms() / 1000.0; }
 
 private:

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "loaders/environment.h"
 #include "common/errors.h"
+#include "loaders/environment.h"
 
 namespace clshade {
 
@@ -58,17 +58,22 @@ size_t bytes_of(const std::vector<std::string>& v) {
 size_t bytes_of(const std::vector<Material>& v) {
     size_t b = 0;
     for (const Material& m : v)
-        b += sizeof(Material) + m.name.size() + m.map_Kd.size() + m.map_Ks.size() + m.map_Ns.size() +
-             m.map_d.size() + m.map_bump.size();
+        b += sizeof(Material) + m.name.size() + m.map_Kd.size() + m.map_Ks.size() +
+             m.map_Ns.size() + m.map_d.size() + m.map_bump.size();
     return b;
 }
 size_t bytes_of(const ObjFile& f) {
     return sizeof(ObjFile) + f.positions.size() * (sizeof(glm::dvec3) + sizeof(size_t)) +
-           f.normals.size() * (sizeof(glm::dvec3) + sizeof(size_t)) + f.triangles.size() * sizeof(ObjFile::Tri) +
-           bytes_of(f.materials) + bytes_of(f.warnings) + bytes_of(f.dependencies);
+           f.normals.size() * (sizeof(glm::dvec3) + sizeof(size_t)) +
+           f.triangles.size() * sizeof(ObjFile::Tri) + bytes_of(f.materials) +
+           bytes_of(f.warnings) + bytes_of(f.dependencies);
 }
-size_t bytes_of(const MtlFile& f) { return sizeof(MtlFile) + bytes_of(f.materials) + bytes_of(f.warnings); }
-size_t bytes_of(const EnvironmentMap& m) { return sizeof(EnvironmentMap) + m.rgb.size() * sizeof(float); }
+size_t bytes_of(const MtlFile& f) {
+    return sizeof(MtlFile) + bytes_of(f.materials) + bytes_of(f.warnings);
+}
+size_t bytes_of(const EnvironmentMap& m) {
+    return sizeof(EnvironmentMap) + m.rgb.size() * sizeof(float);
+}
 size_t bytes_of(const EnvironmentImage& i) {
     return sizeof(EnvironmentImage) + bytes_of(i.error) + (i.map ? bytes_of(*i.map) : 0);
 }
@@ -142,9 +147,12 @@ struct AssetCache::Impl {
                 bytes -= it->second.bytes;
                 t.erase(it);
             };
-            if (table == 0) drop(objs);
-            else if (table == 1) drop(mtls);
-            else drop(images);
+            if (table == 0)
+                drop(objs);
+            else if (table == 1)
+                drop(mtls);
+            else
+                drop(images);
             ++stats.evicted;
         }
     }
@@ -152,7 +160,8 @@ struct AssetCache::Impl {
     // The cached value of `path` in `table`, or load(deps) once for it. `load` reports the other
     // files it read or looked for in `deps` (also when it throws), and those are watched too.
     template <class T, class Load>
-    std::shared_ptr<const T> get(Table<T>& table, Counts& counts, const std::string& path, Load load) {
+    std::shared_ptr<const T> get(Table<T>& table, Counts& counts, const std::string& path,
+                                 Load load) {
         const FileStamp stamp = stamp_of(path);  // before the read: a later change is seen
         std::promise<Result<T>> promise;
         std::shared_future<Result<T>> future;
@@ -193,7 +202,8 @@ struct AssetCache::Impl {
                 {
                     std::lock_guard<std::mutex> lock(mutex);
                     auto it = table.find(path);
-                    if (it != table.end() && it->second.id == id && !it->second.ready) table.erase(it);
+                    if (it != table.end() && it->second.id == id && !it->second.ready)
+                        table.erase(it);
                 }
                 promise.set_exception(std::current_exception());
                 throw;
@@ -236,7 +246,8 @@ std::shared_ptr<const ObjFile> AssetCache::obj(const std::string& path) {
 }
 
 std::shared_ptr<const MtlFile> AssetCache::mtl(const std::string& path) {
-    return impl_->get(impl_->mtls, impl_->stats.mtl, path, [&](std::vector<std::string>&) { return parse_mtl(path); });
+    return impl_->get(impl_->mtls, impl_->stats.mtl, path,
+                      [&](std::vector<std::string>&) { return parse_mtl(path); });
 }
 
 std::shared_ptr<const EnvironmentImage> AssetCache::environment_image(const std::string& path) {
@@ -250,7 +261,9 @@ std::shared_ptr<const EnvironmentMap> AssetCache::reduced_environment(
     // The image's entry holds its reductions, so they go (and are re-made) with it.
     auto entry_of_image = [&]() -> Impl::Entry<EnvironmentImage>* {
         auto it = impl_->images.find(image->path);
-        if (it == impl_->images.end() || !it->second.ready || it->second.result.get().value != image) return nullptr;
+        if (it == impl_->images.end() || !it->second.ready ||
+            it->second.result.get().value != image)
+            return nullptr;
         return &it->second;
     };
     {

@@ -57,8 +57,8 @@ public:
     std::shared_ptr<const EnvironmentImage> environment_image(const std::string& path);
     // `image`'s map reduced to W x H (reduce_environment): cached by the image's path, stamp and
     // the size, so scenes asking for the same resolution of one sky share one map.
-    std::shared_ptr<const EnvironmentMap> reduced_environment(const std::shared_ptr<const EnvironmentImage>& image,
-                                                              int W, int H);
+    std::shared_ptr<const EnvironmentMap> reduced_environment(
+        const std::shared_ptr<const EnvironmentImage>& image, int W, int H);
 
     // Lookups so far: `loaded` read (or reduced) the file, `reused` found it.
     struct Counts {

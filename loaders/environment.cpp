@@ -1,14 +1,14 @@
 // clshade — environment maps (SPEC §3.3): loading, texel checks, the power-preserving reduction.
-#include "common/math.h"
 #include "loaders/environment.h"
+#include "common/math.h"
 
 #include <cmath>
 #include <sstream>
 
 #include <OpenImageIO/imageio.h>
 
-#include "loaders/asset_cache.h"
 #include "common/errors.h"
+#include "loaders/asset_cache.h"
 #include "loaders/scene.h"
 
 namespace clshade {
@@ -53,8 +53,8 @@ EnvironmentMap read_image(const std::string& path) {
         throw BadImage{"the environment image " + path + " has no pixels"};
     if (static_cast<long long>(spec.width) * spec.height > kMaxTexels)
         throw BadImage{"the environment image " + path + " is " + std::to_string(spec.width) + "x" +
-                       std::to_string(spec.height) + ", more than the " + std::to_string(kMaxTexels) +
-                       " texels clshade reads"};
+                       std::to_string(spec.height) + ", more than the " +
+                       std::to_string(kMaxTexels) + " texels clshade reads"};
     const int nch = spec.nchannels;
     std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * nch);
     if (!in->read_image(0, 0, 0, nch, TypeDesc::FLOAT, data.data())) {
@@ -62,8 +62,8 @@ EnvironmentMap read_image(const std::string& path) {
         throw BadImage{"cannot decode the environment image " + path + ": " + why};
     }
     // Integer images hold sRGB-encoded values; float and half images hold linear radiance.
-    const bool encoded = spec.format.basetype == TypeDesc::UINT8 ||
-                         spec.format.basetype == TypeDesc::UINT16;
+    const bool encoded =
+        spec.format.basetype == TypeDesc::UINT8 || spec.format.basetype == TypeDesc::UINT16;
     EnvironmentMap m;
     m.path = path;
     m.width = m.image_width = spec.width;
@@ -90,9 +90,10 @@ void check_texels(EnvironmentMap& m, EnvironmentImage& image) {
             const float v = m.rgb[p * 3 + c];
             if (!std::isfinite(v)) {
                 std::ostringstream what;
-                what << "the environment image " << m.path << " has a" << (std::isnan(v) ? " NaN" : "n infinite")
-                     << " value in channel " << channel_name(c) << " of texel (" << p % m.width << ", "
-                     << p / m.width << ") (column, row from the top)";
+                what << "the environment image " << m.path << " has a"
+                     << (std::isnan(v) ? " NaN" : "n infinite") << " value in channel "
+                     << channel_name(c) << " of texel (" << p % m.width << ", " << p / m.width
+                     << ") (column, row from the top)";
                 throw BadImage{what.str()};
             }
             mean[c] += v;
@@ -209,24 +210,25 @@ std::shared_ptr<const EnvironmentMap> load_environment(const std::string& scene_
     if (!image->error.empty()) throw InputError(scene_file, image_at, image->error);
     if (image->clamped > 0) {
         std::ostringstream w;
-        w << scene_file << ": " << image_at << ": " << image->clamped << " slightly negative values in "
-          << image->path << " (down to " << image->most_negative << ", compression ringing) were clamped to 0";
+        w << scene_file << ": " << image_at << ": " << image->clamped
+          << " slightly negative values in " << image->path << " (down to " << image->most_negative
+          << ", compression ringing) were clamped to 0";
         warnings.push_back(w.str());
     }
     const EnvironmentMap& m = *image->map;
     if (light.env_width > 0 || light.env_height > 0) {
         const std::string at = place + ".resolution";
         if (light.env_width > m.width || light.env_height > m.height)
-            throw InputError(scene_file, at,
-                             std::to_string(light.env_width) + "x" + std::to_string(light.env_height) +
-                                 " is larger than the image " + light.image + " (" +
-                                 std::to_string(m.width) + "x" + std::to_string(m.height) +
-                                 "); a resolution may only reduce the map");
+            throw InputError(
+                scene_file, at,
+                std::to_string(light.env_width) + "x" + std::to_string(light.env_height) +
+                    " is larger than the image " + light.image + " (" + std::to_string(m.width) +
+                    "x" + std::to_string(m.height) + "); a resolution may only reduce the map");
         if (light.env_width < 1 || light.env_height < 1)
             throw InputError(scene_file, at, "both sides must be at least 1");
         if (light.env_width != 2 * light.env_height)
-            warnings.push_back(scene_file + ": " + at + ": " + std::to_string(light.env_width) + "x" +
-                               std::to_string(light.env_height) +
+            warnings.push_back(scene_file + ": " + at + ": " + std::to_string(light.env_width) +
+                               "x" + std::to_string(light.env_height) +
                                " is not 2:1; mapped per SPEC 3.3 all the same");
         if (light.env_width != m.width || light.env_height != m.height)
             return cache ? cache->reduced_environment(image, light.env_width, light.env_height)

@@ -27,12 +27,14 @@ class AssetCache;
 
 // A latitude-longitude radiance map, row 0 at the top (θ = 0, +Y), linear RGB.
 struct EnvironmentMap {
-    std::string path;             // the image file
-    int width = 0, height = 0;    // the map as shaded (after "resolution")
+    std::string path;                       // the image file
+    int width = 0, height = 0;              // the map as shaded (after "resolution")
     int image_width = 0, image_height = 0;  // the file's own size
-    std::vector<float> rgb;       // width·height·3, row-major
+    std::vector<float> rgb;                 // width·height·3, row-major
 
-    const float* texel(int i, int j) const { return &rgb[(static_cast<size_t>(j) * width + i) * 3]; }
+    const float* texel(int i, int j) const {
+        return &rgb[(static_cast<size_t>(j) * width + i) * 3];
+    }
 };
 
 // An environment image as its file holds it, before any scene uses it: decoded to linear RGB at
@@ -41,9 +43,9 @@ struct EnvironmentMap {
 struct EnvironmentImage {
     std::string path;
     std::shared_ptr<const EnvironmentMap> map;  // null when `error` is set
-    std::string error;          // what is wrong with the image; load_environment adds scene and place
-    size_t clamped = 0;         // slightly negative values that were clamped to 0
-    double most_negative = 0;   // the lowest of them
+    std::string error;   // what is wrong with the image; load_environment adds scene and place
+    size_t clamped = 0;  // slightly negative values that were clamped to 0
+    double most_negative = 0;  // the lowest of them
 };
 // Reads and checks `path`. Problems with the file go into `error`, not an exception.
 EnvironmentImage decode_environment_image(const std::string& path);

@@ -10,12 +10,13 @@ namespace clshade {
 
 struct ShadedImage {
     int width = 0, height = 0;
-    std::vector<float> rgb;               // width·height·3, linear; background where uncovered
-    std::vector<unsigned char> covered;   // 1 where a triangle covers the pixel centre
+    std::vector<float> rgb;              // width·height·3, linear; background where uncovered
+    std::vector<unsigned char> covered;  // 1 where a triangle covers the pixel centre
     // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks) or 1 (Ns).
     std::vector<float> P, N, Ka, Kd, Ks, Ns;
     std::vector<std::int32_t> primid;
-    double shade_ms = 0;  // the shading step: compaction, resolve + shade kernels, transfers, scatter
+    double shade_ms =
+        0;  // the shading step: compaction, resolve + shade kernels, transfers, scatter
 
     bool has_aov() const { return !primid.empty(); }
     // An image of `rows` rows (all zeros, background-free), with AOV planes when `aov`.

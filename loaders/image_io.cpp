@@ -35,8 +35,8 @@ float srgb_encode(float x) {
 void check_output_path(const std::string& path, bool aov) {
     std::string ext = lower_extension(path);
     if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
-        throw InputError(path, "", "unsupported output format '" + ext +
-                                       "' (use .exr, .png, .jpg or .jpeg)");
+        throw InputError(path, "",
+                         "unsupported output format '" + ext + "' (use .exr, .png, .jpg or .jpeg)");
     if (aov && ext != ".exr")
         throw InputError(path, "", "--aov needs an .exr output (AOVs are float channels)");
     fs::path dir = fs::path(path).parent_path();
@@ -46,8 +46,8 @@ void check_output_path(const std::string& path, bool aov) {
 
 namespace {
 
-const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y",  "N.Z",
-                                    "Ka.R", "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B",
+const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y",   "N.Z",
+                                    "Ka.R", "Ka.G", "Ka.B", "Kd.R", "Kd.G",  "Kd.B",
                                     "Ks.R", "Ks.G", "Ks.B", "Ns",   "primid"};
 
 }  // namespace
@@ -92,7 +92,8 @@ ImageFileWriter::ImageFileWriter(const std::string& path, int width, int height,
     ImageSpec spec;
     if (m.exr) {
         std::vector<std::string> names = {"R", "G", "B", "A"};
-        if (options.aov) names.insert(names.end(), std::begin(kAovChannels), std::end(kAovChannels));
+        if (options.aov)
+            names.insert(names.end(), std::begin(kAovChannels), std::end(kAovChannels));
         m.channels = static_cast<int>(names.size());
         spec = ImageSpec(width, height, m.channels, TypeDesc::FLOAT);
         spec.channelnames = names;
@@ -160,8 +161,8 @@ void ImageFileWriter::write_band(int y0, const ShadedImage& band) {
         const float scale = std::exp2(m.options.exposure);
         std::vector<unsigned char> data(pixels * 3);
         for (size_t i = 0; i < pixels * 3; ++i)
-            data[i] = static_cast<unsigned char>(
-                std::lround(srgb_encode(band.rgb[i] * scale) * 255.0f));
+            data[i] =
+                static_cast<unsigned char>(std::lround(srgb_encode(band.rgb[i] * scale) * 255.0f));
         ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::UINT8, data.data());
     }
     if (!ok || m.out->has_error()) m.fail(m.out->geterror());
@@ -216,14 +217,15 @@ RgbImage read_rgb(const std::string& path) {
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw InputError(path, "", "image has no pixels");
     if (static_cast<double>(spec.width) * spec.height > 256.0 * 1024 * 1024)
-        throw InputError(path, "", "image is too large (" + std::to_string(spec.width) + "x" +
-                                       std::to_string(spec.height) + ")");
+        throw InputError(path, "",
+                         "image is too large (" + std::to_string(spec.width) + "x" +
+                             std::to_string(spec.height) + ")");
     const int nch = spec.nchannels;
     std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * nch);
     if (!in->read_image(0, 0, 0, nch, TypeDesc::FLOAT, data.data()))
         throw InputError(path, "", "cannot decode image: " + in->geterror());
-    const bool eight_bit = spec.format.basetype == TypeDesc::UINT8 ||
-                           spec.format.basetype == TypeDesc::UINT16;
+    const bool eight_bit =
+        spec.format.basetype == TypeDesc::UINT8 || spec.format.basetype == TypeDesc::UINT16;
     RgbImage out;
     out.width = spec.width;
     out.height = spec.height;

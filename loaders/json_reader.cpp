@@ -13,14 +13,22 @@ using nlohmann::json;
 
 const char* json_type_name(const json& j) {
     switch (j.type()) {
-        case json::value_t::null: return "null";
-        case json::value_t::boolean: return "a boolean";
-        case json::value_t::string: return "a string";
-        case json::value_t::array: return "an array";
-        case json::value_t::object: return "an object";
-        case json::value_t::binary: return "binary data";
-        case json::value_t::discarded: return "nothing";
-        default: return "a number";
+        case json::value_t::null:
+            return "null";
+        case json::value_t::boolean:
+            return "a boolean";
+        case json::value_t::string:
+            return "a string";
+        case json::value_t::array:
+            return "an array";
+        case json::value_t::object:
+            return "an object";
+        case json::value_t::binary:
+            return "binary data";
+        case json::value_t::discarded:
+            return "nothing";
+        default:
+            return "a number";
     }
 }
 
@@ -105,14 +113,16 @@ std::string JsonReader::non_empty_string(const json& j, const std::string& place
 }
 
 bool JsonReader::boolean(const json& j, const std::string& place) const {
-    if (!j.is_boolean()) fail(place, std::string("expected true or false, got ") + json_type_name(j));
+    if (!j.is_boolean())
+        fail(place, std::string("expected true or false, got ") + json_type_name(j));
     return j.get<bool>();
 }
 
 glm::dvec3 JsonReader::vec3(const json& j, const std::string& place) const {
     if (!j.is_array() || j.size() != 3)
-        fail(place, std::string("expected an array of 3 numbers, got ") +
-                        (j.is_array() ? "an array of " + std::to_string(j.size()) : json_type_name(j)));
+        fail(place,
+             std::string("expected an array of 3 numbers, got ") +
+                 (j.is_array() ? "an array of " + std::to_string(j.size()) : json_type_name(j)));
     return {number(j[0], index_path(place, 0)), number(j[1], index_path(place, 1)),
             number(j[2], index_path(place, 2))};
 }
@@ -130,11 +140,13 @@ glm::dvec3 JsonReader::colour(const json& j, const std::string& place) const {
         return glm::dvec3(g);
     }
     if (!j.is_array())
-        fail(place, std::string("expected a number or an array of 3 numbers, got ") + json_type_name(j));
+        fail(place,
+             std::string("expected a number or an array of 3 numbers, got ") + json_type_name(j));
     const glm::dvec3 c = vec3(j, place);
     for (int i = 0; i < 3; ++i)
         if (c[i] < 0.0)
-            fail(index_path(place, static_cast<size_t>(i)), "must be >= 0, got " + fmt_number(c[i]));
+            fail(index_path(place, static_cast<size_t>(i)),
+                 "must be >= 0, got " + fmt_number(c[i]));
     return c;
 }
 

@@ -62,13 +62,15 @@ private:
         glm::dvec3 c(0.0);
         for (int i = 0; i < 3; ++i) {
             c[i] = number(line, key, t[t.size() == 2 ? 1 : 1 + i]);
-            if (c[i] < 0.0) fail(line, key + ": negative colour component " + t[t.size() == 2 ? 1 : 1 + i]);
+            if (c[i] < 0.0)
+                fail(line, key + ": negative colour component " + t[t.size() == 2 ? 1 : 1 + i]);
         }
         return glm::vec3(c);
     }
 
     double single(size_t line, const std::string& key, const std::vector<std::string>& t) const {
-        if (t.size() != 2) fail(line, key + ": expected 1 number, got " + std::to_string(t.size() - 1));
+        if (t.size() != 2)
+            fail(line, key + ": expected 1 number, got " + std::to_string(t.size() - 1));
         return number(line, key, t[1]);
     }
 
@@ -89,7 +91,8 @@ private:
         if (names_.insert(m.name).second) {
             materials_.push_back(m);
         } else {
-            warn(current_line_, "material '" + m.name + "' is defined twice; the first one is used");
+            warn(current_line_,
+                 "material '" + m.name + "' is defined twice; the first one is used");
         }
         current_.reset();
     }
@@ -116,7 +119,10 @@ private:
             std::string name = text::rest_after_keyword(line.text);
             // Blender writes `newmtl ` (no name) for an unnamed material, and `usemtl ` to use it;
             // Blender, assimp and tinyobjloader load it as the material named "".
-            if (name.empty()) warn(n, "newmtl without a name: an unnamed material (`usemtl` with no name selects it)");
+            if (name.empty())
+                warn(n,
+                     "newmtl without a name: an unnamed material (`usemtl` with no name selects "
+                     "it)");
             current_ = Material{};
             current_->name = name;
             current_line_ = n;
@@ -126,8 +132,12 @@ private:
         // Numeric statements may end in a comment: `Kd 0.8 0.8 0.8 # grey`.
         std::vector<std::string> t_numeric = t;
         for (size_t i = 1; i < t_numeric.size(); ++i)
-            if (t_numeric[i][0] == '#') { t_numeric.resize(i); break; }
-        const bool is_colour = key == "Ka" || key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf";
+            if (t_numeric[i][0] == '#') {
+                t_numeric.resize(i);
+                break;
+            }
+        const bool is_colour =
+            key == "Ka" || key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf";
         if (is_colour && t.size() >= 2 && (t[1] == "spectral" || t[1] == "xyz")) {
             warn(n, key + " " + t[1] + " colours are not supported; statement ignored");
             return;
@@ -135,10 +145,14 @@ private:
         if (is_colour) {
             glm::vec3 c = colour(n, key, t_numeric);
             if (!need_material(n, key)) return;
-            if (key == "Ka") current_->Ka = c;
-            else if (key == "Kd") current_->Kd = c;
-            else if (key == "Ks") current_->Ks = c;
-            else if (key == "Ke") current_->Ke = c;
+            if (key == "Ka")
+                current_->Ka = c;
+            else if (key == "Kd")
+                current_->Kd = c;
+            else if (key == "Ks")
+                current_->Ks = c;
+            else if (key == "Ke")
+                current_->Ke = c;
             return;  // Tf: validated, not used
         }
         if (key == "Ns") {

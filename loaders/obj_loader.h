@@ -28,23 +28,23 @@ struct ObjFile {
 
     // A triangle of the file, after ear clipping, in the order append_obj emits them.
     struct Tri {
-        size_t v[3];       // into positions
-        size_t vn[3];      // into normals; kNone where the face has no `vn` (then flat is set)
-        size_t material;   // into materials; kNone: the scene's default material 0
-        bool flat;         // some corner of the face has no `vn`
+        size_t v[3];      // into positions
+        size_t vn[3];     // into normals; kNone where the face has no `vn` (then flat is set)
+        size_t material;  // into materials; kNone: the scene's default material 0
+        bool flat;        // some corner of the face has no `vn`
     };
 
-    std::string path;                        // as the caller named it (messages use it)
-    std::vector<glm::dvec3> positions;       // every `v`, as written (w and colours dropped)
-    std::vector<size_t> position_lines;      // the line of each, for append_obj's errors
-    std::vector<glm::dvec3> normals;         // every `vn`, as written (not normalised)
+    std::string path;                    // as the caller named it (messages use it)
+    std::vector<glm::dvec3> positions;   // every `v`, as written (w and colours dropped)
+    std::vector<size_t> position_lines;  // the line of each, for append_obj's errors
+    std::vector<glm::dvec3> normals;     // every `vn`, as written (not normalised)
     std::vector<size_t> normal_lines;
     std::vector<Tri> triangles;
-    std::vector<Material> materials;         // what its MTL libraries define (first one wins)
-    std::vector<std::string> warnings;       // OBJ and MTL warnings, in file order, each once
-    std::vector<std::string> dependencies;   // the other files the parse read or looked for
-                                             // (MTL libraries, found or not): a cache must
-                                             // re-parse when any of them changes
+    std::vector<Material> materials;        // what its MTL libraries define (first one wins)
+    std::vector<std::string> warnings;      // OBJ and MTL warnings, in file order, each once
+    std::vector<std::string> dependencies;  // the other files the parse read or looked for
+                                            // (MTL libraries, found or not): a cache must
+                                            // re-parse when any of them changes
 };
 
 // How parse_obj reads an MTL library; empty: parse_mtl. (The asset cache passes its own.)

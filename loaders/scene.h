@@ -58,7 +58,11 @@ struct Bounds {
     glm::vec3 max{0.0f};
     bool empty = true;
     void extend(const glm::vec3& p) {
-        if (empty) { min = max = p; empty = false; return; }
+        if (empty) {
+            min = max = p;
+            empty = false;
+            return;
+        }
         min = glm::min(min, p);
         max = glm::max(max, p);
     }
@@ -70,7 +74,7 @@ struct Scene {
     std::vector<glm::vec3> positions;  // world space
     std::vector<glm::vec3> normals;    // world space, normalised
     std::vector<Triangle> triangles;
-    std::vector<Material> materials;   // materials[0] is always the default material
+    std::vector<Material> materials;  // materials[0] is always the default material
     std::vector<Light> lights;
     glm::vec3 ambient{0.0f};
     glm::vec3 background{0.0f};

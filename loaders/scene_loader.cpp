@@ -34,11 +34,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
-#include "loaders/asset_cache.h"
-#include "loaders/environment.h"
 #include "common/errors.h"
 #include "common/files.h"
 #include "common/text.h"
+#include "loaders/asset_cache.h"
+#include "loaders/environment.h"
 #include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
@@ -50,13 +50,15 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr int kMaxImageSide = 16384;                        // SPEC §2
-constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;   // SPEC §2: at most 64 Mpixels
+constexpr int kMaxImageSide = 16384;                       // SPEC §2
+constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;  // SPEC §2: at most 64 Mpixels
 constexpr int kDefaultWidth = 640, kDefaultHeight = 480;
 constexpr float kDefaultFovY = 40.0f;
 
 std::string fmt(double x) { return fmt_number(x); }
-std::string fmt(const glm::vec3& v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")"; }
+std::string fmt(const glm::vec3& v) {
+    return "(" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + ")";
+}
 
 using Reader = JsonReader;
 const char* type_name(const json& j) { return json_type_name(j); }
@@ -75,8 +77,10 @@ json parse_json(const std::string& path, const std::string& content) {
         std::string p;
         for (size_t i = 0; i < upto; ++i) {
             const Frame& f = stack[i];
-            if (f.array) p += "[" + std::to_string(f.index) + "]";
-            else p = key_path(p, f.key);
+            if (f.array)
+                p += "[" + std::to_string(f.index) + "]";
+            else
+                p = key_path(p, f.key);
         }
         return p;
     };
@@ -114,22 +118,29 @@ json parse_json(const std::string& path, const std::string& content) {
         offset = std::min(offset, content.size());
         size_t line = 1, column = 1;
         for (size_t i = 0; i < offset; ++i) {
-            if (content[i] == '\n') { ++line; column = 1; }
-            else ++column;
+            if (content[i] == '\n') {
+                ++line;
+                column = 1;
+            } else
+                ++column;
         }
         return "line " + std::to_string(line) + ", column " + std::to_string(column);
     };
-    // nlohmann's messages start "[json.exception.parse_error.101] parse error at line 1, column 5: "
-    // and may quote raw input bytes: keep the description, printable.
+    // nlohmann's messages start "[json.exception.parse_error.101] parse error at line 1, column 5:
+    // " and may quote raw input bytes: keep the description, printable.
     auto describe = [](const std::string& what) {
         std::string d = what;
         const size_t tag = d.find("] ");
         if (tag != std::string::npos) d = d.substr(tag + 2);
         const size_t at = d.find("parse error at line ");
-        if (at != std::string::npos && d.find(": ", at) != std::string::npos) d = d.substr(d.find(": ", at) + 2);
+        if (at != std::string::npos && d.find(": ", at) != std::string::npos)
+            d = d.substr(d.find(": ", at) + 2);
         std::string out;
         for (unsigned char ch : d) {
-            if (ch >= 0x20 && ch < 0x7F) { out += static_cast<char>(ch); continue; }
+            if (ch >= 0x20 && ch < 0x7F) {
+                out += static_cast<char>(ch);
+                continue;
+            }
             char hex[8];
             std::snprintf(hex, sizeof hex, "\\x%02X", ch);
             out += hex;
@@ -140,12 +151,14 @@ json parse_json(const std::string& path, const std::string& content) {
         return json::parse(content, cb);
     } catch (const json::parse_error& e) {
         // e.byte is the 1-based offset of the character that failed.
-        throw InputError(path, place_of(e.byte == 0 ? 0 : e.byte - 1), "not valid JSON: " + describe(e.what()));
+        throw InputError(path, place_of(e.byte == 0 ? 0 : e.byte - 1),
+                         "not valid JSON: " + describe(e.what()));
     } catch (const json::exception& e) {
         // e.g. "number overflow parsing '1e999'": no offset is given, so find the literal.
         std::string place;
         const std::string what = e.what();
-        const size_t q1 = what.find('\''), q2 = q1 == std::string::npos ? q1 : what.find('\'', q1 + 1);
+        const size_t q1 = what.find('\''),
+                     q2 = q1 == std::string::npos ? q1 : what.find('\'', q1 + 1);
         if (q2 != std::string::npos && q2 > q1 + 1) {
             const size_t at = content.find(what.substr(q1 + 1, q2 - q1 - 1));
             if (at != std::string::npos) place = place_of(at);
@@ -160,7 +173,8 @@ struct MeshSpec {
 };
 
 // SPEC §2: scale, then rotate about X, then Y, then Z (degrees), then translate.
-glm::dmat4 mesh_transform(const glm::dvec3& translate, const glm::dvec3& rotate_deg, const glm::dvec3& scale) {
+glm::dmat4 mesh_transform(const glm::dvec3& translate, const glm::dvec3& rotate_deg,
+                          const glm::dvec3& scale) {
     glm::dmat4 m(1.0);
     m = glm::translate(m, translate);
     m = glm::rotate(m, glm::radians(rotate_deg.z), glm::dvec3(0, 0, 1));
@@ -183,13 +197,16 @@ Camera read_camera(const Reader& r, const json& j) {
     c.fov_y_deg = kDefaultFovY;
     if (const json* fov = Reader::optional(j, "fov_y_deg")) {
         const double f = r.number(*fov, "camera.fov_y_deg");
-        if (!(f > 0.0 && f < 180.0)) r.fail("camera.fov_y_deg", "must be in (0, 180), got " + fmt(f));
+        if (!(f > 0.0 && f < 180.0))
+            r.fail("camera.fov_y_deg", "must be in (0, 180), got " + fmt(f));
         c.fov_y_deg = static_cast<float>(f);
     }
     c.width = kDefaultWidth;
     c.height = kDefaultHeight;
-    if (const json* w = Reader::optional(j, "width")) c.width = r.integer(*w, "camera.width", 1, kMaxImageSide);
-    if (const json* h = Reader::optional(j, "height")) c.height = r.integer(*h, "camera.height", 1, kMaxImageSide);
+    if (const json* w = Reader::optional(j, "width"))
+        c.width = r.integer(*w, "camera.width", 1, kMaxImageSide);
+    if (const json* h = Reader::optional(j, "height"))
+        c.height = r.integer(*h, "camera.height", 1, kMaxImageSide);
     return c;
 }
 
@@ -199,15 +216,22 @@ MeshSpec read_mesh(const Reader& r, const json& j, const std::string& at) {
     MeshSpec m;
     m.obj = r.existing_file(r.required(j, at, "obj"), key_path(at, "obj"));
     glm::dvec3 translate(0.0), rotate(0.0), scale(1.0);
-    if (const json* t = Reader::optional(j, "translate")) translate = r.vec3(*t, key_path(at, "translate"));
-    if (const json* t = Reader::optional(j, "rotate_deg")) rotate = r.vec3(*t, key_path(at, "rotate_deg"));
+    if (const json* t = Reader::optional(j, "translate"))
+        translate = r.vec3(*t, key_path(at, "translate"));
+    if (const json* t = Reader::optional(j, "rotate_deg"))
+        rotate = r.vec3(*t, key_path(at, "rotate_deg"));
     if (const json* s = Reader::optional(j, "scale")) {
         const std::string sp = key_path(at, "scale");
-        if (s->is_number()) scale = glm::dvec3(r.number(*s, sp));
-        else if (s->is_array()) scale = r.vec3(*s, sp);
-        else r.fail(sp, std::string("expected a number or an array of 3 numbers, got ") + type_name(*s));
+        if (s->is_number())
+            scale = glm::dvec3(r.number(*s, sp));
+        else if (s->is_array())
+            scale = r.vec3(*s, sp);
+        else
+            r.fail(sp,
+                   std::string("expected a number or an array of 3 numbers, got ") + type_name(*s));
         for (int i = 0; i < 3; ++i)
-            if (scale[i] == 0.0) r.fail(sp, "a scale of 0 flattens the mesh (the transform must be invertible)");
+            if (scale[i] == 0.0)
+                r.fail(sp, "a scale of 0 flattens the mesh (the transform must be invertible)");
     }
     m.transform = mesh_transform(translate, rotate, scale);
     return m;
@@ -217,7 +241,9 @@ MeshSpec read_mesh(const Reader& r, const json& j, const std::string& at) {
 void apply_size(const std::string& path, Camera& c, const SceneLoadOptions& opts) {
     auto side = [&](int v, const char* flag) {
         if (v < 0 || v > kMaxImageSide)
-            throw InputError("", flag, "must be from 1 to " + std::to_string(kMaxImageSide) + ", got " + std::to_string(v));
+            throw InputError("", flag,
+                             "must be from 1 to " + std::to_string(kMaxImageSide) + ", got " +
+                                 std::to_string(v));
     };
     side(opts.width, "--width");
     side(opts.height, "--height");
@@ -225,7 +251,8 @@ void apply_size(const std::string& path, Camera& c, const SceneLoadOptions& opts
     if (opts.height > 0) c.height = opts.height;
     if (static_cast<long long>(c.width) * c.height > kMaxImagePixels) {
         const bool overridden = opts.width > 0 || opts.height > 0;
-        throw InputError(overridden ? "" : path, overridden ? "--width/--height" : "camera.width/height",
+        throw InputError(overridden ? "" : path,
+                         overridden ? "--width/--height" : "camera.width/height",
                          std::to_string(c.width) + " x " + std::to_string(c.height) +
                              " is more than 64 Mpixels (" + std::to_string(kMaxImagePixels) + ")");
     }
@@ -247,13 +274,15 @@ void add_default_rig(Scene& s) {
     key.position = glm::vec3(c + key_distance * glm::normalize(glm::dvec3(1.0, 1.2, 1.0)));
     key.intensity = glm::vec3(static_cast<float>(key_distance * key_distance));  // E = I / d^2 = 1
     DirectionalLight fill;
-    fill.direction = glm::vec3(glm::normalize(glm::dvec3(1.0, -0.5, -1.0)));  // travels from upper left front
+    fill.direction =
+        glm::vec3(glm::normalize(glm::dvec3(1.0, -0.5, -1.0)));  // travels from upper left front
     fill.radiance = glm::vec3(0.25f);
     s.lights = {key, fill};
     s.ambient = glm::vec3(0.03f);
     s.warnings.push_back(s.path + ": default light rig: key point light at " + fmt(key.position) +
-                         " with intensity " + fmt(key.intensity.x) + ", fill directional light along " +
-                         fmt(fill.direction) + " with radiance 0.25, ambient 0.03");
+                         " with intensity " + fmt(key.intensity.x) +
+                         ", fill directional light along " + fmt(fill.direction) +
+                         " with radiance 0.25, ambient 0.03");
 }
 
 // Material names are bytes (SPEC is silent): a name that is not UTF-8 — 3ds Max writes Latin-1 —
@@ -276,15 +305,17 @@ void readable_material_names(Scene& s) {
 
 void warn_default_camera(Scene& s, const char* why) {
     const Camera& c = s.camera;
-    s.warnings.push_back(s.path + ": " + why + ": default camera at " + fmt(c.position) + " looking at " +
-                         fmt(c.look_at) + ", fov_y_deg " + fmt(c.fov_y_deg) + ", " +
-                         std::to_string(c.width) + " x " + std::to_string(c.height));
+    s.warnings.push_back(s.path + ": " + why + ": default camera at " + fmt(c.position) +
+                         " looking at " + fmt(c.look_at) + ", fov_y_deg " + fmt(c.fov_y_deg) +
+                         ", " + std::to_string(c.width) + " x " + std::to_string(c.height));
 }
 
 // One mesh, through the cache when there is one (the same arithmetic either way: obj_loader.h).
 void add_mesh(Scene& s, const std::string& obj, const glm::dmat4& transform, AssetCache* cache) {
-    if (cache) append_obj(s, *cache->obj(obj), transform);
-    else load_obj_into(s, obj, transform);
+    if (cache)
+        append_obj(s, *cache->obj(obj), transform);
+    else
+        load_obj_into(s, obj, transform);
 }
 
 Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
@@ -306,7 +337,8 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
     const std::string content = text::read_file(path, "scene file");
     const json doc = parse_json(path, content);
     const Reader r(path);
-    if (!doc.is_object()) r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
+    if (!doc.is_object())
+        r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
     r.only_keys(doc, "", {"camera", "meshes", "ambient", "background", "specular", "lights"});
 
     Scene s;
@@ -317,22 +349,31 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
     apply_size(path, s.camera, opts);
 
     const json& meshes = r.required(doc, "", "meshes");
-    if (!meshes.is_array()) r.fail("meshes", std::string("expected an array of meshes, got ") + type_name(meshes));
+    if (!meshes.is_array())
+        r.fail("meshes", std::string("expected an array of meshes, got ") + type_name(meshes));
     if (meshes.empty()) r.fail("meshes", "a scene needs at least one mesh");
     std::vector<MeshSpec> specs;
-    for (size_t i = 0; i < meshes.size(); ++i) specs.push_back(read_mesh(r, meshes[i], index_path("meshes", i)));
+    for (size_t i = 0; i < meshes.size(); ++i)
+        specs.push_back(read_mesh(r, meshes[i], index_path("meshes", i)));
 
-    if (const json* a = Reader::optional(doc, "ambient")) s.ambient = glm::vec3(r.colour(*a, "ambient"));
-    if (const json* b = Reader::optional(doc, "background")) s.background = glm::vec3(r.colour(*b, "background"));
+    if (const json* a = Reader::optional(doc, "ambient"))
+        s.ambient = glm::vec3(r.colour(*a, "ambient"));
+    if (const json* b = Reader::optional(doc, "background"))
+        s.background = glm::vec3(r.colour(*b, "background"));
     if (const json* sp = Reader::optional(doc, "specular")) {
         const std::string m = r.string(*sp, "specular");
-        if (m == "blinn-phong") s.specular = SpecularModel::BlinnPhong;
-        else if (m == "phong") s.specular = SpecularModel::Phong;
-        else r.fail("specular", "expected \"blinn-phong\" or \"phong\", got \"" + m + "\"");
+        if (m == "blinn-phong")
+            s.specular = SpecularModel::BlinnPhong;
+        else if (m == "phong")
+            s.specular = SpecularModel::Phong;
+        else
+            r.fail("specular", "expected \"blinn-phong\" or \"phong\", got \"" + m + "\"");
     }
     if (const json* lights = Reader::optional(doc, "lights")) {
-        if (!lights->is_array()) r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
-        for (size_t i = 0; i < lights->size(); ++i) s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
+        if (!lights->is_array())
+            r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
+        for (size_t i = 0; i < lights->size(); ++i)
+            s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
     }
 
     for (size_t i = 0; i < s.lights.size(); ++i) {
@@ -348,10 +389,10 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
         s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);
         warn_default_camera(s, "no \"camera\" in the scene");
     }
-    if (s.lights.empty()) s.warnings.push_back(path + ": no lights: only ambient and emission (Ke) light the scene");
+    if (s.lights.empty())
+        s.warnings.push_back(path + ": no lights: only ambient and emission (Ke) light the scene");
     return s;
 }
-
 
 }  // namespace
 

@@ -24,7 +24,8 @@ struct SceneLoadOptions {
 // With a cache, the OBJ files (and their MTL libraries) and environment images are read through
 // it, so scenes that share them read them once; the scene, its warnings and its errors are the
 // same as without (loaders/asset_cache.h).
-Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {}, AssetCache* cache = nullptr);
+Scene load_scene(const std::string& path, const SceneLoadOptions& opts = {},
+                 AssetCache* cache = nullptr);
 
 // The camera a bare OBJ gets: looks at the centre of `bounds` from direction
 // normalize(0, 0.35, 1), far enough that the bounding sphere fits both fields of view with a

@@ -63,7 +63,8 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
     for (size_t i = 0; i < n; ++i) ring[i] = static_cast<std::uint32_t>(i);
 
     // Ear clipping costs about n^2 containment tests on a simple polygon, but up to n^3 on a
-    // self-intersecting one. Past this budget what is left is fanned: never a hang on hostile input.
+    // self-intersecting one. Past this budget what is left is fanned: never a hang on hostile
+    // input.
     const double budget = std::min(64.0 * double(n) * double(n), 5e8);
     double work = 0.0;
 
@@ -116,7 +117,10 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
             double best_cross = -INFINITY;
             for (size_t j = 0; j < m; ++j) {
                 double c = s * cross2(p[ring[(j + m - 1) % m]], p[ring[j]], p[ring[(j + 1) % m]]);
-                if (c > best_cross) { best_cross = c; best = j; }
+                if (c > best_cross) {
+                    best_cross = c;
+                    best = j;
+                }
             }
             out.push_back({ring[(best + m - 1) % m], ring[best], ring[(best + 1) % m]});
             ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(best));

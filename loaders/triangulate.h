@@ -20,6 +20,7 @@ namespace clshade {
 // which puts a triangle outside a concave quad (a dart whose reflex vertex lies far from the
 // shorter diagonal).
 constexpr size_t kMaxEarClipVertices = 16384;
-std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<glm::dvec3>& polygon);
+std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(
+    const std::vector<glm::dvec3>& polygon);
 
 }  // namespace clshade

@@ -49,7 +49,6 @@ glm::dvec3 light_contribution(const SurfacePoint& s, const Shading& sh, const gl
     return E * (diffuse_term(s.Kd, NoL) + Ks * S);
 }
 
-
 // Range window (glTF 2.0 KHR_lights_punctual, "Range Property"): max(min(1 − (d/range)⁴, 1), 0);
 // range <= 0 means no window (SPEC §3.2).
 double range_window(double d, double range) {

@@ -6,8 +6,8 @@
 
 #include <glm/glm.hpp>
 
-#include "loaders/visibility.h"
 #include "loaders/scene.h"
+#include "loaders/visibility.h"
 
 namespace clshade::reference {
 
@@ -29,7 +29,7 @@ SurfacePoint surface_point(const Scene& scene, int x, int y, std::uint32_t prim)
 
 struct Image {
     int width = 0, height = 0;
-    std::vector<double> rgb;          // width*height*3, linear
+    std::vector<double> rgb;             // width*height*3, linear
     std::vector<unsigned char> covered;  // 1 where a triangle covers the pixel centre
 };
 

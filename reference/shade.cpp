@@ -61,10 +61,10 @@ glm::dvec3 radiance(const SurfacePoint& s, const Scene& scene) {
 
 Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
     if (vis.width != scene.camera.width || vis.height != scene.camera.height)
-        throw std::invalid_argument(
-            "reference: visibility buffer is " + std::to_string(vis.width) + "x" +
-            std::to_string(vis.height) + " but the camera is " +
-            std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
+        throw std::invalid_argument("reference: visibility buffer is " + std::to_string(vis.width) +
+                                    "x" + std::to_string(vis.height) + " but the camera is " +
+                                    std::to_string(scene.camera.width) + "x" +
+                                    std::to_string(scene.camera.height));
     if (vis.prim.size() != static_cast<size_t>(vis.width) * vis.height)
         throw std::invalid_argument("reference: visibility buffer size does not match its extent");
 

@@ -20,7 +20,8 @@ Ray camera_ray(const Camera& cam, int x, int y) {
     glm::dvec3 right = glm::cross(forward, d3(cam.up));
     if (glm::length(right) < 1e-12) {
         // SPEC is silent on an up hint parallel to the view: pick another hint (see file header).
-        const glm::dvec3 alt = std::abs(forward.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
+        const glm::dvec3 alt =
+            std::abs(forward.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
         right = glm::cross(forward, alt);
     }
     right = glm::normalize(right);
@@ -100,13 +101,12 @@ SurfacePoint surface_point(const Scene& scene, int x, int y, std::uint32_t prim)
     if (!(glm::length(N) > 1e-12)) N = glm::cross(p[1] - p[0], p[2] - p[0]);  // geometric
     const double n_len = glm::length(N);
     N = (n_len > 0.0 && std::isfinite(n_len)) ? N / n_len : s.V;  // degenerate: face the eye
-    if (glm::dot(N, s.V) < 0.0) N = -N;  // two-sided shading
+    if (glm::dot(N, s.V) < 0.0) N = -N;                           // two-sided shading
     s.N = N;
 
     const Material defaults;
-    const Material& m = scene.materials.empty() && tri.material == 0
-                            ? defaults
-                            : scene.materials.at(tri.material);
+    const Material& m =
+        scene.materials.empty() && tri.material == 0 ? defaults : scene.materials.at(tri.material);
     s.Ka = d3(m.Ka);
     s.Kd = d3(m.Kd);
     s.Ks = d3(m.Ks);

@@ -68,3 +68,7 @@ if(Python3_Interpreter_FOUND)
   # COST: ctest -j starts it first, so the rest of the suite runs beside it instead of after it.
   set_tests_properties(KernelMutants.AllKilled PROPERTIES TIMEOUT 900 COST 10000 LABELS mutation)
 endif()
+
+# Formatting (.clang-format): every C++ and OpenCL source as clang-format writes it
+# (scripts/check_format.sh lists the files that are not, with the command that fixes them).
+add_test(NAME Format.TreeIsClangFormatted COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_format.sh)

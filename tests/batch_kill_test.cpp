@@ -84,10 +84,11 @@ TEST(BatchKill, ARerunRemovesWhatAKilledBatchLeft) {
     waitpid(pid, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status));
     const std::vector<std::string> left = temporaries(out.path());
-    ASSERT_FALSE(left.empty()) << "a kill mid-write leaves the temporary (what this issue is about)";
+    ASSERT_FALSE(left.empty())
+        << "a kill mid-write leaves the temporary (what this issue is about)";
 
-    const auto r = testing::run_command(kBin + " batch '" + m + "' -o '" + out.path() +
-                                        "' --skip-existing");
+    const auto r =
+        testing::run_command(kBin + " batch '" + m + "' -o '" + out.path() + "' --skip-existing");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(temporaries(out.path()).empty()) << "stale temporaries are still there";
     const nlohmann::json rep =
@@ -118,9 +119,10 @@ TEST(BatchKill, ALiveShardsTemporaryIsLeftAlone) {
     const std::string old_style =
         out.write(".frame_0005.clshade-tmp-" + std::to_string(gone) + ".exr", "round 1 name");
     const std::string lookalike = out.write("f/clshade-tmp-notes.txt", "mine");
-    const std::string m = work.write("m.json", R"({"jobs": [{"scene": ")" + kBall +
-                                                   R"(", "output": "f/frame_0001.png"}]})");
-    const auto r = testing::run_command(kBin + " batch '" + m + "' -o '" + out.path() + "' --shard 0/2");
+    const std::string m = work.write(
+        "m.json", R"({"jobs": [{"scene": ")" + kBall + R"(", "output": "f/frame_0001.png"}]})");
+    const auto r =
+        testing::run_command(kBin + " batch '" + m + "' -o '" + out.path() + "' --shard 0/2");
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_FALSE(testing::file_exists(dead_tmp));
     EXPECT_FALSE(testing::file_exists(old_style));
@@ -134,8 +136,10 @@ TEST(BatchKill, RenderRemovesOnlyItsOwnFilesStaleTemporaries) {
     TempDir out;
     const long gone = dead_pid();
     const std::string mine = out.write(".ball.clshade-tmp-" + std::to_string(gone) + "-1.png", "x");
-    const std::string other = out.write(".other.clshade-tmp-" + std::to_string(gone) + "-1.png", "x");
-    const auto r = testing::run_command(kBin + " render '" + kBall + "' -o '" + out.file("ball.png") + "'");
+    const std::string other =
+        out.write(".other.clshade-tmp-" + std::to_string(gone) + "-1.png", "x");
+    const auto r =
+        testing::run_command(kBin + " render '" + kBall + "' -o '" + out.file("ball.png") + "'");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_FALSE(testing::file_exists(mine));
     EXPECT_TRUE(testing::file_exists(other)) << "render touches only its own file's temporaries";

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "host/app/batch.h"
 #include "host/app/batch_manifest.h"
 #include "host/app/camera_path.h"
-#include "common/errors.h"
 #include "tests/support/process.h"
 
 namespace clshade {
@@ -17,7 +17,8 @@ namespace {
 using testing::TempDir;
 
 std::vector<CameraKey> three_keys() {
-    return {{0.0, {4, 1, 0}, {0, 0, 0}}, {1.0, {0, 2, 4}, {0, 0.5, 0}}, {3.0, {-4, 1, 0}, {1, 0, 0}}};
+    return {
+        {0.0, {4, 1, 0}, {0, 0, 0}}, {1.0, {0, 2, 4}, {0, 0.5, 0}}, {3.0, {-4, 1, 0}, {1, 0, 0}}};
 }
 
 TEST(CameraPath, FramesAtKeyTimesAreExactlyTheKeys) {
@@ -34,7 +35,8 @@ TEST(CameraPath, BetweenKeysTheCameraMovesAndStaysFinite) {
     glm::dvec3 previous = camera_at(keys, 0.0).position;
     for (int i = 1; i <= 300; ++i) {
         const CameraPose p = camera_at(keys, 3.0 * i / 300);
-        for (int c = 0; c < 3; ++c) ASSERT_TRUE(std::isfinite(p.position[c]) && std::isfinite(p.look_at[c]));
+        for (int c = 0; c < 3; ++c)
+            ASSERT_TRUE(std::isfinite(p.position[c]) && std::isfinite(p.look_at[c]));
         EXPECT_GT(glm::length(p.position - previous), 0.0) << "step " << i;
         previous = p.position;
     }
@@ -52,7 +54,8 @@ TEST(CameraPath, TangentDirectionIsContinuousAtAnInteriorKey) {
 }
 
 TEST(CameraPath, TwoKeysGiveAStraightLine) {
-    const std::vector<CameraKey> keys = {{0.0, {0, 0, 0}, {0, 0, -1}}, {2.0, {4, 2, 0}, {4, 2, -1}}};
+    const std::vector<CameraKey> keys = {{0.0, {0, 0, 0}, {0, 0, -1}},
+                                         {2.0, {4, 2, 0}, {4, 2, -1}}};
     for (double t : {0.3, 0.9, 1.5}) {
         const glm::dvec3 p = camera_at(keys, t).position;
         const glm::dvec3 d = glm::normalize(glm::dvec3(4, 2, 0));
@@ -61,8 +64,8 @@ TEST(CameraPath, TwoKeysGiveAStraightLine) {
 }
 
 TEST(CameraPath, RepeatedKeyPositionHoldsStillWithoutNaN) {
-    const std::vector<CameraKey> keys = {{0.0, {1, 1, 1}, {0, 0, 0}}, {1.0, {1, 1, 1}, {0, 1, 0}},
-                                         {2.0, {3, 1, 1}, {0, 1, 0}}};
+    const std::vector<CameraKey> keys = {
+        {0.0, {1, 1, 1}, {0, 0, 0}}, {1.0, {1, 1, 1}, {0, 1, 0}}, {2.0, {3, 1, 1}, {0, 1, 0}}};
     EXPECT_EQ(camera_at(keys, 0.5).position, glm::dvec3(1, 1, 1));
     const CameraPose p = camera_at(keys, 1.5);
     EXPECT_TRUE(std::isfinite(p.position.x) && p.position.x > 1.0 && p.position.x < 3.0);
@@ -148,46 +151,70 @@ INSTANTIATE_TEST_SUITE_P(
         BadManifest{R"([1, 2])", "", "expected an object"},
         BadManifest{R"({"jobs": []})", "jobs", "at least one job"},
         BadManifest{R"({"job": []})", "job", "unknown key"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "sceen": 1}]})", "jobs[0].sceen", "unknown key"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "sceen": 1}]})",
+                    "jobs[0].sceen", "unknown key"},
         BadManifest{R"({"jobs": [{"output": "a.png"}]})", "jobs[0].scene", "required"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "width": "64"}]})", "jobs[0].width", "expected a number"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "height": 20000}]})", "jobs[0].height", "from 1 to 16384"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "width": 6.5}]})", "jobs[0].width", "integer"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "exposure": 100}]})", "jobs[0].exposure", "[-64, 64]"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "output": "b.png"}]})", "jobs[0].output", "duplicate key"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.tga"}]})", "jobs[0].output", "unsupported output format"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "../a.png"}]})", "jobs[0].output", "leaves the output folder"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "x/../../a.png"}]})", "jobs[0].output", "leaves the output folder"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "/tmp/a.png"}]})", "jobs[0].output", "absolute path"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png"}, {"scene": "b.json", "output": "./a.png"}]})",
-                    "jobs[1].output", "also written by jobs[0]"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "width": "64"}]})",
+                    "jobs[0].width", "expected a number"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "height": 20000}]})",
+                    "jobs[0].height", "from 1 to 16384"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "width": 6.5}]})",
+                    "jobs[0].width", "integer"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "exposure": 100}]})",
+                    "jobs[0].exposure", "[-64, 64]"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "output": "b.png"}]})",
+                    "jobs[0].output", "duplicate key"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.tga"}]})", "jobs[0].output",
+                    "unsupported output format"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "../a.png"}]})", "jobs[0].output",
+                    "leaves the output folder"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "x/../../a.png"}]})",
+                    "jobs[0].output", "leaves the output folder"},
+        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "/tmp/a.png"}]})", "jobs[0].output",
+                    "absolute path"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a.png"}, {"scene": "b.json", "output": "./a.png"}]})",
+            "jobs[1].output", "also written by jobs[0]"},
         BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png"},
-                                 {"scene": "a.json", "output": "b.png", "frames": {"count": 0, )" KEYS "}}]}",
+                                 {"scene": "a.json", "output": "b.png", "frames": {"count": 0, )" KEYS
+                    "}}]}",
                     "jobs[1].frames.count", "from 1 to"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a.png", "frames": {"count": 2, )" KEYS "}}]}",
-                    "jobs[0].output", "frame-number pattern"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#_#.png", "frames": {"count": 2, )" KEYS "}}]}",
-                    "jobs[0].output", "more than one run"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2}}]})",
-                    "jobs[0].frames.camera_path", "required"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": []}}]})",
-                    "jobs[0].frames.camera_path", "at least one key"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a.png", "frames": {"count": 2, )" KEYS
+            "}}]}",
+            "jobs[0].output", "frame-number pattern"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#_#.png", "frames": {"count": 2, )" KEYS
+            "}}]}",
+            "jobs[0].output", "more than one run"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2}}]})",
+            "jobs[0].frames.camera_path", "required"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": []}}]})",
+            "jobs[0].frames.camera_path", "at least one key"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
                         {"t": 1, "position": [0, 0, 5], "look_at": [0, 0, 0]},
                         {"t": 1, "position": [0, 1, 5], "look_at": [0, 0, 0]}]}}]})",
-                    "jobs[0].frames.camera_path[1].t", "greater than the previous"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
+            "jobs[0].frames.camera_path[1].t", "greater than the previous"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
                         {"t": 0, "position": [0, 0, 5], "look_at": [0, 0]}]}}]})",
-                    "jobs[0].frames.camera_path[0].look_at", "3 numbers"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
+            "jobs[0].frames.camera_path[0].look_at", "3 numbers"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "camera_path": [
                         {"t": 0, "position": [1, 2, 3], "look_at": [1, 2, 3]}]}}]})",
-                    "jobs[0].frames.camera_path[0].look_at", "must differ"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 3, "camera_path": [
+            "jobs[0].frames.camera_path[0].look_at", "must differ"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 3, "camera_path": [
                         {"t": 0, "position": [-1, 0, 0], "look_at": [1, 0, 0]},
                         {"t": 1, "position": [1, 0, 0], "look_at": [-1, 0, 0]}]}}]})",
-                    "jobs[0].frames.camera_path", "frame 1"},
-        BadManifest{R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "fps": 24, )" KEYS "}}]}",
-                    "jobs[0].frames.fps", "unknown key"}));
+            "jobs[0].frames.camera_path", "frame 1"},
+        BadManifest{
+            R"({"jobs": [{"scene": "a.json", "output": "a_#.png", "frames": {"count": 2, "fps": 24, )" KEYS
+            "}}]}",
+            "jobs[0].frames.fps", "unknown key"}));
 #undef KEYS
 
 }  // namespace

@@ -91,7 +91,8 @@ TEST(BenchVerdict, AFailedCheckExitsNonZeroAndNamesTheCase) {
     const fs::path good = copy_kernels(dir, "good");
     const auto ok = run_bench(good.string());
     EXPECT_EQ(ok.status, 0) << ok.out << ok.err;
-    EXPECT_NE(ok.out.find(kCase), std::string::npos) << "the case did not run:\n" << ok.out << ok.err;
+    EXPECT_NE(ok.out.find(kCase), std::string::npos) << "the case did not run:\n"
+                                                     << ok.out << ok.err;
     EXPECT_EQ(ok.out.find("FAILED"), std::string::npos) << ok.out;
     EXPECT_EQ(ok.err.find("FAILED"), std::string::npos) << ok.err;
 

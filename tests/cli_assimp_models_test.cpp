@@ -30,14 +30,16 @@ TEST(AssimpModels, EveryObjLoadsOrIsRefusedCleanlyAndCountsAgree) {
     if (!fs::is_directory(kModels))
         FAIL() << "Debian's assimp-testmodels is not installed: run scripts/setup.sh";
     const bool have_assimp = testing::run_command("command -v assimp").status == 0;
-    if (!have_assimp) FAIL() << "assimp (Debian's assimp-utils) is not installed: run scripts/setup.sh";
+    if (!have_assimp)
+        FAIL() << "assimp (Debian's assimp-utils) is not installed: run scripts/setup.sh";
     int loaded = 0, refused = 0, compared = 0;
     for (const auto& e : fs::directory_iterator(kModels)) {
         if (e.path().extension() != ".obj") continue;
         const std::string name = e.path().filename().string();
         const auto r = testing::run_command(std::string(CLSHADE_BINARY) + " info '" +
                                             e.path().string() + "' --json");
-        ASSERT_TRUE(r.status == 0 || r.status == 2) << name << ": exit " << r.status << "\n" << r.err;
+        ASSERT_TRUE(r.status == 0 || r.status == 2) << name << ": exit " << r.status << "\n"
+                                                    << r.err;
         if (r.status == 2) {
             ++refused;
             EXPECT_NE(r.err.find(name), std::string::npos) << name << ": " << r.err;
@@ -51,7 +53,8 @@ TEST(AssimpModels, EveryObjLoadsOrIsRefusedCleanlyAndCountsAgree) {
         if (kNotWellFormed.count(name)) continue;
         const auto a = testing::run_command("assimp info '" + e.path().string() + "' -tri 2>&1");
         std::smatch m;
-        if (!std::regex_search(a.out, m, std::regex(R"(Faces:\s+(\d+))"))) continue;  // assimp refused it
+        if (!std::regex_search(a.out, m, std::regex(R"(Faces:\s+(\d+))")))
+            continue;  // assimp refused it
         // assimp counts points and lines (`p`, `l`) as faces too: compare triangle-only meshes.
         if (!std::regex_search(a.out, std::regex(R"(Primitive Types:\s+triangles\s*\n)"))) continue;
         EXPECT_EQ(j["triangles"].get<long>(), std::stol(m[1])) << name;

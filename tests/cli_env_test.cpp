@@ -18,8 +18,11 @@ using testing::TempDir;
 std::string scene(const TempDir& dir, const std::string& env_keys) {
     dir.write("s.obj", et::sphere_obj(8, 16, 1.0));
     dir.write("s.mtl", "newmtl m\nKd 0.6 0.5 0.4\nKs 0.02 0.02 0.02\nNs 8\n");
-    return dir.write("s.json", R"({"camera": {"position": [0, 0.5, 3], "look_at": [0, 0, 0], "width": 40, "height": 30},
-      "meshes": [{"obj": "s.obj"}], "lights": [{"type": "environment", "image": "sky.exr")" + env_keys + "}]}");
+    return dir.write(
+        "s.json",
+        R"({"camera": {"position": [0, 0.5, 3], "look_at": [0, 0, 0], "width": 40, "height": 30},
+      "meshes": [{"obj": "s.obj"}], "lights": [{"type": "environment", "image": "sky.exr")" +
+            env_keys + "}]}");
 }
 
 void expect_input_error(const std::string& cmd, const std::vector<std::string>& parts) {
@@ -32,7 +35,8 @@ void expect_input_error(const std::string& cmd, const std::vector<std::string>& 
 TEST(CliEnvironment, BadEnvironmentInputExitsTwoNamingFileAndPlace) {
     TempDir dir;
     const std::string s = scene(dir, R"(, "resolution": [64, 8])");
-    const std::string render = std::string(CLSHADE_BINARY) + " render " + s + " -o " + dir.file("o.png");
+    const std::string render =
+        std::string(CLSHADE_BINARY) + " render " + s + " -o " + dir.file("o.png");
     expect_input_error(render, {"s.json: lights[0].image", "file not found", dir.file("sky.exr")});
     dir.write("sky.exr", "garbage");
     expect_input_error(render, {"s.json: lights[0].image: cannot read the environment image"});
@@ -43,7 +47,8 @@ TEST(CliEnvironment, BadEnvironmentInputExitsTwoNamingFileAndPlace) {
     et::write_image(dir.file("sky.exr"), 16, 8, et::uniform(16, 8, 1.0f));
     expect_input_error(render, {"s.json: lights[0].resolution", "larger than the image"});
     const std::string zero = scene(dir, R"(, "resolution": [0, 8])");
-    expect_input_error(std::string(CLSHADE_BINARY) + " validate " + zero, {"lights[0].resolution[0]"});
+    expect_input_error(std::string(CLSHADE_BINARY) + " validate " + zero,
+                       {"lights[0].resolution[0]"});
 }
 
 TEST(CliEnvironment, ValidateOnAFastMethodChecksExactAndReportsTheFastError) {
@@ -57,7 +62,8 @@ TEST(CliEnvironment, ValidateOnAFastMethodChecksExactAndReportsTheFastError) {
     // Pass/fail: the kernel against the reference evaluating the same median-cut lights (SPEC §6).
     EXPECT_LE(j["max_rel_err"].get<double>(), 1e-3);
     // The approximation against the exact model, both shaded by the reference.
-    ASSERT_TRUE(j.contains("approximations") && j["approximations"].contains("environment")) << r.out;
+    ASSERT_TRUE(j.contains("approximations") && j["approximations"].contains("environment"))
+        << r.out;
     const nlohmann::json& a = j["approximations"]["environment"];
     EXPECT_EQ(a["method"], "median-cut");
     EXPECT_EQ(a["pixels"], j["covered"]);
@@ -81,9 +87,12 @@ TEST(CliEnvironment, ValidateOnAFastMethodChecksExactAndReportsTheFastError) {
     std::string exact_json = testing::read_file(s);
     exact_json.replace(exact_json.find("\"median-cut\""), 12, "\"exact\"");
     const std::string exact_scene = dir.write("exact.json", exact_json);
-    for (const auto& [scene_file, report] : {std::pair{s, "approx"}, std::pair{exact_scene, "exact"}})
-        ASSERT_EQ(run_command(std::string(CLSHADE_BINARY) + " validate " + scene_file + " --report " +
-                              dir.file(report)).status, 0);
+    for (const auto& [scene_file, report] :
+         {std::pair{s, "approx"}, std::pair{exact_scene, "exact"}})
+        ASSERT_EQ(run_command(std::string(CLSHADE_BINARY) + " validate " + scene_file +
+                              " --report " + dir.file(report))
+                      .status,
+                  0);
     const std::vector<float> approx = read_rgba(dir.file("approx/reference.exr"));
     const std::vector<float> exact = read_rgba(dir.file("exact/reference.exr"));
     ASSERT_EQ(approx.size(), 40u * 30 * 4);

@@ -27,15 +27,16 @@ std::pair<int, double> run_measured(const std::vector<std::string>& args) {
     int status = 0;
     struct rusage ru {};
     wait4(pid, &status, 0, &ru);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), ru.ru_maxrss / 1024.0};
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status),
+            ru.ru_maxrss / 1024.0};
 }
 
 TEST(CliMemory, A4kRenderWithEveryAovStaysUnder800MiB) {
     // Round 1 held the whole frame several times over: 2.4 GB peak for this command.
     testing::TempDir dir;
-    const auto [status, mib] =
-        run_measured({CLSHADE_BINARY, "render", std::string(CLSHADE_SOURCE_DIR) + "/examples/showroom.json",
-                      "-o", dir.file("4k.exr"), "--aov", "--width", "3840", "--height", "2160"});
+    const auto [status, mib] = run_measured(
+        {CLSHADE_BINARY, "render", std::string(CLSHADE_SOURCE_DIR) + "/examples/showroom.json",
+         "-o", dir.file("4k.exr"), "--aov", "--width", "3840", "--height", "2160"});
     ASSERT_EQ(status, 0);
     EXPECT_LT(mib, 800.0) << "peak RSS " << mib << " MiB";
     EXPECT_TRUE(testing::file_exists(dir.file("4k.exr")));

@@ -126,13 +126,15 @@ std::vector<std::string> worst_rows(const std::string& html) {
 TEST(HtmlReport, EscapesMarkupAndInvalidUtf8) {
     EXPECT_EQ(html_escape("<b>&\"x\""), "&lt;b&gt;&amp;&quot;x&quot;");
     EXPECT_EQ(html_escape("it's"), "it&#39;s");
-    EXPECT_EQ(html_escape("a\xff" "b"), "a\\xFFb");
-    EXPECT_EQ(html_escape("\xe2\x82"), "\\xE2\\x82");          // truncated sequence
-    EXPECT_EQ(html_escape("\xc0\xaf"), "\\xC0\\xAF");          // overlong '/'
-    EXPECT_EQ(html_escape("\xed\xa0\x80"), "\\xED\\xA0\\x80");  // a UTF-16 surrogate
+    EXPECT_EQ(html_escape("a\xff"
+                          "b"),
+              "a\\xFFb");
+    EXPECT_EQ(html_escape("\xe2\x82"), "\\xE2\\x82");                    // truncated sequence
+    EXPECT_EQ(html_escape("\xc0\xaf"), "\\xC0\\xAF");                    // overlong '/'
+    EXPECT_EQ(html_escape("\xed\xa0\x80"), "\\xED\\xA0\\x80");           // a UTF-16 surrogate
     EXPECT_EQ(html_escape("\xf4\x90\x80\x80"), "\\xF4\\x90\\x80\\x80");  // beyond U+10FFFF
     EXPECT_EQ(html_escape(std::string("n\0l\x01\x7f", 5)), "n\\x00l\\x01\\x7F");
-    EXPECT_EQ(html_escape("\xc2\x85"), "\\xC2\\x85");  // C1 control
+    EXPECT_EQ(html_escape("\xc2\x85"), "\\xC2\\x85");                    // C1 control
     const std::string ok = "caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80";  // café € 😀
     EXPECT_EQ(html_escape(ok), ok);
     // Every byte string comes out as valid UTF-8.
@@ -157,7 +159,8 @@ TEST(HtmlReport, HistogramCountsDecades) {
     const std::string hist = between(html, "id=histogram", "</section>");
     std::regex re("data-count=(\\d+)");
     std::vector<size_t> shown;
-    for (auto it = std::sregex_iterator(hist.begin(), hist.end(), re); it != std::sregex_iterator(); ++it)
+    for (auto it = std::sregex_iterator(hist.begin(), hist.end(), re); it != std::sregex_iterator();
+         ++it)
         shown.push_back(std::stoul((*it)[1]));
     EXPECT_EQ(shown, std::vector<size_t>(want.begin(), want.end()));
     EXPECT_NE(hist.find("uncovered"), std::string::npos);
@@ -198,7 +201,8 @@ TEST(HtmlReport, WorstPixelTableNamesTriangleAndMaterial) {
     EXPECT_EQ(html.find("http://"), std::string::npos);
     EXPECT_EQ(html.find("https://"), std::string::npos);
     EXPECT_EQ(count_of(html, "<img "), 3u);
-    for (const char* src : {"src=\"kernel.png\"", "src=\"reference.png\"", "src=\"error_heatmap.png\""})
+    for (const char* src :
+         {"src=\"kernel.png\"", "src=\"reference.png\"", "src=\"error_heatmap.png\""})
         EXPECT_NE(html.find(src), std::string::npos) << src;
     EXPECT_NE(html.find("images-loaded"), std::string::npos);
     EXPECT_NE(html.find(">FAIL<"), std::string::npos);
@@ -218,7 +222,8 @@ TEST(HtmlReport, WithoutSceneOrVisibilityShowsDashes) {
     small.width = 2;
     small.prim.resize(6);
     in.vis = &small;
-    EXPECT_NE(worst_rows(html_report(in, f.rel))[0].find("<td class=tri>—</td>"), std::string::npos);
+    EXPECT_NE(worst_rows(html_report(in, f.rel))[0].find("<td class=tri>—</td>"),
+              std::string::npos);
     // A short rel map is read as zeros, not past its end.
     std::vector<double> short_rel(f.rel.begin(), f.rel.begin() + 5);
     EXPECT_FALSE(html_report(f.inputs(), short_rel).empty());
@@ -264,10 +269,14 @@ TEST(HtmlReport, SummaryAndApproximationsRenderGenerically) {
           {"pixels", 11},
           {"mean_rel_err", 1.25e-3},
           {"p99_rel_err", 4.5e-3},
-          {"buckets", {{"diffuse", {{"mean_rel_err", 2e-4}, {"p99_rel_err", 7e-4}}},
-                       {"glossy", {{"mean_rel_err", 3e-2}}}}}}},
+          {"buckets",
+           {{"diffuse", {{"mean_rel_err", 2e-4}, {"p99_rel_err", 7e-4}}},
+            {"glossy", {{"mean_rel_err", 3e-2}}}}}}},
         {"shadows",
-         {{"method", "shadow-map"}, {"pixels", 11}, {"mean_rel_err", 0.0}, {"p99_rel_err", 0.0},
+         {{"method", "shadow-map"},
+          {"pixels", 11},
+          {"mean_rel_err", 0.0},
+          {"p99_rel_err", 0.0},
           {"visibility_mismatch", 0.0125}}}};
     in.summary["fast_environment"] = {{"method", "sh9"}, {"kernel_ms", 0.5}};
     const std::string html = html_report(in, f.rel);
@@ -308,11 +317,14 @@ const std::string kSource = CLSHADE_SOURCE_DIR;
 bool have_chromium() { return run_command("command -v chromium").status == 0; }
 
 // Headless Chromium on file://DIR/index.html, with `args` (--dump-dom or --screenshot=…).
-testing::ProcessResult chromium(const TempDir& dir, const std::string& page, const std::string& args) {
-    return run_command("timeout 60 chromium --headless --no-sandbox --disable-gpu "
-                       "--no-first-run --no-default-browser-check --disable-extensions "
-                       "--allow-file-access-from-files --user-data-dir=" + q(dir.file("chromium-profile")) +
-                       " --virtual-time-budget=5000 " + args + " " + q("file://" + page));
+testing::ProcessResult chromium(const TempDir& dir, const std::string& page,
+                                const std::string& args) {
+    return run_command(
+        "timeout 60 chromium --headless --no-sandbox --disable-gpu "
+        "--no-first-run --no-default-browser-check --disable-extensions "
+        "--allow-file-access-from-files --user-data-dir=" +
+        q(dir.file("chromium-profile")) + " --virtual-time-budget=5000 " + args + " " +
+        q("file://" + page));
 }
 
 TEST(HtmlReportBrowser, LectureSpheresPageLoadsEveryImage) {
@@ -340,7 +352,8 @@ TEST(HtmlReportBrowser, LectureSpheresPageLoadsEveryImage) {
     ASSERT_TRUE(std::regex_search(dom.out, m,
                                   std::regex("id=\"images-loaded\"[^>]*data-loaded=\"(\\d+)\"[^>]*"
                                              "data-failed=\"(\\d+)\"")))
-        << "no load marker in the rendered DOM:\n" << dom.out.substr(0, 2000) << dom.err;
+        << "no load marker in the rendered DOM:\n"
+        << dom.out.substr(0, 2000) << dom.err;
     EXPECT_EQ(std::stoul(m[1]), images);
     EXPECT_EQ(std::stoul(m[2]), 0u);
     EXPECT_NE(dom.out.find("Worst pixels"), std::string::npos);

@@ -33,7 +33,8 @@ std::string write_small_scene(const TempDir& dir, const std::string& extra = "")
     return dir.write("scene.json", R"({
   "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov_y_deg": 50, "width": 64, "height": 48},
   "meshes": [{"obj": "quad.obj"}],
-  "lights": [{"type": "point", "position": [0.5, 0.5, 2], "intensity": 5}])" + extra + "\n}\n");
+  "lights": [{"type": "point", "position": [0.5, 0.5, 2], "intensity": 5}])" +
+                                       extra + "\n}\n");
 }
 
 TEST(Cli, RenderWritesPngAndPrintsASummary) {
@@ -58,11 +59,12 @@ TEST(Cli, ExrWithAovsHasEverySpecChannel) {
     auto in = OIIO::ImageInput::open(dir.file("out.exr"));
     ASSERT_TRUE(in);
     const auto& names = in->spec().channelnames;
-    for (const char* want : {"R", "G", "B", "A", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z", "Ka.R",
-                             "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B", "Ks.R", "Ks.G", "Ks.B", "Ns",
-                             "primid"})
+    for (const char* want :
+         {"R",    "G",    "B",    "A",    "P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y", "N.Z",   "Ka.R",
+          "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B", "Ks.R", "Ks.G", "Ks.B", "Ns",  "primid"})
         EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
-    // The centre pixel sees the quad (z = 0, normal +Z, default material Kd 0.8); a corner does not.
+    // The centre pixel sees the quad (z = 0, normal +Z, default material Kd 0.8); a corner does
+    // not.
     std::vector<float> px(in->spec().width * in->spec().height * in->spec().nchannels);
     ASSERT_TRUE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data()));
     auto channel = [&](int x, int y, const std::string& n) {
@@ -165,8 +167,8 @@ TEST(Cli, ValidateReportWritesImagesAndHeatmap) {
     std::string scene = write_small_scene(dir);
     auto r = clshade("validate " + q(scene) + " --report " + q(dir.file("report")));
     ASSERT_EQ(r.status, 0) << r.err;
-    for (const char* f : {"kernel.exr", "kernel.png", "reference.exr", "reference.png",
-                          "error_heatmap.png"})
+    for (const char* f :
+         {"kernel.exr", "kernel.png", "reference.exr", "reference.png", "error_heatmap.png"})
         EXPECT_TRUE(file_exists(dir.file(std::string("report/") + f))) << f;
 }
 
@@ -201,10 +203,10 @@ TEST(Cli, EveryCommandHasHelp) {
 
 struct BadCase {
     const char* name;
-    const char* file;      // written into the temp dir ("" = none)
+    const char* file;  // written into the temp dir ("" = none)
     const char* content;
-    const char* args;      // after `clshade`, with {dir} replaced
-    const char* expect;    // a substring the error line must hold
+    const char* args;    // after `clshade`, with {dir} replaced
+    const char* expect;  // a substring the error line must hold
 };
 
 class CliBadInput : public ::testing::TestWithParam<BadCase> {};
@@ -215,7 +217,8 @@ TEST_P(CliBadInput, ExitsTwoWithOneClearLineAndNoOutput) {
     write_small_scene(dir);
     if (*c.file) dir.write(c.file, c.content);
     std::string args = c.args;
-    for (size_t at; (at = args.find("{dir}")) != std::string::npos;) args.replace(at, 5, dir.path());
+    for (size_t at; (at = args.find("{dir}")) != std::string::npos;)
+        args.replace(at, 5, dir.path());
     auto r = clshade(args);
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_EQ(line_count(r.err), 1u) << r.err;
@@ -226,23 +229,31 @@ TEST_P(CliBadInput, ExitsTwoWithOneClearLineAndNoOutput) {
 
 const BadCase kBadCases[] = {
     {"NotJson", "s.json", "{\"camera\": {", "render {dir}/s.json -o {dir}/out.png", "s.json: line"},
-    {"UnknownKey", "s.json", R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "point", "position": [0,0,1], "intensity": 1, "raduis": 2}]})",
+    {"UnknownKey", "s.json",
+     R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "point", "position": [0,0,1], "intensity": 1, "raduis": 2}]})",
      "render {dir}/s.json -o {dir}/out.png", "lights[0].raduis"},
-    {"WrongType", "s.json", R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "fov_y_deg": "wide"}, "meshes": [{"obj": "quad.obj"}]})",
+    {"WrongType", "s.json",
+     R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "fov_y_deg": "wide"}, "meshes": [{"obj": "quad.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "camera.fov_y_deg"},
-    {"WidthOutOfRange", "s.json", R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "width": 20000}, "meshes": [{"obj": "quad.obj"}]})",
+    {"WidthOutOfRange", "s.json",
+     R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "width": 20000}, "meshes": [{"obj": "quad.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "camera.width"},
-    {"TooManyPixels", "s.json", R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "width": 16384, "height": 16384}, "meshes": [{"obj": "quad.obj"}]})",
+    {"TooManyPixels", "s.json",
+     R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "width": 16384, "height": 16384}, "meshes": [{"obj": "quad.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "camera"},
-    {"FovOutOfRange", "s.json", R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "fov_y_deg": 180}, "meshes": [{"obj": "quad.obj"}]})",
+    {"FovOutOfRange", "s.json",
+     R"({"camera": {"position": [0,0,3], "look_at": [0,0,0], "fov_y_deg": 180}, "meshes": [{"obj": "quad.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "camera.fov_y_deg"},
     {"HugeNumber", "s.json", R"({"camera": {"fov_y_deg": 1e999}, "meshes": [{"obj": "quad.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "s.json"},
-    {"NegativeIntensity", "s.json", R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "point", "position": [0,0,1], "intensity": -1}]})",
+    {"NegativeIntensity", "s.json",
+     R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "point", "position": [0,0,1], "intensity": -1}]})",
      "render {dir}/s.json -o {dir}/out.png", "lights[0].intensity"},
-    {"ZeroDirection", "s.json", R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "directional", "direction": [0,0,0], "radiance": 1}]})",
+    {"ZeroDirection", "s.json",
+     R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "directional", "direction": [0,0,0], "radiance": 1}]})",
      "render {dir}/s.json -o {dir}/out.png", "lights[0].direction"},
-    {"FalloffWiderThanCone", "s.json", R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "spot", "position": [0,0,1], "direction": [0,0,-1], "intensity": 1, "total_width_deg": 20, "falloff_start_deg": 30}]})",
+    {"FalloffWiderThanCone", "s.json",
+     R"({"meshes": [{"obj": "quad.obj"}], "lights": [{"type": "spot", "position": [0,0,1], "direction": [0,0,-1], "intensity": 1, "total_width_deg": 20, "falloff_start_deg": 30}]})",
      "render {dir}/s.json -o {dir}/out.png", "lights[0]"},
     {"MissingObj", "s.json", R"({"meshes": [{"obj": "nowhere.obj"}]})",
      "render {dir}/s.json -o {dir}/out.png", "meshes[0].obj"},
@@ -261,7 +272,8 @@ const BadCase kBadCases[] = {
     {"AovNeedsExr", "", "", "render {dir}/scene.json -o {dir}/out.png --aov", "out.png"},
     {"MissingOutputOption", "", "", "render {dir}/scene.json", "--output"},
     {"UnknownCommand", "", "", "paint {dir}/scene.json", "paint"},
-    {"DeviceOutOfRange", "", "", "render {dir}/scene.json -o {dir}/out.png --device 99", "--device 99"},
+    {"DeviceOutOfRange", "", "", "render {dir}/scene.json -o {dir}/out.png --device 99",
+     "--device 99"},
     {"BadWidthOverride", "", "", "render {dir}/scene.json -o {dir}/out.png --width 0", "width"},
     {"BadRelTol", "", "", "validate {dir}/scene.json --rel-tol -1", "--rel-tol"},
 };
@@ -273,8 +285,8 @@ TEST(Cli, NoOpenClDeviceIsAClearErrorWithExitTwo) {
     // An ICD loader pointed at an empty vendor folder sees no platform at all.
     TempDir dir;
     std::string scene = write_small_scene(dir);
-    for (const std::string& args : {std::string("devices"),
-                                    "render " + q(scene) + " -o " + q(dir.file("out.png"))}) {
+    for (const std::string& args :
+         {std::string("devices"), "render " + q(scene) + " -o " + q(dir.file("out.png"))}) {
         auto r = run_command("OCL_ICD_VENDORS=" + q(dir.path()) + " " + kBin + " " + args);
         EXPECT_EQ(r.status, 2) << args;
         EXPECT_NE(r.err.find("no OpenCL device"), std::string::npos) << r.err;

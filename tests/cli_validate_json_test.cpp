@@ -87,7 +87,8 @@ Recomputed recompute(const Rgba& k, const Rgba& r) {
     m.pixels = static_cast<size_t>(r.width) * r.height;
     for (size_t p = 0; p < m.pixels; ++p)
         if (r.covered[p])
-            for (int c = 0; c < 3; ++c) m.max_r = std::max(m.max_r, std::abs(double(r.rgb[p * 3 + c])));
+            for (int c = 0; c < 3; ++c)
+                m.max_r = std::max(m.max_r, std::abs(double(r.rgb[p * 3 + c])));
     const double floor = 1e-3 * m.max_r;
     double sum_rel = 0, sum_sq = 0;
     m.pixel_rel.assign(m.pixels, -1.0);
@@ -122,9 +123,10 @@ Recomputed recompute(const Rgba& k, const Rgba& r) {
 // amplified by Ns where specular dominates, float rounding where diffuse does), so that a
 // tolerance can fall between pixels.
 std::string write_scene(const TempDir& dir) {
-    dir.write("quad.obj", "mtllib quad.mtl\nusemtl m\n"
-                          "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0 0 1\n"
-                          "f 1//1 2//1 3//1 4//1\n");
+    dir.write("quad.obj",
+              "mtllib quad.mtl\nusemtl m\n"
+              "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0 0 1\n"
+              "f 1//1 2//1 3//1 4//1\n");
     dir.write("quad.mtl", "newmtl m\nKa 0.1 0.1 0.1\nKd 0.4 0.3 0.2\nKs 0.6 0.6 0.6\nNs 200\n");
     return dir.write("scene.json", R"({
   "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov_y_deg": 50, "width": 8, "height": 6},
@@ -143,7 +145,7 @@ struct ValidateRun {
 };
 
 ValidateRun validate(const TempDir& dir, const std::string& scene, const std::string& report,
-             const std::string& extra) {
+                     const std::string& extra) {
     ValidateRun run;
     const auto r = run_command(kBin + " validate " + q(scene) + " --json --report " +
                                q(dir.file(report)) + extra);
@@ -152,7 +154,8 @@ ValidateRun validate(const TempDir& dir, const std::string& scene, const std::st
     try {
         run.j = nlohmann::json::parse(r.out);
     } catch (const std::exception& e) {
-        ADD_FAILURE() << "validate --json printed no JSON object: " << e.what() << "\n" << r.out << r.err;
+        ADD_FAILURE() << "validate --json printed no JSON object: " << e.what() << "\n"
+                      << r.out << r.err;
         return run;
     }
     const Rgba k = read_exr(dir.file(report + "/kernel.exr"));
@@ -213,8 +216,8 @@ void expect_json_matches(const ValidateRun& run, double tol) {
     for (size_t p = 0; p < m.pixels; ++p) {
         const double rel = m.pixel_rel[p];
         if (rel < 0) continue;
-        ASSERT_GT(std::abs(rel - tol), rounding_bound(rel)) << "pixel " << p << " rel " << rel
-                                                            << " is too close to tol " << tol;
+        ASSERT_GT(std::abs(rel - tol), rounding_bound(rel))
+            << "pixel " << p << " rel " << rel << " is too close to tol " << tol;
         if (rel > tol) ++failing;
     }
     EXPECT_EQ(m.mismatched, 0u) << "kernel and reference coverage differ";
@@ -226,10 +229,12 @@ void expect_json_matches(const ValidateRun& run, double tol) {
     const int wx = j["worst_pixel"][0].get<int>(), wy = j["worst_pixel"][1].get<int>();
     ASSERT_TRUE(wx >= 0 && wx < 8 && wy >= 0 && wy < 6) << j.dump();
     const double at_worst = m.pixel_rel[size_t(wy) * 8 + size_t(wx)];
-    EXPECT_GE(at_worst, m.max_rel - 2 * rounding_bound(m.max_rel)) << "[" << wx << ", " << wy << "]";
+    EXPECT_GE(at_worst, m.max_rel - 2 * rounding_bound(m.max_rel))
+        << "[" << wx << ", " << wy << "]";
     double runner_up = 0;
     for (size_t p = 0; p < m.pixels; ++p)
-        if (p != size_t(m.worst_y) * 8 + size_t(m.worst_x)) runner_up = std::max(runner_up, m.pixel_rel[p]);
+        if (p != size_t(m.worst_y) * 8 + size_t(m.worst_x))
+            runner_up = std::max(runner_up, m.pixel_rel[p]);
     if (m.max_rel - runner_up > 2 * rounding_bound(m.max_rel)) {
         EXPECT_EQ(wx, m.worst_x);
         EXPECT_EQ(wy, m.worst_y);

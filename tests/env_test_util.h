@@ -2,17 +2,16 @@
 // OpenImageIO, and SPEC §3.3's texel direction and solid angle restated for the checks.
 #pragma once
 
-#include "common/math.h"
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "common/math.h"
 
 #include <OpenImageIO/imageio.h>
 #include <glm/glm.hpp>
 
 namespace clshade::env_testing {
-
 
 // Writes linear float RGB (w·h·3, row 0 on top) as EXR, or 8-bit values as PNG (rgb8 non-empty).
 inline void write_image(const std::string& path, int w, int h, const std::vector<float>& rgb,
@@ -59,7 +58,8 @@ inline double d_omega(int j, int W, int H) {
 inline double cosine_sum(const glm::dvec3& N, int W, int H) {
     double sum = 0;
     for (int j = 0; j < H; ++j)
-        for (int i = 0; i < W; ++i) sum += d_omega(j, W, H) * std::max(0.0, glm::dot(N, omega(i, j, W, H, 0)));
+        for (int i = 0; i < W; ++i)
+            sum += d_omega(j, W, H) * std::max(0.0, glm::dot(N, omega(i, j, W, H, 0)));
     return sum;
 }
 
@@ -69,13 +69,17 @@ inline std::string sphere_obj(int rings, int segments, double r) {
     for (int i = 0; i <= rings; ++i)
         for (int j = 0; j < segments; ++j) {
             const double th = kPi * i / rings, ph = 2 * kPi * j / segments;
-            const glm::dvec3 n(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
-            s += "v " + std::to_string(r * n.x) + " " + std::to_string(r * n.y) + " " + std::to_string(r * n.z) + "\n";
-            s += "vn " + std::to_string(n.x) + " " + std::to_string(n.y) + " " + std::to_string(n.z) + "\n";
+            const glm::dvec3 n(std::sin(th) * std::cos(ph), std::cos(th),
+                               std::sin(th) * std::sin(ph));
+            s += "v " + std::to_string(r * n.x) + " " + std::to_string(r * n.y) + " " +
+                 std::to_string(r * n.z) + "\n";
+            s += "vn " + std::to_string(n.x) + " " + std::to_string(n.y) + " " +
+                 std::to_string(n.z) + "\n";
         }
     auto f = [&](int a, int b, int c) {
-        return "f " + std::to_string(a + 1) + "//" + std::to_string(a + 1) + " " + std::to_string(b + 1) + "//" +
-               std::to_string(b + 1) + " " + std::to_string(c + 1) + "//" + std::to_string(c + 1) + "\n";
+        return "f " + std::to_string(a + 1) + "//" + std::to_string(a + 1) + " " +
+               std::to_string(b + 1) + "//" + std::to_string(b + 1) + " " + std::to_string(c + 1) +
+               "//" + std::to_string(c + 1) + "\n";
     };
     for (int i = 0; i < rings; ++i)
         for (int j = 0; j < segments; ++j) {

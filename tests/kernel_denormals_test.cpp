@@ -20,7 +20,7 @@ struct Probe {
 
 Probe probe(cl::Program& program) {
     ClRuntime& rt = testing::test_runtime();
-    const float tiny = std::numeric_limits<float>::min();          // 2^-126, normal
+    const float tiny = std::numeric_limits<float>::min();  // 2^-126, normal
     const float in[4] = {tiny, 0.25f, tiny * 0.5f /* subnormal */, 1.0f};
     EXPECT_EQ(std::fpclassify(in[2]), FP_SUBNORMAL);
     cl::Buffer b_in(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof in,

@@ -26,20 +26,24 @@ namespace et = env_testing;
 using testing::TempDir;
 
 // A sphere of radius 1 seen by a 48×36 camera, lit by one environment light.
-Scene sphere_scene(const TempDir& dir, const std::string& mtl, const std::string& env_keys, int W, int H,
-                   const std::vector<float>& rgb, const std::string& top = "") {
+Scene sphere_scene(const TempDir& dir, const std::string& mtl, const std::string& env_keys, int W,
+                   int H, const std::vector<float>& rgb, const std::string& top = "") {
     et::write_image(dir.file("sky.exr"), W, H, rgb);
     dir.write("s.obj", et::sphere_obj(12, 24, 1.0));
     dir.write("s.mtl", "newmtl m\n" + mtl);
-    return load_scene(dir.write("s.json", R"({"camera": {"position": [0.3, 0.8, 3], "look_at": [0, 0, 0],
-      "fov_y_deg": 45, "width": 48, "height": 36}, "meshes": [{"obj": "s.obj"}], )" + top + R"(
-      "lights": [{"type": "environment", "image": "sky.exr")" + env_keys + "}]}"));
+    return load_scene(
+        dir.write("s.json", R"({"camera": {"position": [0.3, 0.8, 3], "look_at": [0, 0, 0],
+      "fov_y_deg": 45, "width": 48, "height": 36}, "meshes": [{"obj": "s.obj"}], )" +
+                                top + R"(
+      "lights": [{"type": "environment", "image": "sky.exr")" +
+                                env_keys + "}]}"));
 }
 
 TEST(KernelEnvironment, UniformRadianceOneGivesKdTimesTheCosineSumAndPi) {
     TempDir dir;
     const int W = 32, H = 16;
-    const Scene scene = sphere_scene(dir, "Ka 0 0 0\nKd 0.6 0.4 0.2\nKs 0 0 0\n", "", W, H, et::uniform(W, H, 1.0f));
+    const Scene scene = sphere_scene(dir, "Ka 0 0 0\nKd 0.6 0.4 0.2\nKs 0 0 0\n", "", W, H,
+                                     et::uniform(W, H, 1.0f));
     const VisibilityBuffer vis = rasterize(scene);
     const ShadedImage img = testing::test_shader().shade(scene, vis, true);
     const glm::dvec3 Kd(0.6, 0.4, 0.2);
@@ -61,9 +65,10 @@ TEST(KernelEnvironment, UniformRadianceOneGivesKdTimesTheCosineSumAndPi) {
 TEST(KernelEnvironment, MatchesTheReferenceOnAVariedMapForBothSpecularModels) {
     for (const char* model : {"blinn-phong", "phong"}) {
         TempDir dir;
-        const Scene scene = sphere_scene(dir, "Ka 0.1 0.1 0.1\nKd 0.5 0.3 0.2\nKs 0.4 0.4 0.4\nNs 40\n",
-                                         R"(, "scale": 0.7, "rotation_deg": 35)", 32, 16, et::varied(32, 16),
-                                         std::string(R"("ambient": 0.1, "specular": ")") + model + "\",");
+        const Scene scene =
+            sphere_scene(dir, "Ka 0.1 0.1 0.1\nKd 0.5 0.3 0.2\nKs 0.4 0.4 0.4\nNs 40\n",
+                         R"(, "scale": 0.7, "rotation_deg": 35)", 32, 16, et::varied(32, 16),
+                         std::string(R"("ambient": 0.1, "specular": ")") + model + "\",");
         const VisibilityBuffer vis = rasterize(scene);
         const ShadedImage k = testing::test_shader().shade(scene, vis);
         const reference::Image r = reference::shade(scene, vis, 2);
@@ -76,7 +81,8 @@ TEST(KernelEnvironment, MatchesTheReferenceOnAVariedMapForBothSpecularModels) {
 TEST(KernelEnvironment, ZeroTexelsAreSkippedAndTheRestBecomeOneLightEach) {
     TempDir dir;
     std::vector<float> rgb = et::varied(16, 8);
-    for (size_t t = 0; t < 16 * 4; ++t) rgb[t * 3] = rgb[t * 3 + 1] = rgb[t * 3 + 2] = 0.0f;  // top half dark
+    for (size_t t = 0; t < 16 * 4; ++t)
+        rgb[t * 3] = rgb[t * 3 + 1] = rgb[t * 3 + 2] = 0.0f;  // top half dark
     const Scene scene = sphere_scene(dir, "Kd 0.5 0.5 0.5\n", "", 16, 8, rgb);
     EXPECT_EQ(pack_lights(scene).directional.size(), 16u * 4);
 }
@@ -86,8 +92,8 @@ TEST(KernelEnvironment, ZeroTexelsAreSkippedAndTheRestBecomeOneLightEach) {
 // map bilinearly interpolated at the ray's direction d, θ = acos(d.y), φ = atan2(d.x, −d.z),
 // u = (φ − rotation)/2π + 0.5, v = θ/π, texel centres at ((i+0.5)/W, (j+0.5)/H), columns wrap,
 // rows clamp.
-glm::dvec3 visible_environment(const Camera& cam, int x, int y, const std::vector<float>& map, int W,
-                               int H, double scale, double rotation_deg) {
+glm::dvec3 visible_environment(const Camera& cam, int x, int y, const std::vector<float>& map,
+                               int W, int H, double scale, double rotation_deg) {
     const glm::dvec3 eye(cam.position), forward = glm::normalize(glm::dvec3(cam.look_at) - eye);
     const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(cam.up)));
     const glm::dvec3 up = glm::cross(right, forward);
@@ -112,8 +118,9 @@ glm::dvec3 visible_environment(const Camera& cam, int x, int y, const std::vecto
 
 TEST(KernelEnvironment, VisibleBackgroundMatchesTheReference) {
     TempDir dir;
-    const Scene scene = sphere_scene(dir, "Kd 0.5 0.5 0.5\n", R"(, "visible": true, "scale": 2, "rotation_deg": 70)",
-                                     16, 8, et::varied(16, 8), R"("background": [0.9, 0, 0],)");
+    const Scene scene = sphere_scene(dir, "Kd 0.5 0.5 0.5\n",
+                                     R"(, "visible": true, "scale": 2, "rotation_deg": 70)", 16, 8,
+                                     et::varied(16, 8), R"("background": [0.9, 0, 0],)");
     const VisibilityBuffer vis = rasterize(scene);
     const ShadedImage k = testing::test_shader().shade(scene, vis);
     const reference::Image r = reference::shade(scene, vis, 2);
@@ -121,14 +128,16 @@ TEST(KernelEnvironment, VisibleBackgroundMatchesTheReference) {
     for (size_t p = 0; p < k.covered.size(); ++p) {
         if (k.covered[p]) continue;
         ++seen;
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(k.rgb[p * 3 + c], r.rgb[p * 3 + c], 1e-5 * (1 + r.rgb[p * 3 + c]));
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(k.rgb[p * 3 + c], r.rgb[p * 3 + c], 1e-5 * (1 + r.rgb[p * 3 + c]));
         // Not merely "not the background colour": the map's own value there, scale 2, rotated 70°.
         const int w = scene.camera.width;
-        const glm::dvec3 want = visible_environment(scene.camera, static_cast<int>(p % w),
-                                                    static_cast<int>(p / w), et::varied(16, 8), 16, 8,
-                                                    2.0, 70.0);
+        const glm::dvec3 want =
+            visible_environment(scene.camera, static_cast<int>(p % w), static_cast<int>(p / w),
+                                et::varied(16, 8), 16, 8, 2.0, 70.0);
         for (int c = 0; c < 3; ++c)
-            EXPECT_NEAR(k.rgb[p * 3 + c], want[c], 1e-5 * (1 + want[c])) << "pixel " << p << " channel " << c;
+            EXPECT_NEAR(k.rgb[p * 3 + c], want[c], 1e-5 * (1 + want[c]))
+                << "pixel " << p << " channel " << c;
     }
     EXPECT_GT(seen, 500u);
 }
@@ -142,7 +151,8 @@ TEST(MedianCut, KeepsKLightsCarryingTheMapsPowerLessItsCosineSpread) {
     double previous = 0;
     for (int K : {1, 7, 64, 256}) {
         const auto lights = median_cut_lights(m, 0.3, 1.5, K);
-        EXPECT_EQ(lights.size(), static_cast<size_t>(K));  // no dark texel in et::varied: all K made
+        EXPECT_EQ(lights.size(),
+                  static_cast<size_t>(K));  // no dark texel in et::varied: all K made
         double sum[3] = {0, 0, 0};
         for (const auto& l : lights) {
             for (int c = 0; c < 3; ++c) sum[c] += l.E[c];
@@ -177,8 +187,8 @@ TEST(MedianCut, DiffuseShadingIsCloseToExactWithEnoughLights) {
     double previous = INFINITY;
     for (int K : {16, 256}) {
         env.median_cut_lights = K;
-        env.median_cut = std::make_shared<const std::vector<MedianCutLight>>(median_cut_lights(
-            *env.map, glm::radians(double(env.rotation_deg)), env.scale, K));
+        env.median_cut = std::make_shared<const std::vector<MedianCutLight>>(
+            median_cut_lights(*env.map, glm::radians(double(env.rotation_deg)), env.scale, K));
         const ShadedImage f = testing::test_shader().shade(fast, vis);
         const nlohmann::json err = approximation_errors(f, e, e);
         const double mean = err["by_material"]["diffuse_dominated"]["mean_rel_err"].get<double>();

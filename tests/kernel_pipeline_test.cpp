@@ -158,7 +158,7 @@ TEST(FramePipeline, ExactSceneDropsEveryApproximation) {
             const float* t = m.texel(i, j);
             nonzero += t[0] != 0 || t[1] != 0 || t[2] != 0;
         }
-    EXPECT_EQ(packed.directional.size(), nonzero);  // one record a non-zero texel
+    EXPECT_EQ(packed.directional.size(), nonzero);           // one record a non-zero texel
     EXPECT_EQ(pack_lights(scene).directional.size(), 256u);  // one a median-cut light
 }
 

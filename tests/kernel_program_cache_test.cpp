@@ -31,8 +31,9 @@ class ProgramCache : public ::testing::Test {
 protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() /
-               ("clshade-cache-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+               ("clshade-cache-test-" +
+                std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(dir_);
         setenv("CLSHADE_CACHE_DIR", dir_.c_str(), 1);
     }
@@ -59,7 +60,10 @@ TEST_F(ProgramCache, SecondRuntimeLoadsTheStoredBinary) {
 }
 
 TEST_F(ProgramCache, OptionsAreMissesOfTheirOwn) {
-    { ClRuntime rt; rt.program(kFiles, ""); }
+    {
+        ClRuntime rt;
+        rt.program(kFiles, "");
+    }
     ClRuntime rt;
     rt.program(kFiles, "-DCLS_SPECULAR_PHONG");
     EXPECT_EQ(rt.cache_hits(), 0);
@@ -67,7 +71,10 @@ TEST_F(ProgramCache, OptionsAreMissesOfTheirOwn) {
 }
 
 TEST_F(ProgramCache, CorruptEntryFallsBackToSourceAndIsReplaced) {
-    { ClRuntime rt; rt.program(kFiles, ""); }
+    {
+        ClRuntime rt;
+        rt.program(kFiles, "");
+    }
     ASSERT_EQ(entries(dir_).size(), 1u);
     const fs::path entry = entries(dir_)[0];
     const auto good_size = fs::file_size(entry);

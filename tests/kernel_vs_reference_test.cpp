@@ -9,8 +9,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "host/raster/raster.h"
 #include "host/gpu/shader.h"
+#include "host/raster/raster.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
 #include "loaders/scene_loader.h"
@@ -40,12 +40,14 @@ Scene random_scene(unsigned seed, SpecularModel model) {
     Scene s;
     meshes::ensure_default_material(s);
     // A sphere, a torus and a cube at random poses, and a floor grid.
-    meshes::add_uv_sphere(s, 1500, glm::translate(glm::mat4(1), {-1.2f, 0.2f, 0}) *
-                                       meshes::random_rotation(rng));
-    meshes::add_torus(s, 1500, 0.8f, 0.3f,
-                      glm::translate(glm::mat4(1), {1.2f, 0.1f, 0.3f}) * meshes::random_rotation(rng));
+    meshes::add_uv_sphere(
+        s, 1500, glm::translate(glm::mat4(1), {-1.2f, 0.2f, 0}) * meshes::random_rotation(rng));
+    meshes::add_torus(
+        s, 1500, 0.8f, 0.3f,
+        glm::translate(glm::mat4(1), {1.2f, 0.1f, 0.3f}) * meshes::random_rotation(rng));
     meshes::add_cube(s, glm::translate(glm::mat4(1), {0.1f, -0.2f, -1.3f}) *
-                            meshes::random_rotation(rng) * glm::scale(glm::mat4(1), glm::vec3(0.5f)));
+                            meshes::random_rotation(rng) *
+                            glm::scale(glm::mat4(1), glm::vec3(0.5f)));
     meshes::add_grid(s, 4, 4, {-2, -0.9f, -2}, {1, 0, 0}, {0, 0, 1});
     // Random materials; every triangle takes one of them.
     const int kMaterials = 8;
@@ -120,9 +122,10 @@ TEST_P(KernelVsReference, RandomSceneWithinRelTolerance) {
             write_report(std::string(dir) + "/seed" + std::to_string(GetParam()), in);
         }
         ASSERT_GT(m.covered, m.pixels / 10) << "the scene should cover the image";
-        EXPECT_TRUE(m.pass) << "seed " << GetParam() << (model == SpecularModel::Phong ? " phong" : " blinn")
-                            << ": max rel " << m.max_rel_err << " at [" << m.worst_x << ", "
-                            << m.worst_y << "], " << m.failing_pixels << " failing pixels";
+        EXPECT_TRUE(m.pass) << "seed " << GetParam()
+                            << (model == SpecularModel::Phong ? " phong" : " blinn") << ": max rel "
+                            << m.max_rel_err << " at [" << m.worst_x << ", " << m.worst_y << "], "
+                            << m.failing_pixels << " failing pixels";
         EXPECT_LE(m.max_rel_err, 1e-3);
     }
 }
@@ -145,7 +148,8 @@ TEST_P(KernelLayoutVsReference, RandomScenesWithinRelTolerance) {
         for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
             Scene s = random_scene(seed, model);
             VisibilityBuffer vis = rasterize(s);
-            ValidationMetrics m = compare_images(shader.shade(s, vis), reference::shade(s, vis), 1e-3);
+            ValidationMetrics m =
+                compare_images(shader.shade(s, vis), reference::shade(s, vis), 1e-3);
             EXPECT_TRUE(m.pass) << "lanes " << GetParam() << ", seed " << seed << ": max rel "
                                 << m.max_rel_err << ", " << m.failing_pixels << " failing";
         }
@@ -160,7 +164,8 @@ TEST(KernelVsReference, FullHdExampleHasNoTerminatorMismatch) {
     Scene s = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture_spheres.json",
                          {1920, 1080});
     VisibilityBuffer vis = rasterize(s);
-    ValidationMetrics m = compare_images(testing::test_shader().shade(s, vis), reference::shade(s, vis), 1e-3);
+    ValidationMetrics m =
+        compare_images(testing::test_shader().shade(s, vis), reference::shade(s, vis), 1e-3);
     EXPECT_TRUE(m.pass) << "max rel " << m.max_rel_err << " at [" << m.worst_x << ", " << m.worst_y
                         << "], " << m.failing_pixels << " failing pixels";
 }

@@ -34,7 +34,8 @@ constexpr const char* kMtl = "newmtl red\nKd 0.9 0.1 0.2\nNs 20\nillum 7\n";
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 // The light's environment map; null for the other light types.
@@ -49,7 +50,8 @@ void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_TRUE(same_bits(a.normals, b.normals)) << "normals differ";
     ASSERT_EQ(a.triangles.size(), b.triangles.size());
     for (size_t t = 0; t < a.triangles.size(); ++t) {
-        EXPECT_EQ(0, std::memcmp(&a.triangles[t], &b.triangles[t], sizeof(Triangle))) << "triangle " << t;
+        EXPECT_EQ(0, std::memcmp(&a.triangles[t], &b.triangles[t], sizeof(Triangle)))
+            << "triangle " << t;
     }
     ASSERT_EQ(a.materials.size(), b.materials.size());
     for (size_t m = 0; m < a.materials.size(); ++m) {
@@ -68,7 +70,8 @@ void expect_same_scene(const Scene& a, const Scene& b) {
         if (!env_map(a.lights[l])) continue;
         EXPECT_EQ(env_map(a.lights[l])->width, env_map(b.lights[l])->width);
         EXPECT_EQ(env_map(a.lights[l])->height, env_map(b.lights[l])->height);
-        EXPECT_TRUE(same_bits(env_map(a.lights[l])->rgb, env_map(b.lights[l])->rgb)) << "light " << l;
+        EXPECT_TRUE(same_bits(env_map(a.lights[l])->rgb, env_map(b.lights[l])->rgb))
+            << "light " << l;
     }
 }
 
@@ -113,7 +116,8 @@ TEST(AssetCache, TwoScenesNamingOneObjParseItOnceAndMatchUncachedLoads) {
     EXPECT_EQ(cb.materials[cb.triangles[0].material].name, "red");
     // The OBJ's warnings are said once per scene although a names the file twice.
     size_t unsupported = 0;
-    for (const std::string& w : ca.warnings) unsupported += w.find("'l' statements") != std::string::npos;
+    for (const std::string& w : ca.warnings)
+        unsupported += w.find("'l' statements") != std::string::npos;
     EXPECT_EQ(unsupported, 1u);
 }
 
@@ -122,8 +126,9 @@ TEST(AssetCache, AnMtlSharedByTwoObjsIsReadOnce) {
     dir.write("shared.mtl", "newmtl red\nKd 1 0 0\n");
     dir.write("one.obj", "mtllib shared.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
     dir.write("two.obj", "mtllib shared.mtl\nv 0 0 1\nv 1 0 1\nv 0 1 1\nusemtl red\nf 1 2 3\n");
-    const std::string s = dir.write("s.json", std::string("{") + kCamera +
-                                                  R"(, "meshes": [{"obj": "one.obj"}, {"obj": "two.obj"}]})");
+    const std::string s =
+        dir.write("s.json", std::string("{") + kCamera +
+                                R"(, "meshes": [{"obj": "one.obj"}, {"obj": "two.obj"}]})");
     AssetCache cache;
     const Scene cached = load_scene(s, {}, &cache);
     EXPECT_EQ(cache.stats().obj.loaded, 2u);
@@ -136,7 +141,8 @@ TEST(AssetCache, AnMtlSharedByTwoObjsIsReadOnce) {
 
 // Rewrites a file and moves its modification time on, so the change shows however coarse the
 // file system's clock is.
-void rewrite(const ScratchDir& dir, const std::string& relative, const std::string& content, int step_s) {
+void rewrite(const ScratchDir& dir, const std::string& relative, const std::string& content,
+             int step_s) {
     const std::string p = dir.write(relative, content);
     fs::last_write_time(p, fs::last_write_time(p) + std::chrono::seconds(step_s));
 }
@@ -160,7 +166,8 @@ TEST(AssetCache, AChangedObjOrMtlIsReadAgain) {
     rewrite(dir, "models/m.mtl", "newmtl red\nKd 0.1 0.9 0.2\nNs 20\nillum 7\n", 10);
     const Scene recoloured = load_scene(scenes.b, {}, &cache);
     EXPECT_EQ(cache.stats().obj.loaded, 3u);
-    EXPECT_EQ(recoloured.materials[recoloured.triangles[0].material].Kd, glm::vec3(0.1f, 0.9f, 0.2f));
+    EXPECT_EQ(recoloured.materials[recoloured.triangles[0].material].Kd,
+              glm::vec3(0.1f, 0.9f, 0.2f));
 
     // Nothing changed: found.
     load_scene(scenes.b, {}, &cache);
@@ -171,7 +178,8 @@ TEST(AssetCache, AChangedObjOrMtlIsReadAgain) {
 TEST(AssetCache, AMissingMtlThatAppearsIsRead) {
     ScratchDir dir;
     dir.write("m.obj", "mtllib late.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl blue\nf 1 2 3\n");
-    const std::string s = dir.write("s.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "m.obj"}]})");
+    const std::string s =
+        dir.write("s.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "m.obj"}]})");
     AssetCache cache;
     const Scene without = load_scene(s, {}, &cache);
     EXPECT_EQ(without.triangles[0].material, 0u);
@@ -184,11 +192,14 @@ TEST(AssetCache, AMissingMtlThatAppearsIsRead) {
 TEST(AssetCache, ACachedBadObjFailsEverySceneWithItsFileAndLine) {
     ScratchDir dir;
     dir.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
-    const std::string a = dir.write("a.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "bad.obj"}]})");
-    const std::string b = dir.write("sub/b.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "../bad.obj"}]})");
+    const std::string a =
+        dir.write("a.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "bad.obj"}]})");
+    const std::string b = dir.write(
+        "sub/b.json", std::string("{") + kCamera + R"(, "meshes": [{"obj": "../bad.obj"}]})");
     AssetCache cache;
     const std::string uncached = input_error_of([&] { load_scene(a); });
-    EXPECT_THAT(uncached, HasSubstr(dir.path("bad.obj") + ": line 4: face vertex index 9 is out of range"));
+    EXPECT_THAT(uncached,
+                HasSubstr(dir.path("bad.obj") + ": line 4: face vertex index 9 is out of range"));
     EXPECT_EQ(input_error_of([&] { load_scene(a, {}, &cache); }), uncached);
     EXPECT_EQ(input_error_of([&] { load_scene(b, {}, &cache); }), uncached);
     EXPECT_EQ(input_error_of([&] { load_scene(a, {}, &cache); }), uncached);
@@ -198,20 +209,24 @@ TEST(AssetCache, ACachedBadObjFailsEverySceneWithItsFileAndLine) {
 
 std::string env_scene(const ScratchDir& dir, const std::string& name, const std::string& lights) {
     dir.write("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    return dir.write(name, std::string("{") + kCamera + R"(, "meshes": [{"obj": "tri.obj"}], "lights": [)" + lights + "]}");
+    return dir.write(name, std::string("{") + kCamera +
+                               R"(, "meshes": [{"obj": "tri.obj"}], "lights": [)" + lights + "]}");
 }
 
 TEST(AssetCache, EnvironmentImagesAreDecodedOnceAndReducedOncePerResolution) {
     ScratchDir dir;
     et::write_image(dir.path("sky.exr"), 16, 8, et::varied(16, 8));
-    const std::string full = env_scene(dir, "full.json", R"({"type": "environment", "image": "sky.exr"})");
-    const std::string small1 = env_scene(dir, "small1.json",
-                                         R"({"type": "environment", "image": "sky.exr", "resolution": [4, 2]})");
-    const std::string small2 = env_scene(dir, "small2.json", R"({"type": "point", "position": [0, 3, 0], "intensity": 1},
+    const std::string full =
+        env_scene(dir, "full.json", R"({"type": "environment", "image": "sky.exr"})");
+    const std::string small1 = env_scene(
+        dir, "small1.json", R"({"type": "environment", "image": "sky.exr", "resolution": [4, 2]})");
+    const std::string small2 =
+        env_scene(dir, "small2.json", R"({"type": "point", "position": [0, 3, 0], "intensity": 1},
         {"type": "environment", "image": "sky.exr", "resolution": [4, 2], "scale": 2},
         {"type": "environment", "image": "sky.exr", "resolution": [8, 4]})");
     AssetCache cache;
-    const Scene f = load_scene(full, {}, &cache), s1 = load_scene(small1, {}, &cache), s2 = load_scene(small2, {}, &cache);
+    const Scene f = load_scene(full, {}, &cache), s1 = load_scene(small1, {}, &cache),
+                s2 = load_scene(small2, {}, &cache);
     const AssetCache::Stats st = cache.stats();
     EXPECT_EQ(st.environment_image.loaded, 1u);
     EXPECT_EQ(st.environment_image.reused, 3u);
@@ -229,8 +244,10 @@ TEST(AssetCache, ACachedBadImageNamesEachScenesFileAndLight) {
     std::vector<float> rgb = et::uniform(8, 4, 1.0f);
     rgb[(1 * 8 + 2) * 3 + 1] = std::nanf("");
     et::write_image(dir.path("sky.exr"), 8, 4, rgb);
-    const std::string a = env_scene(dir, "a.json", R"({"type": "environment", "image": "sky.exr"})");
-    const std::string b = env_scene(dir, "b.json", R"({"type": "point", "position": [0, 3, 0], "intensity": 1},
+    const std::string a =
+        env_scene(dir, "a.json", R"({"type": "environment", "image": "sky.exr"})");
+    const std::string b =
+        env_scene(dir, "b.json", R"({"type": "point", "position": [0, 3, 0], "intensity": 1},
         {"type": "environment", "image": "sky.exr"})");
     AssetCache cache;
     const std::string ea = input_error_of([&] { load_scene(a, {}, &cache); });
@@ -263,7 +280,8 @@ TEST(AssetCache, ConcurrentLoadsOfOneFileReadItOnce) {
     std::vector<Scene> loaded(4);
     std::vector<std::thread> threads;
     for (size_t i = 0; i < loaded.size(); ++i)
-        threads.emplace_back([&, i] { loaded[i] = load_scene(i % 2 ? scenes.a : scenes.b, {}, &cache); });
+        threads.emplace_back(
+            [&, i] { loaded[i] = load_scene(i % 2 ? scenes.a : scenes.b, {}, &cache); });
     for (std::thread& t : threads) t.join();
     EXPECT_EQ(cache.stats().obj.loaded, 1u);
     EXPECT_EQ(cache.stats().obj.reused, 5u);  // 2 meshes in each a, 1 in each b: 6 lookups

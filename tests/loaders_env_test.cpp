@@ -6,9 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "env_test_util.h"
 #include "loaders/environment.h"
-#include "common/errors.h"
 #include "loaders/scene_loader.h"
 #include "loaders_test_util.h"
 
@@ -29,11 +29,13 @@ const EnvironmentMap* env_map(const Light& l) {
 }
 
 // A scene with one environment light whose extra keys are `extra` (e.g. `"resolution": [4, 2]`).
-std::string scene_with_env(const ScratchDir& dir, const std::string& image, const std::string& extra = "") {
+std::string scene_with_env(const ScratchDir& dir, const std::string& image,
+                           const std::string& extra = "") {
     dir.write("tri.obj", kTri);
     return dir.write("s.json", R"({"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0]},
       "meshes": [{"obj": "tri.obj"}],
-      "lights": [{"type": "environment", "image": ")" + image + "\"" + (extra.empty() ? "" : ", " + extra) + "}]}");
+      "lights": [{"type": "environment", "image": ")" +
+                                   image + "\"" + (extra.empty() ? "" : ", " + extra) + "}]}");
 }
 
 TEST(EnvironmentLoader, FloatExrTexelsAreLinearAndInRowOrder) {
@@ -75,8 +77,10 @@ TEST(EnvironmentReduction, KeepsTotalPowerPerChannel) {
         double after[3];
         environment_power(r, after);
         for (int c = 0; c < 3; ++c) {
-            EXPECT_LE(std::abs(after[c] - before[c]), 0.005 * before[c]) << W << "x" << H;  // the issue's 0.5%
-            EXPECT_LE(std::abs(after[c] - before[c]), 1e-6 * before[c]) << W << "x" << H;   // exact, to rounding
+            EXPECT_LE(std::abs(after[c] - before[c]), 0.005 * before[c])
+                << W << "x" << H;  // the issue's 0.5%
+            EXPECT_LE(std::abs(after[c] - before[c]), 1e-6 * before[c])
+                << W << "x" << H;  // exact, to rounding
         }
     }
 }
@@ -90,7 +94,8 @@ TEST(EnvironmentReduction, AveragesWhereTheSolidAngleIsTheSame) {
     for (int j = 0; j < 4; ++j)
         for (int i = 0; i < 4; ++i)
             for (int c = 0; c < 3; ++c)
-                EXPECT_NEAR(r.texel(i, j)[c], 0.5 * (m.texel(2 * i, j)[c] + m.texel(2 * i + 1, j)[c]),
+                EXPECT_NEAR(r.texel(i, j)[c],
+                            0.5 * (m.texel(2 * i, j)[c] + m.texel(2 * i + 1, j)[c]),
                             1e-5 * (1 + m.texel(2 * i, j)[c]));
     // A uniform map stays uniform up to the SPEC's own discretisation of Δω (a sin ratio).
     m.width = 64, m.height = 32;
@@ -157,9 +162,11 @@ TEST(EnvironmentLoader, CompressionRingingNegativesAreClampedWithAWarning) {
 TEST(EnvironmentLoaderErrors, ResolutionLargerThanTheImage) {
     ScratchDir dir;
     et::write_image(dir.path("sky.exr"), 8, 4, et::uniform(8, 4, 1.0f));
-    const std::string msg = input_error_of([&] { load_scene(scene_with_env(dir, "sky.exr", R"("resolution": [16, 4])")); });
+    const std::string msg = input_error_of(
+        [&] { load_scene(scene_with_env(dir, "sky.exr", R"("resolution": [16, 4])")); });
     EXPECT_THAT(msg, HasSubstr("s.json: lights[0].resolution: 16x4 is larger than the image"));
-    EXPECT_THAT(input_error_of([&] { load_scene(scene_with_env(dir, "sky.exr", R"("resolution": [0, 2])")); }),
+    EXPECT_THAT(input_error_of(
+                    [&] { load_scene(scene_with_env(dir, "sky.exr", R"("resolution": [0, 2])")); }),
                 HasSubstr("lights[0].resolution[0]"));
 }
 
@@ -176,9 +183,12 @@ TEST(EnvironmentLoader, NotTwoToOneIsWarnedAndStillMapped) {
 TEST(EnvironmentLoaderErrors, UnknownMethodAndLightCount) {
     ScratchDir dir;
     et::write_image(dir.path("sky.exr"), 8, 4, et::uniform(8, 4, 1.0f));
-    EXPECT_THAT(input_error_of([&] { load_scene(scene_with_env(dir, "sky.exr", R"("method": "sh9")")); }),
-                HasSubstr("lights[0].method: expected \"exact\" or \"median-cut\""));
-    EXPECT_THAT(input_error_of([&] { load_scene(scene_with_env(dir, "sky.exr", R"("median_cut_lights": 0)")); }),
+    EXPECT_THAT(
+        input_error_of([&] { load_scene(scene_with_env(dir, "sky.exr", R"("method": "sh9")")); }),
+        HasSubstr("lights[0].method: expected \"exact\" or \"median-cut\""));
+    EXPECT_THAT(input_error_of([&] {
+                    load_scene(scene_with_env(dir, "sky.exr", R"("median_cut_lights": 0)"));
+                }),
                 HasSubstr("lights[0].median_cut_lights"));
 }
 

@@ -112,7 +112,8 @@ TEST(Files, AFailedRenameLeavesTheTargetAndNoTemporary) {
         ADD_FAILURE() << "a rename onto a folder did not fail";
     } catch (const InputError& e) {
         EXPECT_EQ(e.file(), path);
-        EXPECT_NE(std::string(e.what()).find("cannot write the thing"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cannot write the thing"), std::string::npos)
+            << e.what();
     }
     EXPECT_TRUE(fs::is_directory(path));
     EXPECT_EQ(read_file(inner), "inside");

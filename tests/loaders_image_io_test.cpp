@@ -14,8 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -43,7 +43,9 @@ double srgb_reference(double x) {
     return x <= 0.0031308 ? srgb_linear_piece(x) : srgb_power_piece(x);
 }
 // Its inverse: the linear value whose encoding is `e` (e in [0, 1]).
-double srgb_decode(double e) { return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4); }
+double srgb_decode(double e) {
+    return e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
+}
 
 // Error of a float encoder against the double formulas, for an encoded value e: powf within
 // 1 ulp (2^-23·e relative), 1.055 rounded to float (5e-8 relative), the product and the
@@ -110,7 +112,7 @@ TEST(SrgbEncode, NanEncodesAsBlack) {
 TEST(ImageIoSrgb, EndpointsAndClamping) {
     EXPECT_EQ(srgb_encode(0.0f), 0.0f);
     EXPECT_NEAR(srgb_encode(1.0f), 1.0, 1.2e-7);  // 1.055·1 − 0.055 = 1
-    EXPECT_EQ(srgb_encode(-0.5f), 0.0f);           // clamped to 0 before encoding
+    EXPECT_EQ(srgb_encode(-0.5f), 0.0f);          // clamped to 0 before encoding
     EXPECT_EQ(srgb_encode(-INFINITY), 0.0f);
     EXPECT_EQ(srgb_encode(2.0f), srgb_encode(1.0f));  // clamped to 1
     EXPECT_EQ(srgb_encode(1e30f), srgb_encode(1.0f));
@@ -212,7 +214,8 @@ TEST(ImageIoPng, EightBitRoundingAtHalfCodes) {
     const RgbImage back = read_rgb(dir.file("r.png"));
     ASSERT_EQ(back.rgb.size(), values.size() * 3);
     for (size_t i = 0; i < values.size(); ++i)
-        EXPECT_NEAR(back.rgb[i * 3], srgb_decode(want[i] / 255.0), 1e-6 * (1 + srgb_decode(want[i] / 255.0)));
+        EXPECT_NEAR(back.rgb[i * 3], srgb_decode(want[i] / 255.0),
+                    1e-6 * (1 + srgb_decode(want[i] / 255.0)));
 }
 
 TEST(ImageIoJpeg, WrittenAndReadBackWithinJpegTolerance) {
@@ -275,14 +278,15 @@ TEST(ImageIoExr, EveryChannelReadsBackBitExact) {
     const size_t n = W * H;
     // Values no half-float or 8-bit path would keep: thirds, tenths, a subnormal, −0, the
     // largest float, primids up to 2^24 − 1 (the largest integer a float holds exactly).
-    const float awkward[] = {1.0f / 3, 0.1f, -2.5e-3f, 1e-40f, -0.0f, 3.4028235e38f, 123456.789f,
-                             -7.0f, 0.7f, 65504.5f, 1.0f + 0x1p-23f, 42.0f};
+    const float awkward[] = {1.0f / 3,    0.1f,  -2.5e-3f, 1e-40f,   -0.0f,           3.4028235e38f,
+                             123456.789f, -7.0f, 0.7f,     65504.5f, 1.0f + 0x1p-23f, 42.0f};
     size_t next = 0;
     auto fill = [&](std::vector<float>& v, size_t count) {
         v.resize(count);
         for (float& f : v) {  // the list over and over, negated every other round
             const size_t k = next++;
-            f = (k / std::size(awkward)) % 2 ? -awkward[k % std::size(awkward)] : awkward[k % std::size(awkward)];
+            f = (k / std::size(awkward)) % 2 ? -awkward[k % std::size(awkward)]
+                                             : awkward[k % std::size(awkward)];
         }
     };
     ShadedImage img;
@@ -298,15 +302,16 @@ TEST(ImageIoExr, EveryChannelReadsBackBitExact) {
     fill(img.Ns, n);
     img.primid = {0, -1, 7, 16777215, -1, 12345};
 
-    const std::vector<std::string> names = {"R", "G", "B", "A", "P.X", "P.Y", "P.Z", "N.X", "N.Y",
-                                            "N.Z", "Ka.R", "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B",
-                                            "Ks.R", "Ks.G", "Ks.B", "Ns", "primid"};
+    const std::vector<std::string> names = {
+        "R",    "G",    "B",    "A",    "P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y", "N.Z",   "Ka.R",
+        "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B", "Ks.R", "Ks.G", "Ks.B", "Ns",  "primid"};
     auto expected = [&](size_t p, const std::string& ch) -> float {
         auto c3 = [&](const std::vector<float>& v, char axis) {
             const int c = axis == 'X' || axis == 'R' ? 0 : axis == 'Y' || axis == 'G' ? 1 : 2;
             return v[p * 3 + c];
         };
-        if (ch.size() == 1 && ch != "A") return img.rgb[p * 3 + (ch == "R" ? 0 : ch == "G" ? 1 : 2)];
+        if (ch.size() == 1 && ch != "A")
+            return img.rgb[p * 3 + (ch == "R" ? 0 : ch == "G" ? 1 : 2)];
         if (ch == "A") return img.covered[p] ? 1.0f : 0.0f;
         if (ch == "Ns") return img.Ns[p];
         if (ch == "primid") return static_cast<float>(img.primid[p]);
@@ -327,14 +332,16 @@ TEST(ImageIoExr, EveryChannelReadsBackBitExact) {
         const OIIO::ImageSpec& spec = in->spec();
         std::vector<std::string> want(names.begin(), names.begin() + (aov ? names.size() : 4));
         ASSERT_EQ(spec.nchannels, static_cast<int>(want.size()));
-        const std::vector<std::string> got_names(spec.channelnames.begin(), spec.channelnames.end());
+        const std::vector<std::string> got_names(spec.channelnames.begin(),
+                                                 spec.channelnames.end());
         // Exactly these channels (OpenEXR stores them sorted by name, so reading reorders them;
         // each is looked up by its name).
         std::vector<std::string> sorted_got = got_names;
         std::sort(sorted_got.begin(), sorted_got.end());
         std::sort(want.begin(), want.end());
         EXPECT_EQ(sorted_got, want);
-        EXPECT_EQ(spec.alpha_channel, int(std::find(got_names.begin(), got_names.end(), "A") - got_names.begin()));
+        EXPECT_EQ(spec.alpha_channel,
+                  int(std::find(got_names.begin(), got_names.end(), "A") - got_names.begin()));
         EXPECT_EQ(spec.format, OIIO::TypeDesc::FLOAT);
         std::vector<float> px(n * spec.nchannels);
         ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
@@ -400,8 +407,7 @@ TEST(ImageIoAtomicChild, DISABLED_WriteUnderSizeLimit) {
             result = "returned";
         } catch (const InputError& e) {
             result = e.file() == path ? "threw" : "threw an InputError naming " + e.file();
-        } catch (...) {
-        }
+        } catch (...) {}
     }
     std::printf("RESULT %s\n", result.c_str());
     std::fflush(stdout);
@@ -413,10 +419,10 @@ TEST(ImageIoAtomicChild, DISABLED_WriteUnderSizeLimit) {
 // own, because an image library may end the process on a write error.
 std::string write_with_size_limit(const std::string& path) {
     const std::string self = fs::read_symlink("/proc/self/exe").string();
-    const auto r = testing::run_command(
-        "CLSHADE_TEST_LIMITED_WRITE='" + path + "' '" + self +
-        "' --gtest_filter=ImageIoAtomicChild.DISABLED_WriteUnderSizeLimit"
-        " --gtest_also_run_disabled_tests");
+    const auto r =
+        testing::run_command("CLSHADE_TEST_LIMITED_WRITE='" + path + "' '" + self +
+                             "' --gtest_filter=ImageIoAtomicChild.DISABLED_WriteUnderSizeLimit"
+                             " --gtest_also_run_disabled_tests");
     const size_t at = r.out.find("RESULT ");
     if (at == std::string::npos)
         return "the process ended (status " + std::to_string(r.status) +
@@ -468,7 +474,8 @@ TEST(ImageIoAtomic, AFailedRenameLeavesTheTargetAndNoTemporary) {
         } catch (const InputError& e) {
             threw = true;
             EXPECT_EQ(e.file(), path);
-            EXPECT_NE(std::string(e.what()).find("cannot write image"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("cannot write image"), std::string::npos)
+                << e.what();
         }
         EXPECT_TRUE(threw) << name;
         EXPECT_TRUE(fs::is_directory(path));
@@ -481,7 +488,8 @@ TEST(ImageIoAtomic, AFailedRenameLeavesTheTargetAndNoTemporary) {
 TEST(ImageIoAtomic, BadPathsAreRefusedBeforeAnyWork) {
     TempDir dir;
     EXPECT_THROW(write_image(dir.file("x.bmp"), row_of({0.5f}), {}), InputError);
-    EXPECT_THROW(write_image(dir.file("x.png"), row_of({0.5f}), {0.0f, true}), InputError);  // AOVs need EXR
+    EXPECT_THROW(write_image(dir.file("x.png"), row_of({0.5f}), {0.0f, true}),
+                 InputError);  // AOVs need EXR
     EXPECT_THROW(write_image(dir.file("missing/x.exr"), row_of({0.5f}), {}), InputError);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 0);
 }

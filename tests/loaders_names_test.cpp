@@ -6,8 +6,8 @@
 
 #include <filesystem>
 
-#include "common/text.h"
 #include <nlohmann/json.hpp>
+#include "common/text.h"
 
 #include "loaders/scene_loader.h"
 #include "tests/support/process.h"
@@ -20,14 +20,14 @@ const std::string kData = std::string(CLSHADE_TEST_DATA) + "/names/";
 TEST(Utf8, ValidAndInvalidSequences) {
     EXPECT_TRUE(is_valid_utf8(""));
     EXPECT_TRUE(is_valid_utf8("plain ascii"));
-    EXPECT_TRUE(is_valid_utf8("Terraind\xc3\xa6k"));        // æ as UTF-8
-    EXPECT_TRUE(is_valid_utf8("\xf0\x9f\x98\x80"));          // U+1F600
-    EXPECT_FALSE(is_valid_utf8("Terraind\xe6k"));            // æ as Latin-1
-    EXPECT_FALSE(is_valid_utf8("\xc0\xaf"));                 // overlong '/'
-    EXPECT_FALSE(is_valid_utf8("\xed\xa0\x80"));             // a surrogate
-    EXPECT_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));         // above U+10FFFF
-    EXPECT_FALSE(is_valid_utf8("\xe2\x82"));                 // truncated
-    EXPECT_FALSE(is_valid_utf8("\x80"));                     // a lone continuation byte
+    EXPECT_TRUE(is_valid_utf8("Terraind\xc3\xa6k"));  // æ as UTF-8
+    EXPECT_TRUE(is_valid_utf8("\xf0\x9f\x98\x80"));   // U+1F600
+    EXPECT_FALSE(is_valid_utf8("Terraind\xe6k"));     // æ as Latin-1
+    EXPECT_FALSE(is_valid_utf8("\xc0\xaf"));          // overlong '/'
+    EXPECT_FALSE(is_valid_utf8("\xed\xa0\x80"));      // a surrogate
+    EXPECT_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));  // above U+10FFFF
+    EXPECT_FALSE(is_valid_utf8("\xe2\x82"));          // truncated
+    EXPECT_FALSE(is_valid_utf8("\x80"));              // a lone continuation byte
 }
 
 TEST(Utf8, Latin1MapsEveryByteToItsCodePoint) {
@@ -61,7 +61,8 @@ TEST(LoaderNames, BlendersUnnamedMaterialLoads) {
     EXPECT_EQ(s.materials[1].name, "");
     EXPECT_FLOAT_EQ(s.materials[1].Kd.x, 0.5f);
     int warnings = 0;
-    for (const std::string& w : s.warnings) warnings += w.find("newmtl without a name") != std::string::npos;
+    for (const std::string& w : s.warnings)
+        warnings += w.find("newmtl without a name") != std::string::npos;
     EXPECT_EQ(warnings, 1);
 }
 

@@ -133,17 +133,22 @@ TEST(SceneLoader, MeshTransformIsScaleThenRotateXYZThenTranslate) {
     ScratchDir dir;
     dir.write("p.obj", "v 1 0 0\nv 0 1 0\nv 0 0 0\nf 1 2 3\n");
     auto vertex_after = [&](const std::string& mesh, int v) {
-        const Scene s = load_scene(dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},
+        const Scene s = load_scene(
+            dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},
             "meshes": [)" + mesh + "]}"));
         return s.positions[s.triangles[0].vertex[v]];
     };
     // (1,0,0) scaled by 2, rotated 90 degrees about Z, translated by (1,0,0): (1, 2, 0).
-    expect_near(vertex_after(R"({"obj": "p.obj", "scale": 2, "rotate_deg": [0, 0, 90], "translate": [1, 0, 0]})", 0),
-                glm::vec3(1, 2, 0));
+    expect_near(
+        vertex_after(
+            R"({"obj": "p.obj", "scale": 2, "rotate_deg": [0, 0, 90], "translate": [1, 0, 0]})", 0),
+        glm::vec3(1, 2, 0));
     // X before Y: (0,1,0) -> Rx90 -> (0,0,1) -> Ry90 -> (1,0,0). (Y first would give (0,0,1).)
-    expect_near(vertex_after(R"({"obj": "p.obj", "rotate_deg": [90, 90, 0]})", 1), glm::vec3(1, 0, 0));
+    expect_near(vertex_after(R"({"obj": "p.obj", "rotate_deg": [90, 90, 0]})", 1),
+                glm::vec3(1, 0, 0));
     // Y before Z: (1,0,0) -> Ry90 -> (0,0,-1) -> Rz90 -> (0,0,-1); Z first would give (0,1,0).
-    expect_near(vertex_after(R"({"obj": "p.obj", "rotate_deg": [0, 90, 90]})", 0), glm::vec3(0, 0, -1));
+    expect_near(vertex_after(R"({"obj": "p.obj", "rotate_deg": [0, 90, 90]})", 0),
+                glm::vec3(0, 0, -1));
     // Per-axis scale.
     expect_near(vertex_after(R"({"obj": "p.obj", "scale": [3, 4, 5]})", 1), glm::vec3(0, 4, 0));
 }
@@ -151,7 +156,8 @@ TEST(SceneLoader, MeshTransformIsScaleThenRotateXYZThenTranslate) {
 TEST(SceneLoader, NonUniformScaleTransformsNormalsByTheInverseTranspose) {
     ScratchDir dir;
     dir.write("p.obj", "v 1 0 0\nv 0 1 0\nv 1 0 1\nvn 1 1 0\nf 1//1 2//1 3//1\n");
-    const Scene s = load_scene(dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},
+    const Scene s =
+        load_scene(dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]},
         "meshes": [{"obj": "p.obj", "scale": [4, 1, 1]}]})"));
     expect_near(s.normals[s.triangles[0].normal[0]], glm::normalize(glm::vec3(0.25f, 1, 0)));
 }
@@ -159,7 +165,8 @@ TEST(SceneLoader, NonUniformScaleTransformsNormalsByTheInverseTranspose) {
 TEST(SceneLoader, SeveralMeshesAreCountedAndWidthHeightOverridesApply) {
     ScratchDir dir;
     dir.write("tri.obj", kTriangleObj);
-    const std::string path = dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0],
+    const std::string path =
+        dir.write("s.json", R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0],
         "width": 320, "height": 200}, "meshes": [{"obj": "tri.obj"}, {"obj": "tri.obj", "translate": [0, 0, 1]}],
         "lights": []})");
     const Scene s = load_scene(path, SceneLoadOptions{800, 0});
@@ -187,7 +194,8 @@ void expect_frames(const Scene& s) {
         const glm::dvec3 d = c - f.eye;
         const double z = glm::dot(d, f.forward);
         ASSERT_GT(z, 0.0);
-        const double x = glm::dot(d, f.right) / z / f.tan_half_x, y = glm::dot(d, f.up) / z / f.tan_half_y;
+        const double x = glm::dot(d, f.right) / z / f.tan_half_x,
+                     y = glm::dot(d, f.up) / z / f.tan_half_y;
         EXPECT_LT(std::abs(x), 1.0);
         EXPECT_LT(std::abs(y), 1.0);
         largest = std::max({largest, std::abs(x), std::abs(y)});
@@ -224,7 +232,8 @@ TEST(BareObj, DefaultCameraFramesTheBoundingBoxAndALightRigIsAdded) {
 
 TEST(BareObj, TallImageStillFitsHorizontally) {
     ScratchDir dir;
-    const std::string obj = dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n");
+    const std::string obj =
+        dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 2 4 3\n");
     const Scene s = load_scene(obj, SceneLoadOptions{100, 900});
     EXPECT_EQ(s.camera.width, 100);
     EXPECT_EQ(s.camera.height, 900);
@@ -262,13 +271,15 @@ protected:
     }
     static std::string with_lights(const std::string& lights) {
         return R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}, "meshes": [{"obj": "tri.obj"}],
-                   "lights": [)" + lights + "]}";
+                   "lights": [)" +
+               lights + "]}";
     }
     static std::string with_camera(const std::string& camera) {
         return R"({"camera": )" + camera + R"(, "meshes": [{"obj": "tri.obj"}]})";
     }
     static std::string with_mesh(const std::string& mesh) {
-        return R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}, "meshes": [)" + mesh + "]}";
+        return R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}, "meshes": [)" + mesh +
+               "]}";
     }
     ScratchDir dir_;
 };
@@ -276,41 +287,54 @@ protected:
 constexpr const char* kPoint = R"({"type": "point", "position": [0, 1, 0], "intensity": 1})";
 
 TEST_F(SceneErrors, UnknownKeysNameTheirPath) {
-    expect_error(with_lights(std::string(kPoint) + "," + kPoint + R"(, {"type": "point", "position": [0, 1, 0],
+    expect_error(with_lights(std::string(kPoint) + "," + kPoint +
+                             R"(, {"type": "point", "position": [0, 1, 0],
                  "intensity": 1, "raduis": 3})"),
                  "lights[2].raduis", "unknown key");
-    expect_error(with_camera(R"({"position": [0, 0, 5], "look_at": [0, 0, 0], "fov": 40})"), "camera.fov", "unknown key");
-    expect_error(with_mesh(R"({"obj": "tri.obj", "rotate": [0, 1, 0]})"), "meshes[0].rotate", "unknown key");
+    expect_error(with_camera(R"({"position": [0, 0, 5], "look_at": [0, 0, 0], "fov": 40})"),
+                 "camera.fov", "unknown key");
+    expect_error(with_mesh(R"({"obj": "tri.obj", "rotate": [0, 1, 0]})"), "meshes[0].rotate",
+                 "unknown key");
     expect_error(R"({"meshes": [{"obj": "tri.obj"}], "lihgts": []})", "lihgts", "unknown key");
     // A key of another light type is unknown too.
-    expect_error(with_lights(R"({"type": "directional", "direction": [0, -1, 0], "radiance": 1, "position": [0, 0, 0]})"),
-                 "lights[0].position", "unknown key");
+    expect_error(
+        with_lights(
+            R"({"type": "directional", "direction": [0, -1, 0], "radiance": 1, "position": [0, 0, 0]})"),
+        "lights[0].position", "unknown key");
 }
 
 TEST_F(SceneErrors, WrongTypesNameTheKeyAndTheExpectedType) {
     expect_error(with_camera(R"({"position": [0, 0, 5], "look_at": [0, 0, 0], "fov_y_deg": "40"})"),
                  "camera.fov_y_deg: expected a number", "got a string");
-    expect_error(with_camera(R"({"position": [0, 0], "look_at": [0, 0, 0]})"), "camera.position", "expected an array of 3 numbers");
-    expect_error(with_camera(R"({"position": [0, "a", 5], "look_at": [0, 0, 0]})"), "camera.position[1]", "expected a number");
+    expect_error(with_camera(R"({"position": [0, 0], "look_at": [0, 0, 0]})"), "camera.position",
+                 "expected an array of 3 numbers");
+    expect_error(with_camera(R"({"position": [0, "a", 5], "look_at": [0, 0, 0]})"),
+                 "camera.position[1]", "expected a number");
     expect_error(with_camera("[1, 2]"), "camera", "expected an object");
     expect_error(with_mesh(R"({"obj": 5})"), "meshes[0].obj", "expected a string");
-    expect_error(with_mesh(R"({"obj": "tri.obj", "scale": "big"})"), "meshes[0].scale", "expected a number or an array");
+    expect_error(with_mesh(R"({"obj": "tri.obj", "scale": "big"})"), "meshes[0].scale",
+                 "expected a number or an array");
     expect_error(with_lights(R"({"type": "point", "position": [0, 1, 0], "intensity": "bright"})"),
                  "lights[0].intensity", "expected a number or an array");
-    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "visible": "yes"})"), "lights[0].visible",
-                 "expected true or false");
+    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "visible": "yes"})"),
+                 "lights[0].visible", "expected true or false");
     expect_error(R"({"meshes": {"obj": "tri.obj"}})", "meshes", "expected an array");
     expect_error("[1, 2, 3]", "bad.json", "JSON object");
-    expect_error(R"({"meshes": [{"obj": "tri.obj"}], "specular": "cook-torrance"})", "specular", "\"phong\"");
-    expect_error(with_lights(R"({"type": "area", "position": [0, 1, 0]})"), "lights[0].type", "unknown light type");
+    expect_error(R"({"meshes": [{"obj": "tri.obj"}], "specular": "cook-torrance"})", "specular",
+                 "\"phong\"");
+    expect_error(with_lights(R"({"type": "area", "position": [0, 1, 0]})"), "lights[0].type",
+                 "unknown light type");
 }
 
 TEST_F(SceneErrors, RequiredKeysAreNamed) {
-    expect_error(with_lights(R"({"type": "point", "intensity": 1})"), "lights[0].position", "required");
-    expect_error(with_lights(R"({"position": [0, 1, 0], "intensity": 1})"), "lights[0].type", "required");
+    expect_error(with_lights(R"({"type": "point", "intensity": 1})"), "lights[0].position",
+                 "required");
+    expect_error(with_lights(R"({"position": [0, 1, 0], "intensity": 1})"), "lights[0].type",
+                 "required");
     expect_error(with_camera(R"({"position": [0, 0, 5]})"), "camera.look_at", "required");
     expect_error(with_mesh(R"({"scale": 1})"), "meshes[0].obj", "required");
-    expect_error(R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}})", "meshes", "required");
+    expect_error(R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 0]}})", "meshes",
+                 "required");
     expect_error(R"({"meshes": []})", "meshes", "at least one mesh");
 }
 
@@ -324,37 +348,51 @@ TEST_F(SceneErrors, ValuesOutsideTheSpecRanges) {
     expect_error(cam(R"("width": 16384, "height": 16384)"), "camera.width/height", "64 Mpixels");
     expect_error(cam(R"("fov_y_deg": 180)"), "camera.fov_y_deg", "(0, 180)");
     expect_error(cam(R"("fov_y_deg": 0)"), "camera.fov_y_deg", "(0, 180)");
-    expect_error(cam(R"("fov_y_deg": 1e999)"), "line 1, column", "number overflow");  // no double holds it
+    expect_error(cam(R"("fov_y_deg": 1e999)"), "line 1, column",
+                 "number overflow");  // no double holds it
     expect_error(cam(R"("up": [0, 0, 0])"), "camera.up", "zero vector");
-    expect_error(with_camera(R"({"position": [1, 2, 3], "look_at": [1, 2, 3]})"), "camera.look_at", "differ");
-    expect_error(with_lights(R"({"type": "point", "position": [0, 1, 0], "intensity": [1, -1, 1]})"),
-                 "lights[0].intensity[1]", ">= 0");
+    expect_error(with_camera(R"({"position": [1, 2, 3], "look_at": [1, 2, 3]})"), "camera.look_at",
+                 "differ");
+    expect_error(
+        with_lights(R"({"type": "point", "position": [0, 1, 0], "intensity": [1, -1, 1]})"),
+        "lights[0].intensity[1]", ">= 0");
     expect_error(R"({"meshes": [{"obj": "tri.obj"}], "ambient": -0.1})", "ambient", ">= 0");
-    expect_error(R"({"meshes": [{"obj": "tri.obj"}], "background": [0, 0, -2]})", "background[2]", ">= 0");
+    expect_error(R"({"meshes": [{"obj": "tri.obj"}], "background": [0, 0, -2]})", "background[2]",
+                 ">= 0");
     expect_error(with_lights(R"({"type": "directional", "direction": [0, 0, 0], "radiance": 1})"),
                  "lights[0].direction", "zero vector");
     auto spot = [](const std::string& angles) {
-        return with_lights(R"({"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0], "intensity": 1, )" +
-                           angles + "}");
+        return with_lights(
+            R"({"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0], "intensity": 1, )" +
+            angles + "}");
     };
-    expect_error(spot(R"("total_width_deg": 20, "falloff_start_deg": 30)"), "lights[0].falloff_start_deg", "<= total_width_deg");
-    expect_error(spot(R"("total_width_deg": 20, "falloff_start_deg": 0)"), "lights[0].falloff_start_deg", "> 0");
-    expect_error(spot(R"("total_width_deg": 180, "falloff_start_deg": 10)"), "lights[0].total_width_deg", "< 180");
+    expect_error(spot(R"("total_width_deg": 20, "falloff_start_deg": 30)"),
+                 "lights[0].falloff_start_deg", "<= total_width_deg");
+    expect_error(spot(R"("total_width_deg": 20, "falloff_start_deg": 0)"),
+                 "lights[0].falloff_start_deg", "> 0");
+    expect_error(spot(R"("total_width_deg": 180, "falloff_start_deg": 10)"),
+                 "lights[0].total_width_deg", "< 180");
     expect_error(spot(R"("range": 0)"), "lights[0].range", "> 0");
-    expect_error(with_lights(R"({"type": "point", "position": [0, 1, 0], "intensity": 1, "range": -2})"),
-                 "lights[0].range", "> 0");
-    expect_error(with_mesh(R"({"obj": "tri.obj", "scale": [1, 0, 1]})"), "meshes[0].scale", "scale of 0");
-    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "resolution": [0, 5]})"),
-                 "lights[0].resolution[0]", "from 1");
+    expect_error(
+        with_lights(R"({"type": "point", "position": [0, 1, 0], "intensity": 1, "range": -2})"),
+        "lights[0].range", "> 0");
+    expect_error(with_mesh(R"({"obj": "tri.obj", "scale": [1, 0, 1]})"), "meshes[0].scale",
+                 "scale of 0");
+    expect_error(
+        with_lights(R"({"type": "environment", "image": "sky.exr", "resolution": [0, 5]})"),
+        "lights[0].resolution[0]", "from 1");
     expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "resolution": [8]})"),
                  "lights[0].resolution", "[width, height]");
-    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "scale": -1})"), "lights[0].scale", ">= 0");
-    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "method": "mc"})"), "lights[0].method", "\"exact\"");
+    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "scale": -1})"),
+                 "lights[0].scale", ">= 0");
+    expect_error(with_lights(R"({"type": "environment", "image": "sky.exr", "method": "mc"})"),
+                 "lights[0].method", "\"exact\"");
 }
 
 TEST_F(SceneErrors, NotJsonNamesTheLineAndColumn) {
-    expect_error("{\n  \"meshes\": [\n    {\"obj\": \"tri.obj\"}\n    {\"obj\": \"tri.obj\"}\n  ]\n}\n", "line 4, column 5",
-                 "not valid JSON");
+    expect_error(
+        "{\n  \"meshes\": [\n    {\"obj\": \"tri.obj\"}\n    {\"obj\": \"tri.obj\"}\n  ]\n}\n",
+        "line 4, column 5", "not valid JSON");
     expect_error("{\"meshes\": [", "line 1", "not valid JSON");
     expect_error(std::string("\x89PNG\r\n\x1a\n\0\0\0", 11), "line 1, column 1", "not valid JSON");
     const std::string msg = error_of(std::string("\x89PNG\r\n\x1a\n\0\0\0", 11));
@@ -363,10 +401,11 @@ TEST_F(SceneErrors, NotJsonNamesTheLineAndColumn) {
 }
 
 TEST_F(SceneErrors, DuplicateKeysAreErrors) {
-    expect_error(with_camera(R"({"position": [0, 0, 5], "look_at": [0, 0, 0], "width": 10, "width": 20})"),
-                 "camera.width", "duplicate key");
-    expect_error(with_lights(std::string(kPoint) + R"(, {"type": "point", "type": "spot"})"), "lights[1].type",
-                 "duplicate key");
+    expect_error(
+        with_camera(R"({"position": [0, 0, 5], "look_at": [0, 0, 0], "width": 10, "width": 20})"),
+        "camera.width", "duplicate key");
+    expect_error(with_lights(std::string(kPoint) + R"(, {"type": "point", "type": "spot"})"),
+                 "lights[1].type", "duplicate key");
 }
 
 TEST_F(SceneErrors, MissingFilesNameTheKeyAndTheResolvedPath) {
@@ -377,8 +416,10 @@ TEST_F(SceneErrors, MissingFilesNameTheKeyAndTheResolvedPath) {
     msg = error_of(with_lights(R"({"type": "environment", "image": "nosky.exr"})"));
     EXPECT_THAT(msg, HasSubstr("lights[0].image"));
     EXPECT_THAT(msg, HasSubstr(dir_.path("nosky.exr")));
-    EXPECT_THAT(input_error_of([&] { load_scene(dir_.path("absent.json")); }), HasSubstr("absent.json"));
-    EXPECT_THAT(input_error_of([&] { load_scene(dir_.path("absent.obj")); }), HasSubstr("not found"));
+    EXPECT_THAT(input_error_of([&] { load_scene(dir_.path("absent.json")); }),
+                HasSubstr("absent.json"));
+    EXPECT_THAT(input_error_of([&] { load_scene(dir_.path("absent.obj")); }),
+                HasSubstr("not found"));
 }
 
 TEST_F(SceneErrors, ErrorsInsideAnObjNameTheObjAndItsLine) {
@@ -393,7 +434,10 @@ TEST_F(SceneErrors, OverridesAreRangeChecked) {
     EXPECT_THAT(error_of(ok, SceneLoadOptions{0, 20000}), HasSubstr("--height"));
     EXPECT_THAT(error_of(ok, SceneLoadOptions{16384, 16384}), HasSubstr("64 Mpixels"));
     const std::string obj = dir_.path("tri.obj");
-    EXPECT_THAT(input_error_of([&] { load_scene(obj, SceneLoadOptions{0, 99999}); }), HasSubstr("--height"));
+    EXPECT_THAT(input_error_of([&] {
+                    load_scene(obj, SceneLoadOptions{0, 99999});
+                }),
+                HasSubstr("--height"));
 }
 
 }  // namespace

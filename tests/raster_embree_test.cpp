@@ -60,7 +60,8 @@ TEST(RasterVsEmbree, SphereAgrees) {
 
 TEST(RasterVsEmbree, TorusAgrees) {
     Scene scene;
-    meshes::add_torus(scene, 30000, 1.0f, 0.4f, glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1, 0, 0.3f)));
+    meshes::add_torus(scene, 30000, 1.0f, 0.4f,
+                      glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1, 0, 0.3f)));
     meshes::frame_camera(scene, 640, 480, 40.0f, {0.2f, 0.9f, 1.0f}, 1.1f);
     Agreement a = compare_with_embree(scene);
     EXPECT_GE(a.fraction, 0.999);
@@ -71,12 +72,17 @@ TEST(RasterVsEmbree, InterpenetratingMeshesAgree) {
     // Intersection curves are where a wrong (say, screen-linear) depth would show.
     Scene scene;
     meshes::add_uv_sphere(scene, 8000);
-    meshes::add_uv_sphere(scene, 8000, glm::scale(glm::translate(glm::mat4(1.0f), {0.8f, 0.2f, 0.1f}), glm::vec3(0.8f)));
+    meshes::add_uv_sphere(
+        scene, 8000,
+        glm::scale(glm::translate(glm::mat4(1.0f), {0.8f, 0.2f, 0.1f}), glm::vec3(0.8f)));
     meshes::add_cube(scene, glm::rotate(glm::translate(glm::mat4(1.0f), {-0.6f, -0.3f, 0.4f}), 0.5f,
-                                        glm::vec3(1, 1, 0)) * glm::scale(glm::mat4(1.0f), glm::vec3(0.6f)));
-    meshes::add_torus(scene, 6000, 1.2f, 0.15f, glm::rotate(glm::mat4(1.0f), 1.2f, glm::vec3(1, 0, 0)));
-    meshes::add_grid_target(scene, 2000, glm::translate(glm::mat4(1.0f), {0, -0.5f, 0}) *
-                                             glm::scale(glm::mat4(1.0f), glm::vec3(2.0f)));
+                                        glm::vec3(1, 1, 0)) *
+                                glm::scale(glm::mat4(1.0f), glm::vec3(0.6f)));
+    meshes::add_torus(scene, 6000, 1.2f, 0.15f,
+                      glm::rotate(glm::mat4(1.0f), 1.2f, glm::vec3(1, 0, 0)));
+    meshes::add_grid_target(scene, 2000,
+                            glm::translate(glm::mat4(1.0f), {0, -0.5f, 0}) *
+                                glm::scale(glm::mat4(1.0f), glm::vec3(2.0f)));
     meshes::frame_camera(scene, 640, 480, 45.0f, {0.5f, 0.6f, 1.0f}, 1.0f);
     Agreement a = compare_with_embree(scene);
     EXPECT_GE(a.fraction, 0.999);
@@ -151,7 +157,8 @@ TEST(RasterDepth, IntersectingTrianglesSplitAtTheirIntersectionLine) {
     // Two large triangles crossing along x = 0: left of it triangle 0 is nearer, right of it 1.
     Scene scene;
     meshes::ensure_default_material(scene);
-    scene.positions = {{-4, -4, -1}, {4, -4, -5}, {0, 4, -3}, {-4, -4, -5}, {4, -4, -1}, {0, 4, -3}};
+    scene.positions = {{-4, -4, -1}, {4, -4, -5}, {0, 4, -3},
+                       {-4, -4, -5}, {4, -4, -1}, {0, 4, -3}};
     scene.normals = scene.positions;
     scene.triangles = {Triangle{{0, 1, 2}, {0, 1, 2}, 0}, Triangle{{3, 4, 5}, {3, 4, 5}, 0}};
     set_camera(scene, {0, 0, 0}, {0, 0, -1}, 101, 51, 60.0f);
@@ -188,8 +195,11 @@ TEST(RasterDepth, ExactDepthTieGoesToTheLowerTriangleIndex) {
 TEST(RasterDeterminism, IdenticalBuffersForOneTwoAndSevenThreads) {
     Scene scene;
     meshes::add_uv_sphere(scene, 30000);
-    meshes::add_torus(scene, 20000, 1.1f, 0.3f, glm::rotate(glm::mat4(1.0f), 0.9f, glm::vec3(1, 0, 0)));
-    meshes::add_uv_sphere(scene, 50000, glm::scale(glm::translate(glm::mat4(1.0f), {0.5f, 0.5f, 0.5f}), glm::vec3(0.5f)));
+    meshes::add_torus(scene, 20000, 1.1f, 0.3f,
+                      glm::rotate(glm::mat4(1.0f), 0.9f, glm::vec3(1, 0, 0)));
+    meshes::add_uv_sphere(
+        scene, 50000,
+        glm::scale(glm::translate(glm::mat4(1.0f), {0.5f, 0.5f, 0.5f}), glm::vec3(0.5f)));
     // Duplicated triangles make exact depth ties, so the tie rule is exercised too.
     std::size_t n = scene.triangles.size();
     for (std::size_t i = 0; i < n; i += 7) scene.triangles.push_back(scene.triangles[i]);
@@ -227,17 +237,19 @@ TEST(RasterRobustness, EmptySceneIsAllMiss) {
 TEST(RasterRobustness, DegenerateAndUnusableTrianglesCoverNothing) {
     Scene scene;
     meshes::ensure_default_material(scene);
-    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-    scene.positions = {{-1, -1, -2}, {1, -1, -2}, {0, 1, -2},  // 0-2: one good triangle's corners
-                       {-1, 0, -2},  {0, 0, -2},  {1, 0, -2},  // 3-5: collinear
-                       {0, 0, 2},    {1, 0, 2},   {0, 1, 2},   // 6-8: behind the eye
-                       {nan, 0, -2}, {inf, 1, -2},             // 9-10: not finite
-                       {0, 0, 0}};                             // 11: the eye itself
+    const float nan = std::numeric_limits<float>::quiet_NaN(),
+                inf = std::numeric_limits<float>::infinity();
+    scene.positions = {{-1, -1, -2}, {1, -1, -2},  {0, 1, -2},  // 0-2: one good triangle's corners
+                       {-1, 0, -2},  {0, 0, -2},   {1, 0, -2},  // 3-5: collinear
+                       {0, 0, 2},    {1, 0, 2},    {0, 1, 2},   // 6-8: behind the eye
+                       {nan, 0, -2}, {inf, 1, -2},              // 9-10: not finite
+                       {0, 0, 0}};                              // 11: the eye itself
     scene.normals = {{0, 0, 1}};
     auto tri = [](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        return Triangle{{a, b, c}, {Triangle::kNoNormal, Triangle::kNoNormal, Triangle::kNoNormal}, 0};
+        return Triangle{
+            {a, b, c}, {Triangle::kNoNormal, Triangle::kNoNormal, Triangle::kNoNormal}, 0};
     };
-    scene.triangles = {tri(3, 4, 5), tri(0, 0, 1), tri(2, 2, 2), tri(6, 7, 8), tri(9, 1, 2),
+    scene.triangles = {tri(3, 4, 5),  tri(0, 0, 1),  tri(2, 2, 2),   tri(6, 7, 8),   tri(9, 1, 2),
                        tri(10, 0, 1), tri(11, 0, 1), tri(11, 11, 4), tri(0, 1, 999), tri(0, 1, 2)};
     set_camera(scene, {0, 0, 0}, {0, 0, -1}, 64, 48, 60.0f);
     VisibilityBuffer vb = rasterize(scene);

@@ -22,12 +22,14 @@
 namespace clshade {
 namespace {
 
-constexpr double kMargin = 0.01;  // pixels: snapping moves a vertex < 0.0002 px, float input a bit more
+constexpr double kMargin =
+    0.01;  // pixels: snapping moves a vertex < 0.0002 px, float input a bit more
 
 glm::dvec2 project(const CameraFrame& f, const glm::vec3& p) {
     glm::dvec3 d = glm::dvec3(p) - f.eye;
     double xv = glm::dot(d, f.right), yv = glm::dot(d, f.up), zv = glm::dot(d, f.forward);
-    return {(xv / zv / f.tan_half_x + 1.0) * 0.5 * f.width, (1.0 - yv / zv / f.tan_half_y) * 0.5 * f.height};
+    return {(xv / zv / f.tan_half_x + 1.0) * 0.5 * f.width,
+            (1.0 - yv / zv / f.tan_half_y) * 0.5 * f.height};
 }
 
 double cross2(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
@@ -36,7 +38,8 @@ double cross2(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
 
 // Andrew's monotone chain; counter-clockwise in (x, y) coordinates.
 std::vector<glm::dvec2> convex_hull(std::vector<glm::dvec2> p) {
-    std::sort(p.begin(), p.end(), [](auto a, auto b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    std::sort(p.begin(), p.end(),
+              [](auto a, auto b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
     std::vector<glm::dvec2> h(2 * p.size());
     std::size_t k = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -83,8 +86,14 @@ ConvexCheck check_convex(const Scene& scene) {
             std::uint32_t c = count[static_cast<std::size_t>(y) * f.width + x];
             double clear = hull_clearance(hull, {x + 0.5, y + 0.5});
             bool ok = c == 0 || c == 2;
-            if (clear > kMargin) { ok = ok && c == 2; ++r.inside; }
-            if (clear < -kMargin) { ok = ok && c == 0; ++r.outside; }
+            if (clear > kMargin) {
+                ok = ok && c == 2;
+                ++r.inside;
+            }
+            if (clear < -kMargin) {
+                ok = ok && c == 0;
+                ++r.outside;
+            }
             if (!ok && r.bad++ == 0) {
                 std::ostringstream s;
                 s << "pixel (" << x << ", " << y << ") count " << c << " clearance " << clear;
@@ -103,17 +112,25 @@ Scene posed_scene(std::mt19937& rng, int kind) {
     glm::mat4 pose = glm::translate(glm::mat4(1.0f), glm::vec3(u(rng), u(rng), u(rng)) * 0.6f) *
                      meshes::random_rotation(rng);
     switch (kind % 4) {
-        case 0: meshes::add_uv_sphere(scene, tris(rng), pose); break;
-        case 1: meshes::add_cube(scene, glm::scale(pose, glm::vec3(0.6f))); break;
-        case 2:  // an ellipsoid: non-uniform scale keeps it convex and makes slivers
-            meshes::add_uv_sphere(scene, tris(rng),
-                                  glm::scale(pose, glm::vec3(1.0f, 0.3f + 0.3f * (u(rng) + 1.0f), 0.15f)));
+        case 0:
+            meshes::add_uv_sphere(scene, tris(rng), pose);
             break;
-        default: meshes::add_uv_sphere(scene, 12 + (tris(rng) % 200), pose); break;  // coarse
+        case 1:
+            meshes::add_cube(scene, glm::scale(pose, glm::vec3(0.6f)));
+            break;
+        case 2:  // an ellipsoid: non-uniform scale keeps it convex and makes slivers
+            meshes::add_uv_sphere(
+                scene, tris(rng),
+                glm::scale(pose, glm::vec3(1.0f, 0.3f + 0.3f * (u(rng) + 1.0f), 0.15f)));
+            break;
+        default:
+            meshes::add_uv_sphere(scene, 12 + (tris(rng) % 200), pose);
+            break;  // coarse
     }
     std::uniform_int_distribution<int> size(40, 220);
     meshes::frame_camera(scene, size(rng), size(rng), 20.0f + 50.0f * (u(rng) + 1.0f),
-                         glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0.0f, 0.0f, 0.01f), 0.6f + 0.3f * u(rng));
+                         glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0.0f, 0.0f, 0.01f),
+                         0.6f + 0.3f * u(rng));
     return scene;
 }
 
@@ -124,7 +141,8 @@ TEST(RasterWatertight, ClosedConvexMeshesCoverEveryInteriorPixelExactlyTwice) {
         Scene scene = posed_scene(rng, i);
         ConvexCheck r = check_convex(scene);
         EXPECT_EQ(r.bad, 0) << "config " << i << " (" << scene.triangles.size() << " triangles, "
-                            << scene.camera.width << "x" << scene.camera.height << "): " << r.first_bad;
+                            << scene.camera.width << "x" << scene.camera.height
+                            << "): " << r.first_bad;
         inside += r.inside;
         outside += r.outside;
     }
@@ -164,8 +182,11 @@ TEST(RasterWatertight, ClosedNonConvexMeshesCoverEveryPixelAnEvenNumberOfTimes) 
         Scene scene;
         glm::mat4 pose = meshes::random_rotation(rng);
         meshes::add_torus(scene, 200 + 100 * i, 1.0f, 0.2f + 0.2f * (u(rng) + 1.0f), pose);
-        if (i % 2) meshes::add_uv_sphere(scene, 500, glm::scale(pose, glm::vec3(0.5f)));  // interpenetrating
-        meshes::frame_camera(scene, 160, 120, 40.0f, glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0, 0, 0.01f));
+        if (i % 2)
+            meshes::add_uv_sphere(scene, 500,
+                                  glm::scale(pose, glm::vec3(0.5f)));  // interpenetrating
+        meshes::frame_camera(scene, 160, 120, 40.0f,
+                             glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0, 0, 0.01f));
         std::vector<std::uint32_t> count = coverage_count(scene);
         for (std::uint32_t c : count) {
             odd += c % 2;
@@ -204,16 +225,21 @@ FrontalSetup frontal(int w, int h) {
 TEST(RasterWatertight, GridOnPixelCentresAndEdgesCoversEachCentreOnceWithTopLeftRule) {
     // (origin, cell size) in pixels: vertices exactly on pixel centres (k + 0.5), exactly on
     // pixel edges (k), and mixtures, with unit, half and odd cells.
-    struct Case { double x0, y0, cell; int nx, ny; };
-    const Case cases[] = {{10.5, 8.5, 1.0, 40, 30},  {10.0, 8.0, 1.0, 40, 30}, {10.5, 8.0, 2.0, 20, 15},
-                          {10.0, 8.5, 0.5, 80, 60},  {11.5, 9.5, 3.0, 13, 10}, {10.25, 8.75, 1.5, 25, 20},
+    struct Case {
+        double x0, y0, cell;
+        int nx, ny;
+    };
+    const Case cases[] = {{10.5, 8.5, 1.0, 40, 30}, {10.0, 8.0, 1.0, 40, 30},
+                          {10.5, 8.0, 2.0, 20, 15}, {10.0, 8.5, 0.5, 80, 60},
+                          {11.5, 9.5, 3.0, 13, 10}, {10.25, 8.75, 1.5, 25, 20},
                           {3.5, 2.5, 2.5, 20, 12}};
     for (const Case& c : cases) {
         for (int flip = 0; flip < 2; ++flip) {
             FrontalSetup s = frontal(64, 48);
             double x1 = c.x0 + c.cell * c.nx, y1 = c.y0 + c.cell * c.ny;
             glm::vec3 o = s.at(c.x0, c.y0);
-            meshes::add_grid(s.scene, c.nx, c.ny, o, s.at(x1, c.y0) - o, s.at(c.x0, y1) - o, flip == 1);
+            meshes::add_grid(s.scene, c.nx, c.ny, o, s.at(x1, c.y0) - o, s.at(c.x0, y1) - o,
+                             flip == 1);
             std::vector<std::uint32_t> count = coverage_count(s.scene, s.frame);
             long bad = 0, ones = 0;
             for (int y = 0; y < 48; ++y) {
@@ -227,7 +253,8 @@ TEST(RasterWatertight, GridOnPixelCentresAndEdgesCoversEachCentreOnceWithTopLeft
                     ones += got == 1;
                 }
             }
-            EXPECT_EQ(bad, 0) << "grid at (" << c.x0 << ", " << c.y0 << ") cell " << c.cell << " flip " << flip;
+            EXPECT_EQ(bad, 0) << "grid at (" << c.x0 << ", " << c.y0 << ") cell " << c.cell
+                              << " flip " << flip;
             EXPECT_GT(ones, 100);
         }
     }
@@ -247,7 +274,10 @@ TEST(RasterWatertight, JitteredFanGridCoversEachCentreExactlyOnce) {
         for (int j = 1; j < n; ++j) {
             for (int i = 1; i < n; ++i) {
                 double px = x0 + cell * (i + jitter(rng)), py = y0 + cell * (j + jitter(rng));
-                if ((i + j + trial) % 3 == 0) { px = std::floor(px) + 0.5; py = std::floor(py) + 0.5; }
+                if ((i + j + trial) % 3 == 0) {
+                    px = std::floor(px) + 0.5;
+                    py = std::floor(py) + 0.5;
+                }
                 s.scene.positions[static_cast<std::size_t>(j) * (n + 1) + i] = s.at(px, py);
             }
         }
@@ -280,7 +310,8 @@ TEST(RasterWatertight, TiltedGridsAtRandomPosesHaveNoCracksOrDoubleHits) {
         CameraFrame f = make_camera_frame(scene.camera);
         std::vector<std::uint32_t> count = coverage_count(scene, f);
         std::vector<glm::dvec2> corners;
-        for (glm::vec3 c : {glm::vec3(-1, 0, -1), glm::vec3(1, 0, -1), glm::vec3(1, 0, 1), glm::vec3(-1, 0, 1)}) {
+        for (glm::vec3 c :
+             {glm::vec3(-1, 0, -1), glm::vec3(1, 0, -1), glm::vec3(1, 0, 1), glm::vec3(-1, 0, 1)}) {
             corners.push_back(project(f, glm::vec3(pose * glm::vec4(c, 1.0f))));
         }
         auto hull = convex_hull(corners);
@@ -309,7 +340,8 @@ TEST(RasterWatertight, GroundPlaneCrossingTheCameraPlaneIsClippedWithoutCracks) 
         Scene scene;
         meshes::add_grid(scene, 40, 40, {-50, -1, 50}, {100, 0, 0}, {0, 0, -100});
         scene.camera.position = {u(rng) * 3.0f, 0.0f, u(rng) * 3.0f};
-        scene.camera.look_at = scene.camera.position + glm::vec3(u(rng), -0.3f + 0.5f * u(rng), -1.0f);
+        scene.camera.look_at =
+            scene.camera.position + glm::vec3(u(rng), -0.3f + 0.5f * u(rng), -1.0f);
         scene.camera.up = glm::vec3(0.4f * u(rng), 1.0f, 0.0f);
         scene.camera.width = 160;
         scene.camera.height = 120;
@@ -345,7 +377,8 @@ TEST(RasterWatertight, CameraInsideAClosedSphereSeesItExactlyOnceEverywhere) {
         Scene scene;
         meshes::add_uv_sphere(scene, 400 + 300 * trial, meshes::random_rotation(rng));
         scene.camera.position = glm::vec3(u(rng), u(rng), u(rng)) * 0.5f;
-        scene.camera.look_at = scene.camera.position + glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0.01f, 0, 0);
+        scene.camera.look_at =
+            scene.camera.position + glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(0.01f, 0, 0);
         scene.camera.width = 120;
         scene.camera.height = 90;
         scene.camera.fov_y_deg = 30.0f + 40.0f * (u(rng) + 1.0f);

@@ -18,7 +18,8 @@ std::shared_ptr<const EnvironmentMap> make_map(int W, int H, std::vector<float> 
     return m;
 }
 
-Scene scene_with_env(std::shared_ptr<const EnvironmentMap> map, float scale = 1, float rotation = 0) {
+Scene scene_with_env(std::shared_ptr<const EnvironmentMap> map, float scale = 1,
+                     float rotation = 0) {
     Scene s;
     s.materials.resize(1);
     EnvironmentLight l;
@@ -44,8 +45,8 @@ SurfacePoint point_facing(const glm::dvec3& N, const glm::dvec3& V, double Ks = 
 TEST(EnvironmentLight, UniformRadianceOneGivesKdTimesTheCosineSumWhichIsNearPi) {
     const int W = 64, H = 32;
     const Scene scene = scene_with_env(make_map(W, H, et::uniform(W, H, 1.0f)));
-    for (const glm::dvec3 N : {glm::dvec3(0, 1, 0), glm::dvec3(0.3, -0.8, 0.52), glm::dvec3(1, 0, 0),
-                               glm::dvec3(-0.2, 0.1, -0.97)}) {
+    for (const glm::dvec3 N : {glm::dvec3(0, 1, 0), glm::dvec3(0.3, -0.8, 0.52),
+                               glm::dvec3(1, 0, 0), glm::dvec3(-0.2, 0.1, -0.97)}) {
         const SurfacePoint p = point_facing(N, N);
         const double sum = et::cosine_sum(p.N, W, H);
         const glm::dvec3 L = radiance(p, scene);
@@ -66,7 +67,8 @@ TEST(EnvironmentLight, CosineSumConvergesToPiAsTheMapGrows) {
 TEST(EnvironmentLight, OneBrightTexelIsTheDirectionalLightOfItsDirection) {
     const int W = 16, H = 8, i = 11, j = 2;
     std::vector<float> rgb(W * H * 3, 0.0f);
-    rgb[(j * W + i) * 3 + 0] = 3.0f, rgb[(j * W + i) * 3 + 1] = 2.0f, rgb[(j * W + i) * 3 + 2] = 1.0f;
+    rgb[(j * W + i) * 3 + 0] = 3.0f, rgb[(j * W + i) * 3 + 1] = 2.0f,
+                          rgb[(j * W + i) * 3 + 2] = 1.0f;
     const float scale = 1.5f, rotation_deg = 30.0f;
     const glm::dvec3 w = et::omega(i, j, W, H, rotation_deg * kPi / 180);
     for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
@@ -78,10 +80,12 @@ TEST(EnvironmentLight, OneBrightTexelIsTheDirectionalLightOfItsDirection) {
         d.direction = glm::vec3(-w);
         d.radiance = glm::vec3(glm::dvec3(3, 2, 1) * (scale * et::d_omega(j, W, H)));
         dir.lights.push_back(d);
-        const SurfacePoint p = point_facing(w + glm::dvec3(0.2, 0.3, 0.1), glm::dvec3(0.1, 1, 0.4), 0.6, 20);
+        const SurfacePoint p =
+            point_facing(w + glm::dvec3(0.2, 0.3, 0.1), glm::dvec3(0.1, 1, 0.4), 0.6, 20);
         const glm::dvec3 a = radiance(p, env), b = radiance(p, dir);
         ASSERT_GT(a.r, 0.0);
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1e-6 * b[c]);  // float radiance in Light
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(a[c], b[c], 1e-6 * b[c]);  // float radiance in Light
     }
 }
 
@@ -98,7 +102,8 @@ TEST(EnvironmentBackground, VisibleMapIsBilinearInTheViewDirection) {
     vis.width = vis.height = 3;
     vis.prim.assign(9, VisibilityBuffer::kMiss);
     Image img = shade(scene, vis, 1);
-    // Pixel (1, 1) looks down −Z: x = u·W − 0.5 = 3.5, y = v·H − 0.5 = 1.5, the mean of four texels.
+    // Pixel (1, 1) looks down −Z: x = u·W − 0.5 = 3.5, y = v·H − 0.5 = 1.5, the mean of four
+    // texels.
     for (int c = 0; c < 3; ++c) {
         const double mean = 0.25 * (rgb[(1 * W + 3) * 3 + c] + rgb[(1 * W + 4) * 3 + c] +
                                     rgb[(2 * W + 3) * 3 + c] + rgb[(2 * W + 4) * 3 + c]);

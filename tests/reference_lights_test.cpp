@@ -12,7 +12,6 @@
 namespace clshade::reference {
 namespace {
 
-
 // A surface point at the origin facing +Y, seen from +Y; diffuse white unless a test says so.
 SurfacePoint up_facing_point() {
     SurfacePoint s;
@@ -36,8 +35,8 @@ Light point_light(glm::vec3 position, glm::vec3 intensity, float range = 0.0f) {
     return l;
 }
 
-Light spot_light(glm::vec3 position, glm::vec3 direction, glm::vec3 intensity, float total_width_deg,
-                 float falloff_start_deg, float range = 0.0f) {
+Light spot_light(glm::vec3 position, glm::vec3 direction, glm::vec3 intensity,
+                 float total_width_deg, float falloff_start_deg, float range = 0.0f) {
     SpotLight l;
     l.position = position;
     l.direction = direction;
@@ -96,8 +95,9 @@ TEST(PointLight, BelowHorizonContributesNothing) {
 }
 
 // --- spot (pbrt-v3 SpotLight::Falloff) --------------------------------------------------------
-// All spot tests: light 1 unit above P (d = 1, vL = +Y, N·vL = 1), I = 81, Kd = 1, so L = 81·falloff.
-// The spot's direction D is tilted so that cosθ = (−vL)·D = −D.y takes the value each test needs.
+// All spot tests: light 1 unit above P (d = 1, vL = +Y, N·vL = 1), I = 81, Kd = 1, so L =
+// 81·falloff. The spot's direction D is tilted so that cosθ = (−vL)·D = −D.y takes the value each
+// test needs.
 
 TEST(SpotLight, FalloffIsOneOnAxis) {
     const SurfacePoint s = up_facing_point();
@@ -110,8 +110,8 @@ TEST(SpotLight, FalloffIsDeltaToTheFourthInsideTheBand) {
     // acos(0.95) = 18.1948723°. δ = (0.9 − 0.8)/(0.95 − 0.8) = 2/3, δ⁴ = 16/81, L = 81·16/81 = 16.
     // (Tolerance covers the float rounding of the angles and of D: about 1e-6 relative.)
     const SurfacePoint s = up_facing_point();
-    const Scene scene = scene_with({spot_light({0, 1, 0}, {0.43588989f, -0.9f, 0},
-                                               glm::vec3(81), 36.8698976f, 18.1948723f)});
+    const Scene scene = scene_with(
+        {spot_light({0, 1, 0}, {0.43588989f, -0.9f, 0}, glm::vec3(81), 36.8698976f, 18.1948723f)});
     expect_rgb_near(radiance(s, scene), glm::dvec3(16.0), 5e-5);
 }
 
@@ -136,8 +136,8 @@ TEST(SpotLight, FalloffIsZeroExactlyAtTotalWidth) {
 TEST(SpotLight, FalloffIsZeroOutsideTotalWidth) {
     // cosθ = 0.7 < cosT = 0.8.
     const SurfacePoint s = up_facing_point();
-    const Scene scene = scene_with({spot_light({0, 1, 0}, {0.71414284f, -0.7f, 0}, glm::vec3(81),
-                                               36.8698976f, 18.1948723f)});
+    const Scene scene = scene_with(
+        {spot_light({0, 1, 0}, {0.71414284f, -0.7f, 0}, glm::vec3(81), 36.8698976f, 18.1948723f)});
     expect_rgb_near(radiance(s, scene), glm::dvec3(0.0), 0.0);
 }
 
@@ -146,7 +146,8 @@ TEST(SpotLight, HardEdgeWhenFalloffStartEqualsTotalWidth) {
     const SurfacePoint s = up_facing_point();
     const Scene inside =
         scene_with({spot_light({0, 1, 0}, {0.43588989f, -0.9f, 0}, glm::vec3(81), 30, 30)});
-    const Scene outside = scene_with({spot_light({0, 1, 0}, {0.6f, -0.8f, 0}, glm::vec3(81), 30, 30)});
+    const Scene outside =
+        scene_with({spot_light({0, 1, 0}, {0.6f, -0.8f, 0}, glm::vec3(81), 30, 30)});
     expect_rgb_near(radiance(s, inside), glm::dvec3(81.0), 1e-12);
     expect_rgb_near(radiance(s, outside), glm::dvec3(0.0), 0.0);
 }
@@ -204,7 +205,8 @@ TEST(DirectionalLight, DiffuseTermIsCosineWeighted) {
     const SurfacePoint s = up_facing_point();
     for (int deg = 0; deg <= 180; deg += 15) {
         const double th = deg * kPi / 180.0;
-        const glm::vec3 dir(static_cast<float>(-std::sin(th)), static_cast<float>(-std::cos(th)), 0);
+        const glm::vec3 dir(static_cast<float>(-std::sin(th)), static_cast<float>(-std::cos(th)),
+                            0);
         const double want = std::max(0.0, std::cos(th));
         const glm::dvec3 L = radiance(s, scene_with({directional_light(dir, glm::vec3(1))}));
         EXPECT_NEAR(L.r, want, 1e-6) << "theta = " << deg;
@@ -220,9 +222,11 @@ TEST(DirectionalLight, UniformSphereOfLightsIntegratesToPiTimesKd) {
     for (int j = 0; j < H; ++j) {
         for (int i = 0; i < W; ++i) {
             const double th = kPi * (j + 0.5) / H, ph = 2 * kPi * ((i + 0.5) / W - 0.5);
-            const glm::dvec3 w(std::sin(th) * std::sin(ph), std::cos(th), -std::sin(th) * std::cos(ph));
+            const glm::dvec3 w(std::sin(th) * std::sin(ph), std::cos(th),
+                               -std::sin(th) * std::cos(ph));
             const double dw = (2 * kPi / W) * (kPi / H) * std::sin(th);
-            scene.lights.push_back(directional_light(glm::vec3(-w), glm::vec3(static_cast<float>(dw))));
+            scene.lights.push_back(
+                directional_light(glm::vec3(-w), glm::vec3(static_cast<float>(dw))));
         }
     }
     SurfacePoint s = up_facing_point();
@@ -248,8 +252,8 @@ SurfacePoint shiny_point() {
 }
 
 TEST(Specular, BlinnPhongAtHandComputedHalfVector) {
-    const Scene scene = scene_with({directional_light({-0.6f, -0.8f, 0}, glm::vec3(1))},
-                                   SpecularModel::BlinnPhong);
+    const Scene scene =
+        scene_with({directional_light({-0.6f, -0.8f, 0}, glm::vec3(1))}, SpecularModel::BlinnPhong);
     expect_rgb_near(radiance(shiny_point(), scene), glm::dvec3(1.3), 1e-6);
 }
 
@@ -367,8 +371,8 @@ TEST(Lights, ContributionsSum) {
     // The point light (0.8, 0.4, 1.6) + the directional light 0.70710678 (both with Kd = 0.5).
     SurfacePoint s = up_facing_point();
     s.Kd = glm::dvec3(0.5);
-    const Scene scene = scene_with({point_light({3, 4, 0}, {50, 25, 100}),
-                                    directional_light({0, -1, -1}, glm::vec3(2))});
+    const Scene scene = scene_with(
+        {point_light({3, 4, 0}, {50, 25, 100}), directional_light({0, -1, -1}, glm::vec3(2))});
     expect_rgb_near(radiance(s, scene), {1.50710678, 1.10710678, 2.30710678}, 1e-8);
 }
 

@@ -107,7 +107,8 @@ TEST(SurfacePoint, CameraIsRightHandedWithYDown) {
     const double r26 = std::sqrt(26.0);
     expect_vec_near(s.P, {0, -1, -3}, 1e-9);
     expect_vec_near(s.V, {4 / r26, 1 / r26, 3 / r26}, 1e-9);
-    // Geometric normal: (B − A) × (C − A) = (0,20,0) × (0,10,20) = (400, 0, 0) -> +X, faces the eye.
+    // Geometric normal: (B − A) × (C − A) = (0,20,0) × (0,10,20) = (400, 0, 0) -> +X, faces the
+    // eye.
     expect_vec_near(s.N, {1, 0, 0}, 1e-12);
 }
 
@@ -145,8 +146,8 @@ TEST(SurfacePoint, NumericalMissUsesThePlaneIntersection) {
 
 TEST(SurfacePoint, RayParallelToTriangleGivesCentroidNotNaN) {
     // 3×3 image, pixel (2,1): sy = 0, so the ray lies in the plane y = 0, as does the triangle.
-    const Scene scene = one_triangle(camera({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 90, 3, 3),
-                                     {-1, 0, -1}, {1, 0, -1}, {0, 0, 1});
+    const Scene scene = one_triangle(camera({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 90, 3, 3), {-1, 0, -1},
+                                     {1, 0, -1}, {0, 0, 1});
     const SurfacePoint s = surface_point(scene, 2, 1, 0);
     expect_vec_near(s.P, {0, 0, -1.0 / 3.0}, 1e-9);
     EXPECT_NEAR(glm::length(s.N), 1.0, 1e-12);

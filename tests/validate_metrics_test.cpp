@@ -15,8 +15,8 @@ namespace clshade {
 namespace {
 
 struct Px {
-    double r[3];          // reference
-    float k[3];           // kernel
+    double r[3];  // reference
+    float k[3];   // kernel
     bool ref_covered = true;
     bool kernel_covered = true;
 };
@@ -56,12 +56,13 @@ const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // max_r = 8 (the largest reference value over the covered pixels).
 Pair known_errors() {
     const float tiny = 1.0f / 256.0f;  // 2^-8, exact
-    return make(3, 2, {{{1, 2, 4}, {1, 2, 4}},
-                       {{8, 8, 8}, {8.5f, 8, 8}},
-                       {{2, 2, 2}, {2, 2, 1.75f}},
-                       {{4, 4, 4}, {4, 4, 4.25f}},
-                       {{0, 0, 0}, {0, 0, tiny}},
-                       {{0.5, 0.5, 0.5}, {100, 100, 100}, false, false}});
+    return make(3, 2,
+                {{{1, 2, 4}, {1, 2, 4}},
+                 {{8, 8, 8}, {8.5f, 8, 8}},
+                 {{2, 2, 2}, {2, 2, 1.75f}},
+                 {{4, 4, 4}, {4, 4, 4.25f}},
+                 {{0, 0, 0}, {0, 0, tiny}},
+                 {{0.5, 0.5, 0.5}, {100, 100, 100}, false, false}});
 }
 
 TEST(ValidateMetrics, KnownErrorsAtKnownPixels) {
@@ -139,10 +140,11 @@ TEST(ValidateMetrics, TinyReferenceTakesItsRelFromTheFloor) {
     const double r_tiny = std::ldexp(1.0, -20);
     const float k_tiny = static_cast<float>(r_tiny + std::ldexp(1.0, -9));  // exact in float
     ASSERT_EQ(static_cast<double>(k_tiny) - r_tiny, std::ldexp(1.0, -9));
-    const Pair p = make(3, 1, {{{4, 4, 4}, {4, 4, 4}},
-                               {{r_tiny, r_tiny, r_tiny},
-                                {static_cast<float>(r_tiny), k_tiny, static_cast<float>(r_tiny)}},
-                               {{0.5, 0.5, 0.5}, {0.5f, 0.5f, 0.5f + 1.0f / 512.0f}}});
+    const Pair p = make(3, 1,
+                        {{{4, 4, 4}, {4, 4, 4}},
+                         {{r_tiny, r_tiny, r_tiny},
+                          {static_cast<float>(r_tiny), k_tiny, static_cast<float>(r_tiny)}},
+                         {{0.5, 0.5, 0.5}, {0.5f, 0.5f, 0.5f + 1.0f / 512.0f}}});
     const ValidationMetrics m = compare_images(p.k, p.r, 0.01);
     EXPECT_DOUBLE_EQ(m.max_r, 4.0);
     EXPECT_DOUBLE_EQ(m.max_rel_err, std::ldexp(1.0, -9) / 0.004);
@@ -162,22 +164,23 @@ TEST(ValidateMetrics, TinyReferenceTakesItsRelFromTheFloor) {
 //   (3,0) neither covers                                    -> not compared
 //   (4,0) reference covers (0.25), kernel does not but holds the same values: rel 0, still fails
 TEST(ValidateMetrics, PixelsOnlyOneSideCoversFailOnce) {
-    const Pair p = make(5, 1, {{{1, 1, 1}, {1, 1, 1}},
-                               {{1, 1, 1}, {0, 0, 0}, true, false},
-                               {{0, 0, 0}, {0.5f, 0.5f, 0.5f}, false, true},
-                               {{0, 0, 0}, {0, 0, 0}, false, false},
-                               {{0.25, 0.25, 0.25}, {0.25f, 0.25f, 0.25f}, true, false}});
+    const Pair p = make(5, 1,
+                        {{{1, 1, 1}, {1, 1, 1}},
+                         {{1, 1, 1}, {0, 0, 0}, true, false},
+                         {{0, 0, 0}, {0.5f, 0.5f, 0.5f}, false, true},
+                         {{0, 0, 0}, {0, 0, 0}, false, false},
+                         {{0.25, 0.25, 0.25}, {0.25f, 0.25f, 0.25f}, true, false}});
     const ValidationMetrics m = compare_images(p.k, p.r, 1e-3);
     EXPECT_EQ(m.pixels, 5u);
-    EXPECT_EQ(m.covered, 3u);          // the reference's coverage: (0,0), (1,0), (4,0)
-    EXPECT_EQ(m.failing_pixels, 3u);   // (1,0), (2,0), (4,0), each once
+    EXPECT_EQ(m.covered, 3u);         // the reference's coverage: (0,0), (1,0), (4,0)
+    EXPECT_EQ(m.failing_pixels, 3u);  // (1,0), (2,0), (4,0), each once
     EXPECT_FALSE(m.pass);
     EXPECT_DOUBLE_EQ(m.max_rel_err, 1.0);  // (1,0): |0 − 1| / 1
     EXPECT_EQ(m.worst_x, 1);
 
     // Coverage alone: the only difference is (4,0)'s coverage flag, and that fails validation.
-    const Pair q = make(2, 1, {{{1, 1, 1}, {1, 1, 1}},
-                               {{0.25, 0.25, 0.25}, {0.25f, 0.25f, 0.25f}, true, false}});
+    const Pair q = make(
+        2, 1, {{{1, 1, 1}, {1, 1, 1}}, {{0.25, 0.25, 0.25}, {0.25f, 0.25f, 0.25f}, true, false}});
     const ValidationMetrics mq = compare_images(q.k, q.r, 1e-3);
     EXPECT_DOUBLE_EQ(mq.max_rel_err, 0.0);
     EXPECT_EQ(mq.failing_pixels, 1u);
@@ -186,10 +189,11 @@ TEST(ValidateMetrics, PixelsOnlyOneSideCoversFailOnce) {
 }
 
 TEST(ValidateMetrics, IdenticalImagesPassWithInfinitePsnrAsNull) {
-    const Pair p = make(2, 2, {{{0.5, 0.25, 2}, {0.5f, 0.25f, 2}},
-                               {{3, 0, 1}, {3, 0, 1}},
-                               {{9, 9, 9}, {7, 7, 7}, false, false},  // uncovered: ignored
-                               {{0.125, 1, 1}, {0.125f, 1, 1}}});
+    const Pair p = make(2, 2,
+                        {{{0.5, 0.25, 2}, {0.5f, 0.25f, 2}},
+                         {{3, 0, 1}, {3, 0, 1}},
+                         {{9, 9, 9}, {7, 7, 7}, false, false},  // uncovered: ignored
+                         {{0.125, 1, 1}, {0.125f, 1, 1}}});
     const ValidationMetrics m = compare_images(p.k, p.r, 1e-3);
     EXPECT_EQ(m.covered, 3u);
     EXPECT_EQ(m.max_rel_err, 0.0);
@@ -210,9 +214,10 @@ TEST(ValidateMetrics, IdenticalImagesPassWithInfinitePsnrAsNull) {
 
 // A NaN the kernel wrote is infinitely wrong, whichever channel, whatever comes after it.
 TEST(ValidateMetrics, NanInTheKernelImageFails) {
-    const Pair p = make(3, 1, {{{1, 1, 1}, {1, kNaN, 1}},
-                               {{1, 1, 1}, {1.5f, 1, 1}},  // a finite error later in scan order
-                               {{1, 1, 1}, {1, 1, 1}}});
+    const Pair p = make(3, 1,
+                        {{{1, 1, 1}, {1, kNaN, 1}},
+                         {{1, 1, 1}, {1.5f, 1, 1}},  // a finite error later in scan order
+                         {{1, 1, 1}, {1, 1, 1}}});
     const ValidationMetrics m = compare_images(p.k, p.r, 1e-3);
     EXPECT_FALSE(m.pass);
     EXPECT_EQ(m.failing_pixels, 2u);
@@ -238,9 +243,10 @@ TEST(ValidateMetrics, NanInTheKernelImageFails) {
 // is infinite (null in JSON), none of them silently skips it.
 TEST(ValidateMetrics, NanInTheReferenceFails) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    const Pair p = make(3, 1, {{{1, 1, 1}, {1, 1, 1}},
-                               {{1, 1, nan}, {1, 1, 1}},
-                               {{2, 2, 2}, {2, 2, 2.25f}}});  // rel 0.125, abs 0.25 elsewhere
+    const Pair p = make(3, 1,
+                        {{{1, 1, 1}, {1, 1, 1}},
+                         {{1, 1, nan}, {1, 1, 1}},
+                         {{2, 2, 2}, {2, 2, 2.25f}}});  // rel 0.125, abs 0.25 elsewhere
     const ValidationMetrics m = compare_images(p.k, p.r, 1e-3);
     EXPECT_FALSE(m.pass);
     EXPECT_EQ(m.failing_pixels, 2u);
@@ -264,8 +270,8 @@ TEST(ValidateMetrics, NanInTheReferenceFails) {
 //   (1,0) r 2, k 2 + 2^-9            rel 2^-10 exactly
 TEST(ValidateMetrics, RelExactlyAtTolerancePassesAndJustAboveFails) {
     const double tol = std::ldexp(1.0, -10);
-    const Pair at = make(2, 1, {{{1, 1, 1}, {1 + 1.0f / 1024, 1, 1}},
-                                {{2, 2, 2}, {2, 2 + 1.0f / 512, 2}}});
+    const Pair at =
+        make(2, 1, {{{1, 1, 1}, {1 + 1.0f / 1024, 1, 1}}, {{2, 2, 2}, {2, 2 + 1.0f / 512, 2}}});
     const ValidationMetrics m = compare_images(at.k, at.r, tol);
     EXPECT_EQ(m.max_rel_err, tol);
     EXPECT_EQ(m.failing_pixels, 0u);

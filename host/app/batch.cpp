@@ -18,16 +18,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/errors.h"
+#include "common/files.h"
+#include "common/timer.h"
 #include "host/app/batch_manifest.h"
 #include "host/app/pipeline.h"
 #include "host/app/progress.h"
 #include "host/gpu/cl_runtime.h"
 #include "host/raster/raster.h"
-#include "loaders/image_io.h"
 #include "loaders/asset_cache.h"
-#include "common/errors.h"
-#include "common/files.h"
-#include "common/timer.h"
+#include "loaders/image_io.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -36,10 +36,6 @@ namespace clshade {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
 // A FIFO of at most `capacity` items between one producer and one consumer. close() wakes both
 // sides: pop() still drains what is queued, push() then refuses (the consumer gave up).
 template <class T>
@@ -183,21 +179,28 @@ Shard parse_shard(const std::string& text) {
     if (text.empty()) return s;
     const size_t slash = text.find('/');
     auto digits = [](const std::string& d) {
-        return !d.empty() && d.size() <= 9 && d.find_first_not_of("0123456789") == std::string::npos;
+        return !d.empty() && d.size() <= 9 &&
+               d.find_first_not_of("0123456789") == std::string::npos;
     };
-    if (slash == std::string::npos || !digits(text.substr(0, slash)) || !digits(text.substr(slash + 1)))
-        throw InputError("--shard", "", "expected i/n (this run's shard i of n, 0 <= i < n), got \"" + text + "\"");
+    if (slash == std::string::npos || !digits(text.substr(0, slash)) ||
+        !digits(text.substr(slash + 1)))
+        throw InputError(
+            "--shard", "",
+            "expected i/n (this run's shard i of n, 0 <= i < n), got \"" + text + "\"");
     s.index = std::stoul(text.substr(0, slash));
     s.count = std::stoul(text.substr(slash + 1));
     if (s.count < 1) throw InputError("--shard", "", "n must be at least 1, got \"" + text + "\"");
     if (s.index >= s.count)
-        throw InputError("--shard", "", "i must be less than n (shards are numbered from 0), got \"" + text + "\"");
+        throw InputError(
+            "--shard", "",
+            "i must be less than n (shards are numbered from 0), got \"" + text + "\"");
     return s;
 }
 
 std::string batch_report_name(const Shard& shard) {
     if (shard.count <= 1) return "batch-report.json";
-    return "batch-report.shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json";
+    return "batch-report.shard-" + std::to_string(shard.index) + "-of-" +
+           std::to_string(shard.count) + ".json";
 }
 
 int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
@@ -231,7 +234,8 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     }
     const size_t jobs_in_run = outputs_left.size();
 
-    // The device and the programs, once for the whole batch (a missing device: exit 2, nothing written).
+    // The device and the programs, once for the whole batch (a missing device: exit 2, nothing
+    // written).
     FramePipeline pipeline(o.device);
     ClRuntime& rt = pipeline.runtime();
     fs::create_directories(dir, ec);
@@ -245,8 +249,10 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             << (stale_removed == 1 ? "y" : "ies") << " left in " << o.out_dir
             << " by clshade processes that are gone\n";
 
-    Progress progress(out, o.quiet ? Progress::Mode::None : (o.terminal ? Progress::Mode::Bar : Progress::Mode::Lines),
-                      work.size(), jobs_in_run);
+    Progress progress(
+        out,
+        o.quiet ? Progress::Mode::None : (o.terminal ? Progress::Mode::Bar : Progress::Mode::Lines),
+        work.size(), jobs_in_run);
 
     BoundedQueue<Ready> queue(o.queue_depth);
     std::thread loader([&] {
@@ -279,11 +285,12 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             for (const std::string& wmsg : r->warnings) err << "clshade: warning: " << wmsg << "\n";
         }
         const Stopwatch t0;
-        nlohmann::json e = {{"index", bo.index},
-                            {"job", bo.job},
-                            {"frame", bo.frame < 0 ? nlohmann::json(nullptr) : nlohmann::json(bo.frame)},
-                            {"scene", job.scene_name},
-                            {"output", bo.output}};
+        nlohmann::json e = {
+            {"index", bo.index},
+            {"job", bo.job},
+            {"frame", bo.frame < 0 ? nlohmann::json(nullptr) : nlohmann::json(bo.frame)},
+            {"scene", job.scene_name},
+            {"output", bo.output}};
         std::string status, error;
         if (wk.skip) {
             status = "skipped";
@@ -293,7 +300,9 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         } else {
             try {
                 if (!inside(root, fs::path(wk.path).parent_path()))
-                    throw InputError(wk.path, "", "leaves the output folder through a symbolic link; not written");
+                    throw InputError(
+                        wk.path, "",
+                        "leaves the output folder through a symbolic link; not written");
                 fs::create_directories(fs::path(wk.path).parent_path());
                 WriteOptions wo;
                 wo.exposure = job.exposure;
@@ -318,9 +327,12 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         e["status"] = status;
         e["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
         e["seconds"] = seconds;
-        if (status == "ok") ++ok;
-        else if (status == "failed") ++failed;
-        else ++skipped;
+        if (status == "ok")
+            ++ok;
+        else if (status == "failed")
+            ++failed;
+        else
+            ++skipped;
         if (status == "failed") {
             progress.clear_line();
             err << "clshade: error: " << bo.output << ": " << error << "\n";
@@ -328,24 +340,31 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
 
         nlohmann::json& js = jobs[bo.job];
         if (js.is_null())
-            js = {{"job", bo.job}, {"scene", job.scene_name}, {"outputs", 0}, {"ok", 0}, {"failed", 0},
-                  {"skipped", 0}, {"seconds", 0.0}};
+            js = {{"job", bo.job}, {"scene", job.scene_name},
+                  {"outputs", 0},  {"ok", 0},
+                  {"failed", 0},   {"skipped", 0},
+                  {"seconds", 0.0}};
         js["outputs"] = js["outputs"].get<size_t>() + 1;
         js[status] = js[status].get<size_t>() + 1;
         js["seconds"] = js["seconds"].get<double>() + seconds;
         entries.push_back(std::move(e));
-        progress.output_done(bo.output, status, seconds, --outputs_left[bo.job] == 0, status == "ok");
+        progress.output_done(bo.output, status, seconds, --outputs_left[bo.job] == 0,
+                             status == "ok");
     }
     progress.finish();
 
     nlohmann::json job_list = nlohmann::json::array();
     for (auto& [index, js] : jobs) {
-        js["status"] = js["failed"].get<size_t>() > 0 ? "failed" : (js["ok"].get<size_t>() > 0 ? "ok" : "skipped");
+        js["status"] = js["failed"].get<size_t>() > 0
+                           ? "failed"
+                           : (js["ok"].get<size_t>() > 0 ? "ok" : "skipped");
         job_list.push_back(std::move(js));
     }
     const double total_seconds = start.seconds();
     const AssetCache::Stats assets = cache.assets.stats();
-    auto counts = [](const AssetCache::Counts& c) { return nlohmann::json{{"loaded", c.loaded}, {"reused", c.reused}}; };
+    auto counts = [](const AssetCache::Counts& c) {
+        return nlohmann::json{{"loaded", c.loaded}, {"reused", c.reused}};
+    };
     nlohmann::json report = {
         {"manifest", o.manifest},
         {"output_dir", o.out_dir},
@@ -377,15 +396,18 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         {"jobs", std::move(job_list)},
         {"outputs", std::move(entries)}};
     const fs::path report_path = dir / batch_report_name(shard);
-    write_file_atomically((report_path).string(), report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", "cannot write the batch report");
+    write_file_atomically(
+        (report_path).string(),
+        report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+        "cannot write the batch report");
     if (!o.quiet) {
-        out << "clshade batch: " << work.size() << " outputs of " << jobs_in_run << " jobs: " << ok << " ok, "
-            << failed << " failed, " << skipped << " skipped";
+        out << "clshade batch: " << work.size() << " outputs of " << jobs_in_run << " jobs: " << ok
+            << " ok, " << failed << " failed, " << skipped << " skipped";
         if (o.validate) out << ", " << validation_failed << " failed validation";
         out << " in " << std::fixed << std::setprecision(2) << total_seconds << " s ("
-            << std::setprecision(1) << (total_seconds > 0 ? rendered / total_seconds : 0.0) << " frames/s; "
-            << cache.loads << " scene loads, " << assets.files_loaded() << " files read, " << assets.files_reused()
-            << " reused); report "
+            << std::setprecision(1) << (total_seconds > 0 ? rendered / total_seconds : 0.0)
+            << " frames/s; " << cache.loads << " scene loads, " << assets.files_loaded()
+            << " files read, " << assets.files_reused() << " reused); report "
             << report_path.string() << "\n";
     }
     return failed > 0 || validation_failed > 0 ? 1 : 0;

@@ -23,15 +23,15 @@ namespace clshade {
 struct BatchOptions {
     std::string manifest;
     std::string out_dir;
-    std::string shard;        // "i/n": only outputs whose global index mod n is i; empty: all
+    std::string shard;           // "i/n": only outputs whose global index mod n is i; empty: all
     bool skip_existing = false;  // an output file that exists is complete (atomic writes): skip it
     bool validate = false;       // what `clshade validate` does, per output: SPEC §6 metrics,
                                  // approximations, pass/fail at rel_tol
     double rel_tol = 1e-3;       // --rel-tol, as for validate
     bool quiet = false;          // no progress and no summary on `out`
-    bool terminal = false;       // `out` is a terminal: a redrawn bar instead of one line per output
+    bool terminal = false;  // `out` is a terminal: a redrawn bar instead of one line per output
     int device = -1;
-    size_t queue_depth = 2;      // ready jobs waiting for the shader (bounds memory)
+    size_t queue_depth = 2;  // ready jobs waiting for the shader (bounds memory)
 };
 
 struct Shard {

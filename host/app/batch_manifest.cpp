@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "loaders/image_io.h"
 #include "common/errors.h"
+#include "loaders/image_io.h"
 #include "loaders/json_reader.h"
 #include "loaders/scene_loader.h"
 
@@ -36,15 +36,20 @@ const char* type_name(const json& j) { return json_type_name(j); }
 std::string checked_output(const Reader& r, const std::string& name, const std::string& at) {
     const fs::path p(name);
     if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
-        r.fail(at, "\"" + name + "\" is an absolute path; outputs are written under the output folder (-o DIR) only");
+        r.fail(at, "\"" + name +
+                       "\" is an absolute path; outputs are written under the output folder (-o "
+                       "DIR) only");
     for (const fs::path& part : p)
         if (part == "..")
-            r.fail(at, "\"" + name + "\" leaves the output folder (`..`); outputs are written under -o DIR only");
+            r.fail(at,
+                   "\"" + name +
+                       "\" leaves the output folder (`..`); outputs are written under -o DIR only");
     const fs::path normal = p.lexically_normal();
     if (normal.empty() || normal == "." || !normal.has_filename() || normal.filename() == ".")
         r.fail(at, "\"" + name + "\" names no file");
     try {
-        check_output_path(normal.filename().string(), false);  // the format (folders are made later)
+        check_output_path(normal.filename().string(),
+                          false);  // the format (folders are made later)
     } catch (const InputError&) {
         r.fail(at, "\"" + name + "\": unsupported output format (use .exr, .png, .jpg or .jpeg)");
     }
@@ -52,7 +57,8 @@ std::string checked_output(const Reader& r, const std::string& name, const std::
 }
 
 std::vector<CameraKey> read_camera_path(const Reader& r, const json& j, const std::string& at) {
-    if (!j.is_array()) r.fail(at, std::string("expected an array of camera keys, got ") + type_name(j));
+    if (!j.is_array())
+        r.fail(at, std::string("expected an array of camera keys, got ") + type_name(j));
     if (j.empty()) r.fail(at, "needs at least one key");
     std::vector<CameraKey> keys;
     for (size_t k = 0; k < j.size(); ++k) {
@@ -63,8 +69,10 @@ std::vector<CameraKey> read_camera_path(const Reader& r, const json& j, const st
         key.position = r.vec3(r.required(j[k], kat, "position"), key_path(kat, "position"));
         key.look_at = r.vec3(r.required(j[k], kat, "look_at"), key_path(kat, "look_at"));
         if (!keys.empty() && !(key.t > keys.back().t))
-            r.fail(key_path(kat, "t"), "must be greater than the previous key's t (" + fmt(keys.back().t) + "), got " + fmt(key.t));
-        if (key.position == key.look_at) r.fail(key_path(kat, "look_at"), "must differ from position");
+            r.fail(key_path(kat, "t"), "must be greater than the previous key's t (" +
+                                           fmt(keys.back().t) + "), got " + fmt(key.t));
+        if (key.position == key.look_at)
+            r.fail(key_path(kat, "look_at"), "must differ from position");
         keys.push_back(key);
     }
     return keys;
@@ -79,18 +87,24 @@ BatchJob read_job(const Reader& r, const json& j, const std::string& at, const f
     if (!scene.is_absolute()) scene = folder / scene;
     job.scene = scene.lexically_normal().string();
     output = r.non_empty_string(r.required(j, at, "output"), key_path(at, "output"));
-    if (const json* w = Reader::optional(j, "width")) job.width = r.integer(*w, key_path(at, "width"), 1, kMaxImageSide);
-    if (const json* h = Reader::optional(j, "height")) job.height = r.integer(*h, key_path(at, "height"), 1, kMaxImageSide);
+    if (const json* w = Reader::optional(j, "width"))
+        job.width = r.integer(*w, key_path(at, "width"), 1, kMaxImageSide);
+    if (const json* h = Reader::optional(j, "height"))
+        job.height = r.integer(*h, key_path(at, "height"), 1, kMaxImageSide);
     if (const json* e = Reader::optional(j, "exposure")) {
         const double v = r.number(*e, key_path(at, "exposure"));
-        if (std::abs(v) > 64) r.fail(key_path(at, "exposure"), "must be a number of stops in [-64, 64], got " + fmt(v));
+        if (std::abs(v) > 64)
+            r.fail(key_path(at, "exposure"),
+                   "must be a number of stops in [-64, 64], got " + fmt(v));
         job.exposure = static_cast<float>(v);
     }
     if (const json* f = Reader::optional(j, "frames")) {
         const std::string fat = key_path(at, "frames");
         r.object(*f, fat, {"count", "camera_path"});
-        job.frame_count = r.integer(r.required(*f, fat, "count"), key_path(fat, "count"), 1, kMaxFramesPerJob);
-        job.camera_path = read_camera_path(r, r.required(*f, fat, "camera_path"), key_path(fat, "camera_path"));
+        job.frame_count =
+            r.integer(r.required(*f, fat, "count"), key_path(fat, "count"), 1, kMaxFramesPerJob);
+        job.camera_path =
+            read_camera_path(r, r.required(*f, fat, "camera_path"), key_path(fat, "camera_path"));
     }
     return job;
 }
@@ -119,7 +133,8 @@ BatchManifest read_manifest(const std::string& path) {
     const Reader r(path);
     r.object(doc, "", {"jobs"});
     const json& jobs = r.required(doc, "", "jobs");
-    if (!jobs.is_array()) r.fail("jobs", std::string("expected an array of jobs, got ") + type_name(jobs));
+    if (!jobs.is_array())
+        r.fail("jobs", std::string("expected an array of jobs, got ") + type_name(jobs));
     if (jobs.empty()) r.fail("jobs", "a manifest needs at least one job");
 
     BatchManifest m;
@@ -136,10 +151,12 @@ BatchManifest read_manifest(const std::string& path) {
         const bool has_run = hash_run(checked, first, length);
         if (job.frame_count > 0) {
             if (!has_run)
-                r.fail(oat, "\"" + output + "\" needs a frame-number pattern such as walk_####.png for its " +
+                r.fail(oat, "\"" + output +
+                                "\" needs a frame-number pattern such as walk_####.png for its " +
                                 std::to_string(job.frame_count) + " frames");
             if (checked.find('#', first + length) != std::string::npos)
-                r.fail(oat, "\"" + output + "\" has more than one run of '#' (the frame number goes in one)");
+                r.fail(oat, "\"" + output +
+                                "\" has more than one run of '#' (the frame number goes in one)");
         }
         auto claim = [&](const std::string& out, const std::string& who) {
             auto [it, fresh] = taken.emplace(out, who);
@@ -164,10 +181,12 @@ BatchManifest read_manifest(const std::string& path) {
                 o.has_pose = true;
                 o.pose = camera_at(job.camera_path, times[static_cast<size_t>(f)]);
                 // A view direction shorter than float precision at this scale cannot be framed.
-                const double scale = std::max({1.0, glm::length(o.pose.position), glm::length(o.pose.look_at)});
+                const double scale =
+                    std::max({1.0, glm::length(o.pose.position), glm::length(o.pose.look_at)});
                 if (glm::length(o.pose.position - o.pose.look_at) <= 1e-6 * scale)
                     r.fail(key_path(at, "frames.camera_path"),
-                           "frame " + std::to_string(f) + " (t = " + fmt(times[static_cast<size_t>(f)]) +
+                           "frame " + std::to_string(f) +
+                               " (t = " + fmt(times[static_cast<size_t>(f)]) +
                                ") has its camera position at its look_at point");
                 m.outputs.push_back(std::move(o));
             }

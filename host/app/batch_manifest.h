@@ -4,7 +4,8 @@
 //             {"scene": "b.json", "output": "walk/walk_####.png", "width": 256, "height": 256,
 //              "exposure": 0.5,
 //              "frames": {"count": 24, "camera_path": [{"t": 0, "position": [..], "look_at": [..]},
-//                                                      {"t": 1, "position": [..], "look_at": [..]}]}}]}
+//                                                      {"t": 1, "position": [..], "look_at":
+//                                                      [..]}]}}]}
 //
 // Scene paths resolve against the manifest's folder; outputs against the output folder DIR and
 // must stay inside it (no absolute paths, no `..`). A frames job's output holds one run of `#`,
@@ -20,11 +21,11 @@
 namespace clshade {
 
 struct BatchJob {
-    std::string scene_name;  // as the manifest writes it
-    std::string scene;       // resolved against the manifest's folder
+    std::string scene_name;     // as the manifest writes it
+    std::string scene;          // resolved against the manifest's folder
     int width = 0, height = 0;  // 0: the scene's own
     float exposure = 0.0f;
-    int frame_count = 0;        // 0: a single image with the scene's camera
+    int frame_count = 0;  // 0: a single image with the scene's camera
     std::vector<CameraKey> camera_path;
 };
 
@@ -33,10 +34,10 @@ struct BatchJob {
 struct BatchOutput {
     size_t index = 0;
     size_t job = 0;
-    int frame = -1;            // -1 for a single-image job
-    std::string output;        // relative to DIR, normalised (`a/b.png`)
+    int frame = -1;      // -1 for a single-image job
+    std::string output;  // relative to DIR, normalised (`a/b.png`)
     bool has_pose = false;
-    CameraPose pose;           // the frame's camera (frames jobs)
+    CameraPose pose;  // the frame's camera (frames jobs)
 };
 
 struct BatchManifest {

@@ -52,7 +52,8 @@ std::vector<double> frame_times(const std::vector<CameraKey>& keys, int count) {
     std::vector<double> times(static_cast<size_t>(std::max(count, 0)));
     const double a = keys.front().t, b = keys.back().t;
     for (int f = 0; f < count; ++f)
-        times[static_cast<size_t>(f)] = count == 1 ? a : (f == count - 1 ? b : a + (b - a) * f / (count - 1));
+        times[static_cast<size_t>(f)] =
+            count == 1 ? a : (f == count - 1 ? b : a + (b - a) * f / (count - 1));
     return times;
 }
 

@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/errors.h"
+#include "common/files.h"
 #include "host/app/pipeline.h"
 #include "host/gpu/cl_runtime.h"
 #include "loaders/image_io.h"
-#include "common/errors.h"
-#include "common/files.h"
 #include "loaders/scene_loader.h"
 #include "reference/reference.h"
 
@@ -43,8 +43,11 @@ int cmd_devices(std::ostream& out, bool json) {
     if (json) {
         nlohmann::json j = nlohmann::json::array();
         for (const DeviceInfo& d : devices)
-            j.push_back({{"index", d.index}, {"platform", d.platform}, {"name", d.name},
-                         {"type", d.type}, {"version", d.version},
+            j.push_back({{"index", d.index},
+                         {"platform", d.platform},
+                         {"name", d.name},
+                         {"type", d.type},
+                         {"version", d.version},
                          {"compute_units", d.compute_units}});
         out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return 0;
@@ -81,8 +84,8 @@ int cmd_render(const RenderOptions& o, std::ostream& out, std::ostream& err) {
         << scene.lights.size() << " lights, " << r.vis.width << "x" << r.vis.height << ", raster "
         << std::fixed << std::setprecision(1) << r.raster_ms << " ms, shade " << st.shading_ms()
         << " ms (kernels " << st.resolve_ms + st.shade_ms << " ms), write " << st.sink_ms
-        << " ms (build "
-        << pipeline.runtime().build_ms() << " ms, " << pipeline.runtime().device().name << ")\n";
+        << " ms (build " << pipeline.runtime().build_ms() << " ms, "
+        << pipeline.runtime().device().name << ")\n";
     return 0;
 }
 
@@ -128,7 +131,8 @@ int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream
         out << (i ? ", " : "") << scene.materials[i].name;
     out << ")\n  lights:    " << scene.lights.size();
     for (const auto& [type, n] : by_type) out << ", " << n << " " << type;
-    out << "\n  bounds:    " << j["bounds"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"
+    out << "\n  bounds:    "
+        << j["bounds"].dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n"
         << "  camera:    " << scene.camera.width << "x" << scene.camera.height << ", fov "
         << scene.camera.fov_y_deg << "\n"
         << "  specular:  " << j["specular"].get<std::string>() << "\n";
@@ -154,12 +158,11 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
         return m.pass ? 0 : 1;
     }
     out << "clshade validate: " << scene.path << ": " << (m.pass ? "PASS" : "FAIL") << "\n"
-        << "  covered " << m.covered << " of " << m.pixels << " pixels, max rel "
-        << std::scientific << std::setprecision(3) << m.max_rel_err << " (tol " << m.rel_tol
-        << ") at [" << m.worst_x << ", " << m.worst_y << "], mean rel " << m.mean_rel_err
-        << ", max abs " << m.max_abs_err << ", rmse " << m.rmse << ", psnr " << std::fixed
-        << std::setprecision(1) << m.psnr_db << " dB, failing pixels " << m.failing_pixels
-        << "\n";
+        << "  covered " << m.covered << " of " << m.pixels << " pixels, max rel " << std::scientific
+        << std::setprecision(3) << m.max_rel_err << " (tol " << m.rel_tol << ") at [" << m.worst_x
+        << ", " << m.worst_y << "], mean rel " << m.mean_rel_err << ", max abs " << m.max_abs_err
+        << ", rmse " << m.rmse << ", psnr " << std::fixed << std::setprecision(1) << m.psnr_db
+        << " dB, failing pixels " << m.failing_pixels << "\n";
     if (v.json.contains("approximations"))
         for (const auto& [kind, a] : v.json["approximations"].items()) {
             out << "  " << kind << " approximation (" << a["method"].get<std::string>()
@@ -172,8 +175,9 @@ int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err)
                     out << ", " << range << " " << std::scientific << std::setprecision(2)
                         << e["mean_rel_err"].get<double>() << " / "
                         << e["p99_rel_err"].get<double>();
-            out << std::fixed << std::setprecision(1) << " (kernels " << a["kernel_ms"].get<double>()
-                << " ms vs " << a["exact_kernel_ms"].get<double>() << " ms exact)\n";
+            out << std::fixed << std::setprecision(1) << " (kernels "
+                << a["kernel_ms"].get<double>() << " ms vs " << a["exact_kernel_ms"].get<double>()
+                << " ms exact)\n";
         }
     return m.pass ? 0 : 1;
 }

@@ -7,10 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "host/app/batch.h"
-#include "host/gpu/cl_runtime.h"
-#include "host/app/commands.h"
 #include "common/errors.h"
+#include "host/app/batch.h"
+#include "host/app/commands.h"
+#include "host/gpu/cl_runtime.h"
 
 namespace {
 
@@ -26,8 +26,9 @@ void add_common(CLI::App* cmd, clshade::CommonOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"clshade — OpenCL Blinn-Phong shading over many lights, validated against a "
-                 "double-precision reference"};
+    CLI::App app{
+        "clshade — OpenCL Blinn-Phong shading over many lights, validated against a "
+        "double-precision reference"};
     app.require_subcommand(1);
 
     bool devices_json = false;
@@ -63,18 +64,25 @@ int main(int argc, char** argv) {
 
     clshade::BatchOptions batch;
     CLI::App* batch_cmd = app.add_subcommand(
-        "batch", "Render every job and camera-path frame of a manifest into DIR (see docs/batch.md)");
-    batch_cmd->add_option("manifest", batch.manifest, "Manifest (.json): {\"jobs\": [{\"scene\": ..., \"output\": ...}]}")
+        "batch",
+        "Render every job and camera-path frame of a manifest into DIR (see docs/batch.md)");
+    batch_cmd
+        ->add_option("manifest", batch.manifest,
+                     "Manifest (.json): {\"jobs\": [{\"scene\": ..., \"output\": ...}]}")
         ->required();
-    batch_cmd->add_option("-o,--output", batch.out_dir, "Output folder: every output is written under it")
+    batch_cmd
+        ->add_option("-o,--output", batch.out_dir,
+                     "Output folder: every output is written under it")
         ->required();
-    batch_cmd->add_option("--shard", batch.shard,
-                          "i/n: render only the outputs whose global index mod n is i (0 <= i < n)");
+    batch_cmd->add_option(
+        "--shard", batch.shard,
+        "i/n: render only the outputs whose global index mod n is i (0 <= i < n)");
     batch_cmd->add_flag("--skip-existing", batch.skip_existing,
                         "Skip outputs that already exist (resume an interrupted batch)");
     batch_cmd->add_flag("--validate", batch.validate,
                         "Also validate each output as `clshade validate` does (SPEC 6)");
-    batch_cmd->add_option("--rel-tol", batch.rel_tol, "With --validate: largest rel error that passes")
+    batch_cmd
+        ->add_option("--rel-tol", batch.rel_tol, "With --validate: largest rel error that passes")
         ->capture_default_str();
     batch_cmd->add_flag("--quiet", batch.quiet, "No progress bar, progress lines or summary");
     batch_cmd->add_option("--device", batch.device, "OpenCL device index (see `clshade devices`)")

@@ -143,8 +143,10 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
     v.json = settings.context.is_object() ? settings.context : nlohmann::json::object();
     v.json.update(metrics_json(v.metrics));
     v.json["kernel_ms"] = ks.shading_ms();
-    v.json["kernel"] = {{"resolve_ms", ks.resolve_ms}, {"shade_ms", ks.shade_ms},
-                        {"transfer_ms", ks.transfer_ms}, {"host_ms", ks.host_ms},
+    v.json["kernel"] = {{"resolve_ms", ks.resolve_ms},
+                        {"shade_ms", ks.shade_ms},
+                        {"transfer_ms", ks.transfer_ms},
+                        {"host_ms", ks.host_ms},
                         {"bands", ks.bands}};
     v.json["reference_ms"] = reference_ms;
 

@@ -14,8 +14,12 @@ constexpr double kRedrawSeconds = 0.1;  // at most ten redraws a second, whateve
 }  // namespace
 
 Progress::Progress(std::ostream& out, Mode mode, size_t total_outputs, size_t total_jobs)
-    : out_(out), mode_(mode), total_outputs_(total_outputs), total_jobs_(total_jobs),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {
+    : out_(out),
+      mode_(mode),
+      total_outputs_(total_outputs),
+      total_jobs_(total_jobs),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {
     if (mode_ == Mode::Bar) draw();
 }
 
@@ -23,8 +27,10 @@ std::string Progress::clock_text(double seconds) {
     if (!std::isfinite(seconds) || seconds < 0) return "--:--";
     long long s = std::llround(seconds);
     char buf[32];
-    if (s >= 3600) std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
-    else std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
+    if (s >= 3600)
+        std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
     return buf;
 }
 
@@ -34,8 +40,10 @@ void Progress::output_done(const std::string& output, const std::string& status,
     if (job_finished) ++jobs_done_;
     if (rendered) ++rendered_;
     if (mode_ == Mode::Lines) {
-        out_ << "clshade batch: [" << outputs_done_ << "/" << total_outputs_ << "] " << output << " " << status;
-        if (status != "skipped") out_ << " (" << std::fixed << std::setprecision(2) << seconds << " s)";
+        out_ << "clshade batch: [" << outputs_done_ << "/" << total_outputs_ << "] " << output
+             << " " << status;
+        if (status != "skipped")
+            out_ << " (" << std::fixed << std::setprecision(2) << seconds << " s)";
         out_ << "\n" << std::flush;
     } else if (mode_ == Mode::Bar) {
         const auto now = std::chrono::steady_clock::now();
@@ -58,9 +66,9 @@ void Progress::draw() {
     const int filled = static_cast<int>(frac * kBarWidth);
     std::ostringstream line;
     line << "\r[" << std::string(static_cast<size_t>(filled), '#')
-         << std::string(static_cast<size_t>(kBarWidth - filled), '.') << "] jobs " << jobs_done_ << "/"
-         << total_jobs_ << "  frames " << outputs_done_ << "/" << total_outputs_ << "  " << std::fixed
-         << std::setprecision(1) << fps << " frames/s  ETA "
+         << std::string(static_cast<size_t>(kBarWidth - filled), '.') << "] jobs " << jobs_done_
+         << "/" << total_jobs_ << "  frames " << outputs_done_ << "/" << total_outputs_ << "  "
+         << std::fixed << std::setprecision(1) << fps << " frames/s  ETA "
          << (left == 0 ? "0:00" : clock_text(per_output * static_cast<double>(left))) << "\x1b[K";
     out_ << line.str() << std::flush;
     drawn_ = true;

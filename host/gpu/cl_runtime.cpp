@@ -22,22 +22,40 @@ std::string cl_status_name(cl_int s) {
     switch (s) {
 #define CLS_CASE(x) \
     case x:         \
-        return #x;
-        CLS_CASE(CL_SUCCESS) CLS_CASE(CL_DEVICE_NOT_FOUND) CLS_CASE(CL_DEVICE_NOT_AVAILABLE)
-        CLS_CASE(CL_COMPILER_NOT_AVAILABLE) CLS_CASE(CL_MEM_OBJECT_ALLOCATION_FAILURE)
-        CLS_CASE(CL_OUT_OF_RESOURCES) CLS_CASE(CL_OUT_OF_HOST_MEMORY)
-        CLS_CASE(CL_BUILD_PROGRAM_FAILURE) CLS_CASE(CL_INVALID_VALUE)
-        CLS_CASE(CL_INVALID_DEVICE) CLS_CASE(CL_INVALID_CONTEXT) CLS_CASE(CL_INVALID_COMMAND_QUEUE)
-        CLS_CASE(CL_INVALID_MEM_OBJECT) CLS_CASE(CL_INVALID_BINARY) CLS_CASE(CL_INVALID_BUILD_OPTIONS)
-        CLS_CASE(CL_INVALID_PROGRAM) CLS_CASE(CL_INVALID_PROGRAM_EXECUTABLE)
-        CLS_CASE(CL_INVALID_KERNEL_NAME) CLS_CASE(CL_INVALID_KERNEL) CLS_CASE(CL_INVALID_ARG_INDEX)
-        CLS_CASE(CL_INVALID_ARG_VALUE) CLS_CASE(CL_INVALID_ARG_SIZE)
-        CLS_CASE(CL_INVALID_KERNEL_ARGS) CLS_CASE(CL_INVALID_WORK_DIMENSION)
-        CLS_CASE(CL_INVALID_WORK_GROUP_SIZE) CLS_CASE(CL_INVALID_WORK_ITEM_SIZE)
-        CLS_CASE(CL_INVALID_GLOBAL_OFFSET) CLS_CASE(CL_INVALID_EVENT_WAIT_LIST)
-        CLS_CASE(CL_INVALID_OPERATION) CLS_CASE(CL_INVALID_BUFFER_SIZE)
-        CLS_CASE(CL_INVALID_GLOBAL_WORK_SIZE) CLS_CASE(CL_INVALID_PLATFORM)
-        CLS_CASE(CL_INVALID_DEVICE_TYPE)
+        return #x
+        CLS_CASE(CL_SUCCESS);
+        CLS_CASE(CL_DEVICE_NOT_FOUND);
+        CLS_CASE(CL_DEVICE_NOT_AVAILABLE);
+        CLS_CASE(CL_COMPILER_NOT_AVAILABLE);
+        CLS_CASE(CL_MEM_OBJECT_ALLOCATION_FAILURE);
+        CLS_CASE(CL_OUT_OF_RESOURCES);
+        CLS_CASE(CL_OUT_OF_HOST_MEMORY);
+        CLS_CASE(CL_BUILD_PROGRAM_FAILURE);
+        CLS_CASE(CL_INVALID_VALUE);
+        CLS_CASE(CL_INVALID_DEVICE);
+        CLS_CASE(CL_INVALID_CONTEXT);
+        CLS_CASE(CL_INVALID_COMMAND_QUEUE);
+        CLS_CASE(CL_INVALID_MEM_OBJECT);
+        CLS_CASE(CL_INVALID_BINARY);
+        CLS_CASE(CL_INVALID_BUILD_OPTIONS);
+        CLS_CASE(CL_INVALID_PROGRAM);
+        CLS_CASE(CL_INVALID_PROGRAM_EXECUTABLE);
+        CLS_CASE(CL_INVALID_KERNEL_NAME);
+        CLS_CASE(CL_INVALID_KERNEL);
+        CLS_CASE(CL_INVALID_ARG_INDEX);
+        CLS_CASE(CL_INVALID_ARG_VALUE);
+        CLS_CASE(CL_INVALID_ARG_SIZE);
+        CLS_CASE(CL_INVALID_KERNEL_ARGS);
+        CLS_CASE(CL_INVALID_WORK_DIMENSION);
+        CLS_CASE(CL_INVALID_WORK_GROUP_SIZE);
+        CLS_CASE(CL_INVALID_WORK_ITEM_SIZE);
+        CLS_CASE(CL_INVALID_GLOBAL_OFFSET);
+        CLS_CASE(CL_INVALID_EVENT_WAIT_LIST);
+        CLS_CASE(CL_INVALID_OPERATION);
+        CLS_CASE(CL_INVALID_BUFFER_SIZE);
+        CLS_CASE(CL_INVALID_GLOBAL_WORK_SIZE);
+        CLS_CASE(CL_INVALID_PLATFORM);
+        CLS_CASE(CL_INVALID_DEVICE_TYPE);
 #undef CLS_CASE
         case -1001:
             return "CL_PLATFORM_NOT_FOUND_KHR";
@@ -102,7 +120,10 @@ ClRuntime::ClRuntime(int device_index) {
     if (device_index < 0) {
         device_index = 0;
         for (const DeviceInfo& d : devices)
-            if (d.type == "CPU") { device_index = d.index; break; }
+            if (d.type == "CPU") {
+                device_index = d.index;
+                break;
+            }
     }
     info_ = devices[static_cast<size_t>(device_index)];
     try {
@@ -137,9 +158,10 @@ std::uint64_t fnv1a(const std::string& data, std::uint64_t h) {
 
 std::string hex128(const std::string& data) {
     char buf[33];
-    std::snprintf(buf, sizeof buf, "%016llx%016llx",
-                  static_cast<unsigned long long>(fnv1a(data, 0xcbf29ce484222325ull)),
-                  static_cast<unsigned long long>(fnv1a(data, 0x84222325cbf29ce4ull ^ data.size())));
+    std::snprintf(
+        buf, sizeof buf, "%016llx%016llx",
+        static_cast<unsigned long long>(fnv1a(data, 0xcbf29ce484222325ull)),
+        static_cast<unsigned long long>(fnv1a(data, 0x84222325cbf29ce4ull ^ data.size())));
     return buf;
 }
 
@@ -254,7 +276,8 @@ cl::Program& ClRuntime::program(const std::vector<std::string>& files, const std
         }
         if (!cache_file.empty()) {
             try {
-                std::vector<std::vector<unsigned char>> bins = program.getInfo<CL_PROGRAM_BINARIES>();
+                std::vector<std::vector<unsigned char>> bins =
+                    program.getInfo<CL_PROGRAM_BINARIES>();
                 if (bins.size() == 1 && !bins[0].empty())
                     write_cached_binary(cache_file, std::string(bins[0].begin(), bins[0].end()));
             } catch (const cl::Error&) {

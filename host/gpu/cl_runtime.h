@@ -32,7 +32,7 @@ public:
 std::string cl_status_name(cl_int status);
 
 struct DeviceInfo {
-    int index;            // the number `--device` takes
+    int index;  // the number `--device` takes
     int platform_index;
     std::string platform;
     std::string name;
@@ -53,7 +53,9 @@ public:
     const DeviceInfo& device() const { return info_; }
     cl::Context& context() { return context_; }
     cl::CommandQueue& queue() { return queue_; }
-    bool is_cpu() const { return (info_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0; }
+    bool is_cpu() const {
+        return (info_.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0;
+    }
 
     // Builds (once per runtime) the program made of the given kernels/ files, in order, with
     // `options`. Later calls with the same files and options return the same program. Built

@@ -28,8 +28,8 @@ cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
 DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
     DeviceLights d;
     try {
-#define CLS_UPLOAD(name, Record)                        \
-    d.name = upload(rt, lights.name, d.bytes);          \
+#define CLS_UPLOAD(name, Record)               \
+    d.name = upload(rt, lights.name, d.bytes); \
     d.name##_count = static_cast<cl_uint>(lights.name.size());
         CLS_LIGHT_TYPES(CLS_UPLOAD)
 #undef CLS_UPLOAD

@@ -37,8 +37,8 @@ public:
     cl::Buffer positions, normals, triangles, materials;
     ClsSceneConstants constants{};
     DeviceLights lights;
-    size_t bytes = 0;        // uploaded, lights included
-    double upload_ms = 0;    // packing and upload
+    size_t bytes = 0;      // uploaded, lights included
+    double upload_ms = 0;  // packing and upload
 };
 
 }  // namespace clshade

@@ -17,7 +17,9 @@ struct GBufferView {
 
     float at(int plane, size_t i) const { return data[static_cast<size_t>(plane) * stride + i]; }
     // Planes first, first + 1, first + 2 (CLS_PLANE_PX, CLS_PLANE_NX, CLS_PLANE_KDR, ...).
-    glm::vec3 vec3(int first, size_t i) const { return {at(first, i), at(first + 1, i), at(first + 2, i)}; }
+    glm::vec3 vec3(int first, size_t i) const {
+        return {at(first, i), at(first + 1, i), at(first + 2, i)};
+    }
     const float* plane(int p) const { return data + static_cast<size_t>(p) * stride; }
 };
 

@@ -158,9 +158,8 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                                               colours.data());
                 if (want_aov) {  // the AOV planes are the first kAovPlaneCount: one read
                     aov_planes.resize(size_t(kAovPlaneCount) * stride);
-                    rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0,
-                                                  aov_planes.size() * sizeof(float),
-                                                  aov_planes.data());
+                    rt_.queue().enqueueReadBuffer(
+                        gbuf_, CL_TRUE, 0, aov_planes.size() * sizeof(float), aov_planes.data());
                 }
                 st.transfer_ms += clock.ms();
             } catch (const cl::Error& e) {

@@ -26,7 +26,7 @@ namespace clshade {
 namespace {
 
 constexpr std::int64_t kSub = std::int64_t{1} << kSubpixelBits;  // subpixel units per pixel
-constexpr std::int64_t kHalfSub = kSub / 2;                        // a pixel centre's offset
+constexpr std::int64_t kHalfSub = kSub / 2;                      // a pixel centre's offset
 constexpr int kTileShift = 5;
 static_assert((1 << kTileShift) == kRasterTileSize, "tile size is a power of two");
 // Guard band, in pixels either side of the image centre. Clipping there (not at the image edge)
@@ -34,7 +34,7 @@ static_assert((1 << kTileShift) == kRasterTileSize, "tile size is a power of two
 // pixels (images are at most 16384 wide), i.e. < 2^27.4 subpixels, so an edge function
 // dx * (y - ay) - dy * (x - ax) stays below 2^58: no int64 overflow.
 constexpr double kGuardPixels = 32768.0;  // 2^15
-constexpr double kNearFraction = 1e-7;      // near plane, as a fraction of the scene's extent
+constexpr double kNearFraction = 1e-7;    // near plane, as a fraction of the scene's extent
 
 // A vertex in homogeneous pixel space: pixel = (hx / w, hy / w); w = depth along forward.
 struct Hom {
@@ -46,7 +46,12 @@ struct Snapped {
 
 // Outcode bits: one per clip plane, plus a bit for non-finite input.
 enum : std::uint8_t {
-    kOutNear = 1, kOutLeft = 2, kOutRight = 4, kOutTop = 8, kOutBottom = 16, kOutInvalid = 32,
+    kOutNear = 1,
+    kOutLeft = 2,
+    kOutRight = 4,
+    kOutTop = 8,
+    kOutBottom = 16,
+    kOutInvalid = 32,
     kClipPlaneCount = 5,
 };
 
@@ -74,11 +79,16 @@ struct ClipSpace {
     // Signed distance to clip plane `plane` (>= 0 inside); linear in (hx, hy, w).
     double distance(int plane, const Hom& v) const {
         switch (plane) {
-            case 0: return v.w - near;
-            case 1: return v.hx - (half_w - kGuardPixels) * v.w;
-            case 2: return (half_w + kGuardPixels) * v.w - v.hx;
-            case 3: return v.hy - (half_h - kGuardPixels) * v.w;
-            default: return (half_h + kGuardPixels) * v.w - v.hy;
+            case 0:
+                return v.w - near;
+            case 1:
+                return v.hx - (half_w - kGuardPixels) * v.w;
+            case 2:
+                return (half_w + kGuardPixels) * v.w - v.hx;
+            case 3:
+                return v.hy - (half_h - kGuardPixels) * v.w;
+            default:
+                return (half_h + kGuardPixels) * v.w - v.hy;
         }
     }
     std::uint8_t outcode(const Hom& v) const {
@@ -91,9 +101,12 @@ struct ClipSpace {
     }
     // Only for vertices inside every plane: w >= near > 0, pixel within the guard band.
     Snapped snap(const Hom& v) const {
-        double px = std::clamp(v.hx / v.w, half_w - kGuardPixels - 1.0, half_w + kGuardPixels + 1.0);
-        double py = std::clamp(v.hy / v.w, half_h - kGuardPixels - 1.0, half_h + kGuardPixels + 1.0);
-        return {round_to_int(px * static_cast<double>(kSub)), round_to_int(py * static_cast<double>(kSub))};
+        double px =
+            std::clamp(v.hx / v.w, half_w - kGuardPixels - 1.0, half_w + kGuardPixels + 1.0);
+        double py =
+            std::clamp(v.hy / v.w, half_h - kGuardPixels - 1.0, half_h + kGuardPixels + 1.0);
+        return {round_to_int(px * static_cast<double>(kSub)),
+                round_to_int(py * static_cast<double>(kSub))};
     }
 };
 
@@ -108,7 +121,8 @@ struct DepthPlane {
 };
 
 // inv_w: the corners' 1/w, computed once per vertex (only used unclipped: all w > 0).
-inline bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, const double inv_w[3], DepthPlane& out) {
+inline bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, const double inv_w[3],
+                        DepthPlane& out) {
     glm::dvec3 p0(h0.hx, h0.hy, h0.w), p1(h1.hx, h1.hy, h1.w), p2(h2.hx, h2.hy, h2.w);
     glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
     double k = glm::dot(n, p0);  // 0: the plane passes through the eye (seen edge-on)
@@ -145,9 +159,12 @@ struct Image {
 // The corners (counter-clockwise) and the clamped pixel box of a triangle setup.
 inline void fill_setup(TriSetup& out, Snapped a, Snapped b, Snapped c, std::int64_t x0,
                        std::int64_t x1, std::int64_t y0, std::int64_t y1) {
-    out.x[0] = a.x; out.y[0] = a.y;
-    out.x[1] = b.x; out.y[1] = b.y;
-    out.x[2] = c.x; out.y[2] = c.y;
+    out.x[0] = a.x;
+    out.y[0] = a.y;
+    out.x[1] = b.x;
+    out.y[1] = b.y;
+    out.x[2] = c.x;
+    out.y[2] = c.y;
     out.xmin = static_cast<std::uint16_t>(x0);
     out.xmax = static_cast<std::uint16_t>(x1);
     out.ymin = static_cast<std::uint16_t>(y0);
@@ -185,13 +202,16 @@ struct Edge {
     std::int64_t step_y;  // per pixel down
 };
 
-inline Edge make_edge(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by, int px, int py) {
+inline Edge make_edge(std::int32_t ax, std::int32_t ay, std::int32_t bx, std::int32_t by, int px,
+                      int py) {
     std::int64_t dx = static_cast<std::int64_t>(bx) - ax, dy = static_cast<std::int64_t>(by) - ay;
     // Top-left rule: a centre exactly on the edge is inside when nudging it by (+eps, +eps^2)
     // moves it inside, i.e. when dy < 0, or dy == 0 and dx > 0 (y grows down): the top and left
     // edges of a shape are in, its bottom and right edges out.
-    std::int64_t bias = static_cast<std::int64_t>(dy < 0) | (static_cast<std::int64_t>(dy == 0) & (dx > 0));
-    bias -= 1;  // branchless: 0 for a top or left edge, else -1 (the branch mispredicts on dense meshes)
+    std::int64_t bias =
+        static_cast<std::int64_t>(dy < 0) | (static_cast<std::int64_t>(dy == 0) & (dx > 0));
+    bias -= 1;  // branchless: 0 for a top or left edge, else -1 (the branch mispredicts on dense
+                // meshes)
     std::int64_t cx = static_cast<std::int64_t>(px) * kSub + kHalfSub;
     std::int64_t cy = static_cast<std::int64_t>(py) * kSub + kHalfSub;
     return {dx * (cy - ay) - dy * (cx - ax) + bias, -dy * kSub, dx * kSub};
@@ -259,9 +279,10 @@ void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<Tile
                         f.z = 0.0;
                     }
                     f.prim = t.prim;
-                    f.pixel = static_cast<std::uint32_t>(((y & (kRasterTileSize - 1)) << kTileShift) |
-                                                         (x & (kRasterTileSize - 1)));
-                    std::size_t tile = static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift);
+                    f.pixel = static_cast<std::uint32_t>(
+                        ((y & (kRasterTileSize - 1)) << kTileShift) | (x & (kRasterTileSize - 1)));
+                    std::size_t tile =
+                        static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift);
                     bins[tile].fragments.push_back(f);
                 }
                 w0 += e0.step_x;
@@ -304,9 +325,9 @@ struct PolyVertex {
 // Clips the triangle against the planes in `planes` (Sutherland-Hodgman), then fans the convex
 // result into sub-triangles that all carry the original's depth plane and index.
 template <bool kCount>
-void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom, const Snapped* snapped,
-                   const ClipSpace& cs, LazyPlane& z, std::uint32_t prim, const Image& img,
-                   std::vector<TileBin>& bins) {
+void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom,
+                   const Snapped* snapped, const ClipSpace& cs, LazyPlane& z, std::uint32_t prim,
+                   const Image& img, std::vector<TileBin>& bins) {
     constexpr int kMax = 3 + kClipPlaneCount + 1;
     PolyVertex buf[2][kMax];
     int n = 3;
@@ -342,7 +363,8 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
     Snapped s[kMax];
     for (int i = 0; i < n; ++i) {
         const PolyVertex& pv = buf[cur][i];
-        if (!(pv.h.w > 0.0) || !std::isfinite(pv.h.hx) || !std::isfinite(pv.h.hy)) return;  // paranoia
+        if (!(pv.h.w > 0.0) || !std::isfinite(pv.h.hx) || !std::isfinite(pv.h.hy))
+            return;  // paranoia
         double inv_w = 1.0 / pv.h.w;
         z.clipped_lo = i == 0 ? inv_w : std::min(z.clipped_lo, inv_w);
         z.clipped_hi = i == 0 ? inv_w : std::max(z.clipped_hi, inv_w);
@@ -360,8 +382,8 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
 // Rasterizes one set-up triangle into a tile's local buffers. kCount: count coverage; otherwise
 // depth-test against (zbuf, ids): nearer (larger 1/w) wins, an exact tie goes to the lower index.
 template <bool kCount>
-inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, int tile_x1, int tile_y1,
-                                 double* zbuf, std::uint32_t* ids) {
+inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, int tile_x1,
+                                 int tile_y1, double* zbuf, std::uint32_t* ids) {
     int x0 = std::max<int>(t.xmin, tile_x0), x1 = std::min<int>(t.xmax, tile_x1);
     int y0 = std::max<int>(t.ymin, tile_y0), y1 = std::min<int>(t.ymax, tile_y1);
     if (x0 > x1 || y0 > y1) return;
@@ -411,16 +433,17 @@ Workspace& workspace() {
     return ws;
 }
 
-
 // The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
 template <bool kCount>
-std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f, int requested_threads,
-                                        RasterStats* stats) {
+std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f,
+                                        int requested_threads, RasterStats* stats) {
     const int W = f.width, H = f.height;
     if (W <= 0 || H <= 0) return {};
-    const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift, (H + kRasterTileSize - 1) >> kTileShift};
+    const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift,
+                    (H + kRasterTileSize - 1) >> kTileShift};
     const int threads = resolve_threads(requested_threads);
-    std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H, kCount ? 0u : VisibilityBuffer::kMiss);
+    std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H,
+                                      kCount ? 0u : VisibilityBuffer::kMiss);
     if (scene.triangles.empty()) return result;
     Stopwatch clock;
 
@@ -513,15 +536,22 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     // of a dense mesh hold no centre), then the orientation; the same tests as
                     // setup_triangle, in the other order.
                     Snapped sa = snap[v0], sb = snap[v1], sc = snap[v2];
-                    const std::int64_t minx = std::min({sa.x, sb.x, sc.x}), maxx = std::max({sa.x, sb.x, sc.x});
-                    const std::int64_t miny = std::min({sa.y, sb.y, sc.y}), maxy = std::max({sa.y, sb.y, sc.y});
-                    const std::int64_t x0 = std::max<std::int64_t>((minx - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
-                    const std::int64_t x1 = std::min<std::int64_t>((maxx - kHalfSub) >> kSubpixelBits, W - 1);
-                    const std::int64_t y0 = std::max<std::int64_t>((miny - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
-                    const std::int64_t y1 = std::min<std::int64_t>((maxy - kHalfSub) >> kSubpixelBits, H - 1);
+                    const std::int64_t minx = std::min({sa.x, sb.x, sc.x}),
+                                       maxx = std::max({sa.x, sb.x, sc.x});
+                    const std::int64_t miny = std::min({sa.y, sb.y, sc.y}),
+                                       maxy = std::max({sa.y, sb.y, sc.y});
+                    const std::int64_t x0 =
+                        std::max<std::int64_t>((minx - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
+                    const std::int64_t x1 =
+                        std::min<std::int64_t>((maxx - kHalfSub) >> kSubpixelBits, W - 1);
+                    const std::int64_t y0 =
+                        std::max<std::int64_t>((miny - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
+                    const std::int64_t y1 =
+                        std::min<std::int64_t>((maxy - kHalfSub) >> kSubpixelBits, H - 1);
                     if (x0 > x1 || y0 > y1) continue;
-                    const std::int64_t area = static_cast<std::int64_t>(sb.x - sa.x) * (sc.y - sa.y) -
-                                              static_cast<std::int64_t>(sb.y - sa.y) * (sc.x - sa.x);
+                    const std::int64_t area =
+                        static_cast<std::int64_t>(sb.x - sa.x) * (sc.y - sa.y) -
+                        static_cast<std::int64_t>(sb.y - sa.y) * (sc.x - sa.x);
                     if (area == 0) continue;
                     if (area < 0) std::swap(sb, sc);
                     if (x1 - x0 <= 1 && y1 - y0 <= 1) {
@@ -533,15 +563,20 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                         const Edge e1 = make_edge(sb.x, sb.y, sc.x, sc.y, px, py);
                         const Edge e2 = make_edge(sc.x, sc.y, sa.x, sa.y, px, py);
                         const bool wide = x1 > x0, tall = y1 > y0;
-                        unsigned mask = static_cast<unsigned>((e0.value | e1.value | e2.value) >= 0);
-                        mask |= static_cast<unsigned>(wide & (((e0.value + e0.step_x) | (e1.value + e1.step_x) |
-                                                               (e2.value + e2.step_x)) >= 0)) << 1;
-                        mask |= static_cast<unsigned>(tall & (((e0.value + e0.step_y) | (e1.value + e1.step_y) |
-                                                               (e2.value + e2.step_y)) >= 0)) << 2;
+                        unsigned mask =
+                            static_cast<unsigned>((e0.value | e1.value | e2.value) >= 0);
                         mask |= static_cast<unsigned>(
-                                    wide & tall &
-                                    (((e0.value + e0.step_x + e0.step_y) | (e1.value + e1.step_x + e1.step_y) |
-                                      (e2.value + e2.step_x + e2.step_y)) >= 0))
+                                    wide & (((e0.value + e0.step_x) | (e1.value + e1.step_x) |
+                                             (e2.value + e2.step_x)) >= 0))
+                                << 1;
+                        mask |= static_cast<unsigned>(
+                                    tall & (((e0.value + e0.step_y) | (e1.value + e1.step_y) |
+                                             (e2.value + e2.step_y)) >= 0))
+                                << 2;
+                        mask |= static_cast<unsigned>(wide & tall &
+                                                      (((e0.value + e0.step_x + e0.step_y) |
+                                                        (e1.value + e1.step_x + e1.step_y) |
+                                                        (e2.value + e2.step_x + e2.step_y)) >= 0))
                                 << 3;
                         if (mask == 0) continue;
                         DepthPlane zp;
@@ -560,9 +595,11 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                                 fr.z = 0.0;
                             }
                             fr.prim = prim;
-                            fr.pixel = static_cast<std::uint32_t>(((y & (kRasterTileSize - 1)) << kTileShift) |
-                                                                  (x & (kRasterTileSize - 1)));
-                            b[static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift)]
+                            fr.pixel = static_cast<std::uint32_t>(
+                                ((y & (kRasterTileSize - 1)) << kTileShift) |
+                                (x & (kRasterTileSize - 1)));
+                            b[static_cast<std::size_t>(y >> kTileShift) * img.tiles_x +
+                              (x >> kTileShift)]
                                 .fragments.push_back(fr);
                         } while (mask != 0);
                         continue;
@@ -574,7 +611,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     emit_triangle<kCount>(ts, z, img, b);
                     continue;
                 }
-                if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid)) continue;  // wholly outside
+                if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid))
+                    continue;  // wholly outside
                 LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
                 clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom, snapped, cs,
                                       z, prim, img, b);
@@ -603,12 +641,15 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             if (tile >= ntiles) break;
             bool any = false;
             for (const auto& per_thread : bins) {
-                any = any || !per_thread[tile].fragments.empty() || !per_thread[tile].triangles.empty();
+                any = any || !per_thread[tile].fragments.empty() ||
+                      !per_thread[tile].triangles.empty();
             }
             if (!any) continue;  // the result already says "nothing here"
-            int tx = static_cast<int>(tile % img.tiles_x), ty = static_cast<int>(tile / img.tiles_x);
+            int tx = static_cast<int>(tile % img.tiles_x),
+                ty = static_cast<int>(tile / img.tiles_x);
             int x0 = tx << kTileShift, y0 = ty << kTileShift;
-            int x1 = std::min(x0 + kRasterTileSize, W) - 1, y1 = std::min(y0 + kRasterTileSize, H) - 1;
+            int x1 = std::min(x0 + kRasterTileSize, W) - 1,
+                y1 = std::min(y0 + kRasterTileSize, H) - 1;
             std::fill(std::begin(zbuf), std::end(zbuf), 0.0);
             std::fill(std::begin(ids), std::end(ids), kCount ? 0u : VisibilityBuffer::kMiss);
             for (const auto& per_thread : bins) {
@@ -616,7 +657,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                 for (const Fragment& fr : tb.fragments) {
                     if constexpr (kCount) {
                         ids[fr.pixel] += 1;
-                    } else if (fr.z > zbuf[fr.pixel] || (fr.z == zbuf[fr.pixel] && fr.prim < ids[fr.pixel])) {
+                    } else if (fr.z > zbuf[fr.pixel] ||
+                               (fr.z == zbuf[fr.pixel] && fr.prim < ids[fr.pixel])) {
                         zbuf[fr.pixel] = fr.z;
                         ids[fr.pixel] = fr.prim;
                     }
@@ -627,7 +669,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             }
             for (int y = y0; y <= y1; ++y) {
                 const std::uint32_t* row = ids + ((y - y0) << kTileShift);
-                std::copy(row, row + (x1 - x0 + 1), result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
+                std::copy(row, row + (x1 - x0 + 1),
+                          result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
             }
         }
     });
@@ -637,8 +680,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
 
 }  // namespace
 
-VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame, const RasterOptions& options,
-                           RasterStats* stats) {
+VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
+                           const RasterOptions& options, RasterStats* stats) {
     VisibilityBuffer vb;
     vb.width = std::max(frame.width, 0);
     vb.height = std::max(frame.height, 0);

@@ -4,8 +4,8 @@
 //   1. every vertex goes to homogeneous pixel space (hx, hy, w): pixel = (hx / w, hy / w), w the
 //      view depth along CameraFrame::forward, so pixel centres are exactly the SPEC §1 rays;
 //   2. triangles crossing the near plane (w = near, a tiny fraction of the scene's extent) or the
-//      guard band (2^15 pixels around the image centre) are clipped in that space, everything behind
-//      the eye is culled; vertices snap to 1/4096 pixel (kSubpixelBits);
+//      guard band (2^15 pixels around the image centre) are clipped in that space, everything
+//      behind the eye is culled; vertices snap to 1/4096 pixel (kSubpixelBits);
 //   3. a triangle whose bounding box holds no pixel centre is dropped before any other work; one
 //      whose box holds at most 2x2 centres (the common case in dense meshes) is resolved at once
 //      into per-pixel fragments, in the setup loop itself; larger ones are binned to 32x32 tiles.
@@ -36,10 +36,10 @@ constexpr int kRasterTileSize = 32;
 
 // Where the time went in one call (for benchmarks and tuning).
 struct RasterStats {
-    double transform_ms = 0;  // vertices to pixel space, outcodes, snapping
-    double setup_ms = 0;      // triangle setup, clipping, binning
-    double raster_ms = 0;     // tiles
-    std::size_t fragments = 0;  // pixels emitted directly by tiny triangles
+    double transform_ms = 0;         // vertices to pixel space, outcodes, snapping
+    double setup_ms = 0;             // triangle setup, clipping, binning
+    double raster_ms = 0;            // tiles
+    std::size_t fragments = 0;       // pixels emitted directly by tiny triangles
     std::size_t tile_triangles = 0;  // (triangle, tile) pairs rasterized by the tile loop
 };
 
@@ -53,8 +53,8 @@ struct RasterOptions {
 VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options = {});
 
 // Rasterizes `scene`'s triangles as seen by `frame` (its width/height give the buffer's size).
-VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame, const RasterOptions& options = {},
-                           RasterStats* stats = nullptr);
+VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
+                           const RasterOptions& options = {}, RasterStats* stats = nullptr);
 
 // Debug: for every pixel centre, how many triangles cover it (no depth test), row-major, with
 // the same clipping, snapping and fill rule as rasterize(). A closed mesh wholly in front of the

@@ -19,8 +19,8 @@ namespace {
 void check(RTCDevice device, const char* what) {
     RTCError err = rtcGetDeviceError(device);
     if (err != RTC_ERROR_NONE) {
-        throw std::runtime_error(std::string("Embree error ") + std::to_string(static_cast<int>(err)) +
-                                 " in " + what);
+        throw std::runtime_error(std::string("Embree error ") +
+                                 std::to_string(static_cast<int>(err)) + " in " + what);
     }
 }
 
@@ -97,7 +97,8 @@ VisibilityBuffer EmbreeCaster::trace(const CameraFrame& frame, int threads) cons
                     int x = x0 + (lane & 3), y = y0 + (lane >> 2);
                     bool inside = x < W && y < H;
                     valid[lane] = inside ? -1 : 0;
-                    glm::dvec3 d = frame.ray_direction(std::min(x, W - 1) + 0.5, std::min(y, H - 1) + 0.5);
+                    glm::dvec3 d =
+                        frame.ray_direction(std::min(x, W - 1) + 0.5, std::min(y, H - 1) + 0.5);
                     rh.ray.org_x[lane] = ox;
                     rh.ray.org_y[lane] = oy;
                     rh.ray.org_z[lane] = oz;

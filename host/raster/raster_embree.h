@@ -5,8 +5,8 @@
 
 #include <embree3/rtcore.h>
 
-#include "loaders/camera.h"
 #include "host/raster/raster.h"
+#include "loaders/camera.h"
 
 namespace clshade {
 

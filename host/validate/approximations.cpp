@@ -32,8 +32,8 @@ namespace {
 
 template <class A, class E>
 nlohmann::json errors(const A& approx, const E& exact, const ShadedImage& mat) {
-    if (approx.width != exact.width || approx.height != exact.height ||
-        mat.width != exact.width || mat.height != exact.height || !mat.has_aov())
+    if (approx.width != exact.width || approx.height != exact.height || mat.width != exact.width ||
+        mat.height != exact.height || !mat.has_aov())
         throw std::logic_error("approximation_errors: images differ in size or lack AOVs");
     const size_t pixels = static_cast<size_t>(exact.width) * exact.height;
     double max_e = 0;
@@ -46,8 +46,8 @@ nlohmann::json errors(const A& approx, const E& exact, const ShadedImage& mat) {
         const char* name;
         std::vector<double> rel;
     };
-    std::vector<Bucket> buckets = {{"all", {}}, {"Ns<10", {}}, {"10<=Ns<100", {}},
-                                   {"Ns>=100", {}}, {"diffuse_dominated", {}}};
+    std::vector<Bucket> buckets = {
+        {"all", {}}, {"Ns<10", {}}, {"10<=Ns<100", {}}, {"Ns>=100", {}}, {"diffuse_dominated", {}}};
     for (size_t p = 0; p < pixels; ++p) {
         if (!exact.covered[p]) continue;
         double rel = 0;

@@ -36,7 +36,8 @@ size_t utf8_sequence(std::string_view s, size_t i) {
     const unsigned b = at(i);
     if (b >= 0xC2 && b <= 0xDF) return cont(i + 1) ? 2 : 0;
     if (b == 0xE0) return cont(i + 1, 0xA0) && cont(i + 2) ? 3 : 0;
-    if ((b >= 0xE1 && b <= 0xEC) || b == 0xEE || b == 0xEF) return cont(i + 1) && cont(i + 2) ? 3 : 0;
+    if ((b >= 0xE1 && b <= 0xEC) || b == 0xEE || b == 0xEF)
+        return cont(i + 1) && cont(i + 2) ? 3 : 0;
     if (b == 0xED) return cont(i + 1, 0x80, 0x9F) && cont(i + 2) ? 3 : 0;  // no surrogates
     if (b == 0xF0) return cont(i + 1, 0x90) && cont(i + 2) && cont(i + 3) ? 4 : 0;
     if (b >= 0xF1 && b <= 0xF3) return cont(i + 1) && cont(i + 2) && cont(i + 3) ? 4 : 0;
@@ -53,14 +54,26 @@ std::string html_escape(std::string_view s) {
         const unsigned char b = static_cast<unsigned char>(s[i]);
         if (b < 0x80) {
             switch (b) {
-                case '&': out += "&amp;"; break;
-                case '<': out += "&lt;"; break;
-                case '>': out += "&gt;"; break;
-                case '"': out += "&quot;"; break;
-                case '\'': out += "&#39;"; break;
+                case '&':
+                    out += "&amp;";
+                    break;
+                case '<':
+                    out += "&lt;";
+                    break;
+                case '>':
+                    out += "&gt;";
+                    break;
+                case '"':
+                    out += "&quot;";
+                    break;
+                case '\'':
+                    out += "&#39;";
+                    break;
                 default:
-                    if (b < 0x20 || b == 0x7F) append_byte_escape(out, b);
-                    else out += static_cast<char>(b);
+                    if (b < 0x20 || b == 0x7F)
+                        append_byte_escape(out, b);
+                    else
+                        out += static_cast<char>(b);
             }
             ++i;
             continue;
@@ -102,8 +115,10 @@ std::array<size_t, kRelHistogramBuckets> rel_histogram(const std::vector<double>
                                                        const std::vector<unsigned char>& covered) {
     std::array<size_t, kRelHistogramBuckets> counts{};
     for (size_t p = 0; p < covered.size(); ++p) {
-        if (!covered[p]) ++counts[8];
-        else ++counts[bucket_of(p < rel_map.size() ? rel_map[p] : 0.0)];
+        if (!covered[p])
+            ++counts[8];
+        else
+            ++counts[bucket_of(p < rel_map.size() ? rel_map[p] : 0.0)];
     }
     return counts;
 }
@@ -119,8 +134,11 @@ constexpr int kLegendH = 40;
 
 glm::vec3 false_colour(double t) {  // the same stops as report.cpp's heatmap
     t = std::clamp(t, 0.0, 1.0);
-    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f}, {0.0f, 0.45f, 0.9f}, {0.1f, 0.8f, 0.3f},
-                               {0.95f, 0.85f, 0.1f}, {0.9f, 0.1f, 0.05f}};
+    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f},
+                               {0.0f, 0.45f, 0.9f},
+                               {0.1f, 0.8f, 0.3f},
+                               {0.95f, 0.85f, 0.1f},
+                               {0.9f, 0.1f, 0.05f}};
     double x = t * 4.0;
     int i = std::min(3, static_cast<int>(x));
     float f = static_cast<float>(x - i);
@@ -162,28 +180,29 @@ std::string render_json(const json& v, const std::string& key = "") {
         case json::value_t::null:
             return key == "psnr_db" ? "∞ (identical)" : "<span class=dim>null</span>";
         case json::value_t::boolean:
-            if (key == "pass") return v.get<bool>() ? "<b class=ok>PASS</b>" : "<b class=bad>FAIL</b>";
+            if (key == "pass")
+                return v.get<bool>() ? "<b class=ok>PASS</b>" : "<b class=bad>FAIL</b>";
             return v.get<bool>() ? "true" : "false";
-        case json::value_t::number_integer: return std::to_string(v.get<std::int64_t>());
-        case json::value_t::number_unsigned: return std::to_string(v.get<std::uint64_t>());
+        case json::value_t::number_integer:
+            return std::to_string(v.get<std::int64_t>());
+        case json::value_t::number_unsigned:
+            return std::to_string(v.get<std::uint64_t>());
         case json::value_t::number_float: {
             const double d = v.get<double>();
             return rel_key(key) ? sci(d) : num(d);
         }
-        case json::value_t::string: return html_escape(v.get_ref<const std::string&>());
+        case json::value_t::string:
+            return html_escape(v.get_ref<const std::string&>());
         case json::value_t::array: {
-            const bool scalars = std::all_of(v.begin(), v.end(), [](const json& e) {
-                return !e.is_structured();
-            });
+            const bool scalars =
+                std::all_of(v.begin(), v.end(), [](const json& e) { return !e.is_structured(); });
             if (scalars) {
                 std::string s = "[";
-                for (size_t i = 0; i < v.size(); ++i)
-                    s += (i ? ", " : "") + render_json(v[i], key);
+                for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + render_json(v[i], key);
                 return s + "]";
             }
-            const bool objects = std::all_of(v.begin(), v.end(), [](const json& e) {
-                return e.is_object();
-            });
+            const bool objects =
+                std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_object(); });
             if (objects) {
                 std::vector<std::string> cols;
                 std::set<std::string> seen;
@@ -213,7 +232,8 @@ std::string render_json(const json& v, const std::string& key = "") {
                 s += "<tr><th>" + html_escape(k) + "</th><td>" + render_json(x, k) + "</td></tr>";
             return s + "</table>";
         }
-        default: return "<span class=dim>?</span>";
+        default:
+            return "<span class=dim>?</span>";
     }
 }
 
@@ -312,9 +332,12 @@ struct Page {
 
     bool covered(size_t p) const { return p < r.covered.size() && r.covered[p]; }
     double rel_at(size_t p) const { return p < rel.size() ? rel[p] : 0.0; }
-    bool pass() const { return s.contains("pass") && s["pass"].is_boolean() ? s["pass"].get<bool>() : m.pass; }
+    bool pass() const {
+        return s.contains("pass") && s["pass"].is_boolean() ? s["pass"].get<bool>() : m.pass;
+    }
     double tol() const {
-        return s.contains("rel_tol") && s["rel_tol"].is_number() ? s["rel_tol"].get<double>() : m.rel_tol;
+        return s.contains("rel_tol") && s["rel_tol"].is_number() ? s["rel_tol"].get<double>()
+                                                                 : m.rel_tol;
     }
     std::string str(const char* key) const {
         return s.contains(key) && s[key].is_string() ? s[key].get<std::string>() : std::string();
@@ -327,7 +350,8 @@ struct Page {
             return true;
         }
         if (p < k.primid.size() && k.primid.size() == pixels) {
-            prim = k.primid[p] < 0 ? VisibilityBuffer::kMiss : static_cast<std::uint32_t>(k.primid[p]);
+            prim =
+                k.primid[p] < 0 ? VisibilityBuffer::kMiss : static_cast<std::uint32_t>(k.primid[p]);
             return true;
         }
         return false;
@@ -345,33 +369,38 @@ struct Page {
 
     void head() {
         std::string scene = str("scene");
-        out += "<!DOCTYPE html>\n<html lang=en>\n<head>\n<meta charset=\"utf-8\">\n"
-               "<meta name=viewport content=\"width=device-width,initial-scale=1\">\n"
-               "<title>clshade validate — " + html_escape(scene.empty() ? "report" : scene) +
-               "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+        out +=
+            "<!DOCTYPE html>\n<html lang=en>\n<head>\n<meta charset=\"utf-8\">\n"
+            "<meta name=viewport content=\"width=device-width,initial-scale=1\">\n"
+            "<title>clshade validate — " +
+            html_escape(scene.empty() ? "report" : scene) + "</title>\n<style>" + kStyle +
+            "</style>\n</head>\n<body>\n";
     }
 
     void verdict() {
         const bool ok = pass();
         out += "<section class=\"verdict" + std::string(ok ? "" : " fail") +
                "\" id=verdict><div class=badge>" + (ok ? "PASS" : "FAIL") + "</div><div>";
-        out += "<h1>clshade validate: " + html_escape(str("scene").empty() ? "(scene)" : str("scene")) +
+        out += "<h1>clshade validate: " +
+               html_escape(str("scene").empty() ? "(scene)" : str("scene")) +
                "</h1><div class=dim>";
         if (!str("device").empty()) out += "device " + html_escape(str("device")) + " · ";
         out += std::to_string(w) + "×" + std::to_string(h) + " · max rel " + sci(m.max_rel_err) +
                " (tolerance " + sci(tol()) + ")";
-        if (m.worst_x >= 0) out += " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) + "]";
+        if (m.worst_x >= 0)
+            out += " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) + "]";
         out += " · " + std::to_string(m.failing_pixels) + " failing pixels</div>";
-        out += "<div class=dim>rel = |k − r| / max(|r|, 1e-3 · max_r) per covered pixel and channel "
-               "(SPEC §6); k the kernel's value, r the reference's, max_r = " + num(m.max_r) +
-               ".</div></div></section>\n";
+        out +=
+            "<div class=dim>rel = |k − r| / max(|r|, 1e-3 · max_r) per covered pixel and channel "
+            "(SPEC §6); k the kernel's value, r the reference's, max_r = " +
+            num(m.max_r) + ".</div></div></section>\n";
     }
 
     std::string ring(int image_h) const {
         if (m.worst_x < 0 || m.worst_y < 0 || w <= 0 || image_h <= 0) return "";
         return "<span class=ring title=\"worst pixel\" style=\"left:" +
-               fmt("%.4f", 100.0 * (m.worst_x + 0.5) / w) + "%;top:" +
-               fmt("%.4f", 100.0 * (m.worst_y + 0.5) / image_h) + "%\"></span>";
+               fmt("%.4f", 100.0 * (m.worst_x + 0.5) / w) +
+               "%;top:" + fmt("%.4f", 100.0 * (m.worst_y + 0.5) / image_h) + "%\"></span>";
     }
 
     std::string figure(const char* file, const char* caption, int image_h, const char* id) const {
@@ -385,9 +414,11 @@ struct Page {
         out += "<section id=images><h2>Kernel and reference</h2><div class=pair>";
         out += figure("kernel.png", "Kernel (OpenCL, float)", h, "img-kernel");
         out += figure("reference.png", "Reference (scalar C++, double)", h, "img-reference");
-        out += "</div><p class=dim>sRGB 8-bit previews; the linear float images are "
-               "<a href=\"kernel.exr\">kernel.exr</a> and <a href=\"reference.exr\">reference.exr</a>. "
-               "The ring marks the worst pixel.</p></section>\n";
+        out +=
+            "</div><p class=dim>sRGB 8-bit previews; the linear float images are "
+            "<a href=\"kernel.exr\">kernel.exr</a> and <a "
+            "href=\"reference.exr\">reference.exr</a>. "
+            "The ring marks the worst pixel.</p></section>\n";
     }
 
     void heatmap() {
@@ -409,22 +440,26 @@ struct Page {
             out += "<span class=tol title=\"tolerance\" style=\"left:" +
                    fmt("%.2f", 100.0 * (t - kLo) / (kHi - kLo)) + "%\"></span>";
         }
-        out += "</div><ul class=legend>"
-               "<li>Colour is log<sub>10</sub> of the pixel's rel, from <b>1e-7</b> (dark blue) "
-               "through green and yellow to <b>1e-1</b> (red); smaller values are dark blue, "
-               "larger ones red.</li>"
-               "<li>Dark grey: pixels no triangle covers (the reference's coverage).</li>"
-               "<li>The strip under the image repeats this scale with the decades marked; the "
-               "white tick through it, like the white line on the scale above, is the tolerance " + sci(tol()) + ".</li>"
-               "<li>Colours right of the tolerance mark are failing pixels.</li></ul></div></div>"
-               "</section>\n";
+        out +=
+            "</div><ul class=legend>"
+            "<li>Colour is log<sub>10</sub> of the pixel's rel, from <b>1e-7</b> (dark blue) "
+            "through green and yellow to <b>1e-1</b> (red); smaller values are dark blue, "
+            "larger ones red.</li>"
+            "<li>Dark grey: pixels no triangle covers (the reference's coverage).</li>"
+            "<li>The strip under the image repeats this scale with the decades marked; the "
+            "white tick through it, like the white line on the scale above, is the tolerance " +
+            sci(tol()) +
+            ".</li>"
+            "<li>Colours right of the tolerance mark are failing pixels.</li></ul></div></div>"
+            "</section>\n";
     }
 
     void summary() {
         out += "<section id=summary><h2>Summary</h2>";
         if (!in.summary.is_object())
-            out += "<p class=dim>From the metrics (no <code>--json</code> summary was passed to the "
-                   "report).</p>";
+            out +=
+                "<p class=dim>From the metrics (no <code>--json</code> summary was passed to the "
+                "report).</p>";
         static const std::pair<const char*, const char*> known[] = {
             {"pass", "result"},
             {"scene", "scene"},
@@ -449,18 +484,21 @@ struct Page {
         for (const auto& [key, label] : known) {
             if (!s.contains(key)) continue;
             shown.insert(key);
-            out += "<tr><th>" + std::string(label) + "</th><td>" + render_json(s[key], key) + "</td></tr>";
+            out += "<tr><th>" + std::string(label) + "</th><td>" + render_json(s[key], key) +
+                   "</td></tr>";
         }
-        if (s.contains("failing_pixels") && s["failing_pixels"].is_number() && s.contains("covered") &&
-            s["covered"].is_number() && s["covered"].get<double>() > 0)
+        if (s.contains("failing_pixels") && s["failing_pixels"].is_number() &&
+            s.contains("covered") && s["covered"].is_number() && s["covered"].get<double>() > 0)
             out += "<tr><th>failing / covered</th><td>" +
-                   fmt("%.3f", 100.0 * s["failing_pixels"].get<double>() / s["covered"].get<double>()) +
+                   fmt("%.3f",
+                       100.0 * s["failing_pixels"].get<double>() / s["covered"].get<double>()) +
                    "%</td></tr>";
         out += "</table>";
         std::string rest;
         for (const auto& [key, v] : s.items())
             if (!shown.count(key))
-                rest += "<tr><th>" + html_escape(key) + "</th><td>" + render_json(v, key) + "</td></tr>";
+                rest += "<tr><th>" + html_escape(key) + "</th><td>" + render_json(v, key) +
+                        "</td></tr>";
         if (!rest.empty()) out += "<h3>Other fields</h3><table class=kv>" + rest + "</table>";
         if (in.scene)
             out += "<p class=dim>Scene: " + std::to_string(in.scene->triangles.size()) +
@@ -476,41 +514,50 @@ struct Page {
         size_t total = 0;
         for (size_t c : counts) total += c;
         const double t = tol();
-        out += "<section id=histogram><h2>Error histogram</h2>"
-               "<p class=dim>Pixels by their rel (largest over R, G, B), one bar per decade.</p>"
-               "<div class=hist>";
+        out +=
+            "<section id=histogram><h2>Error histogram</h2>"
+            "<p class=dim>Pixels by their rel (largest over R, G, B), one bar per decade.</p>"
+            "<div class=hist>";
         for (size_t b = 0; b < kRelHistogramBuckets; ++b) {
             std::string label, colour, tag;
-            if (b == 0) label = "&lt; 1e-7";
+            if (b == 0)
+                label = "&lt; 1e-7";
             else if (b < 7)
                 label = "1e" + std::to_string(static_cast<int>(b) - 8) + " … 1e" +
                         std::to_string(static_cast<int>(b) - 7);
-            else if (b == 7) label = "≥ 1e-1";
-            else label = "uncovered";
+            else if (b == 7)
+                label = "≥ 1e-1";
+            else
+                label = "uncovered";
             if (b < 8) {
                 const double mid = b == 0 ? kLo - 0.5 : b == 7 ? kHi + 0.5 : kLo + (b - 1) + 0.5;
                 colour = css_colour(false_colour((mid - kLo) / (kHi - kLo)));
                 const double lower = b == 0 ? 0.0 : kDecades[b - 1];
                 const double upper = b == 7 ? INFINITY : kDecades[b];
-                if (b > 0 && lower > t) tag = "<span class=tag>above tolerance</span>";
-                else if (lower <= t && t < upper) tag = "<span class=tag>holds the tolerance</span>";
+                if (b > 0 && lower > t)
+                    tag = "<span class=tag>above tolerance</span>";
+                else if (lower <= t && t < upper)
+                    tag = "<span class=tag>holds the tolerance</span>";
             } else {
                 colour = css_colour(glm::vec3(0.08f));
             }
-            out += "<div class=lab data-bucket=" + std::to_string(b) + ">" + label + tag + "</div>"
+            out += "<div class=lab data-bucket=" + std::to_string(b) + ">" + label + tag +
+                   "</div>"
                    "<div><div class=bar style=\"width:" +
                    fmt("%.3f", 100.0 * static_cast<double>(counts[b]) / static_cast<double>(top)) +
-                   "%;background:" + colour + "\"></div></div><div class=n data-count=" +
-                   std::to_string(counts[b]) + ">" + std::to_string(counts[b]) +
-                   "</div><div class=\"n dim\">" + percent(counts[b], total) + "</div>";
+                   "%;background:" + colour +
+                   "\"></div></div><div class=n data-count=" + std::to_string(counts[b]) + ">" +
+                   std::to_string(counts[b]) + "</div><div class=\"n dim\">" +
+                   percent(counts[b], total) + "</div>";
         }
         out += "</div>";
         size_t mismatched = 0;
         if (k.covered.size() == r.covered.size())
             for (size_t p = 0; p < r.covered.size(); ++p)
                 if (bool(k.covered[p]) != bool(r.covered[p])) ++mismatched;
-        out += "<p class=dim>" + std::to_string(total) + " pixels; " + std::to_string(mismatched) +
-               " covered by only one of kernel and reference (each a failing pixel).</p></section>\n";
+        out +=
+            "<p class=dim>" + std::to_string(total) + " pixels; " + std::to_string(mismatched) +
+            " covered by only one of kernel and reference (each a failing pixel).</p></section>\n";
     }
 
     std::string rgb_cell(float r0, float g0, float b0) const {
@@ -558,11 +605,12 @@ struct Page {
                                             static_cast<float>(r.rgb[p * 3 + 1]),
                                             static_cast<float>(r.rgb[p * 3 + 2]))
                                  : "—";
-            out += "<tr class=\"" + std::string(over ? "over" : "") + "\" data-x=" + std::to_string(x) +
-                   " data-y=" + std::to_string(y) + "><td>" + std::to_string(i + 1) + "</td><td>" +
-                   std::to_string(x) + "</td><td>" + std::to_string(y) + "</td><td class=rel>" +
-                   sci(v) + "</td><td class=tri>" + tri + "</td><td class=\"l mat\">" + mat +
-                   "</td><td class=l>" + kc + "</td><td class=l>" + rc + "</td></tr>";
+            out += "<tr class=\"" + std::string(over ? "over" : "") +
+                   "\" data-x=" + std::to_string(x) + " data-y=" + std::to_string(y) + "><td>" +
+                   std::to_string(i + 1) + "</td><td>" + std::to_string(x) + "</td><td>" +
+                   std::to_string(y) + "</td><td class=rel>" + sci(v) + "</td><td class=tri>" +
+                   tri + "</td><td class=\"l mat\">" + mat + "</td><td class=l>" + kc +
+                   "</td><td class=l>" + rc + "</td></tr>";
         }
         out += "</table></section>\n";
     }
@@ -571,9 +619,10 @@ struct Page {
         out += "<section id=approximations><h2>Approximations</h2>";
         if (s.contains("approximations") && s["approximations"].is_object() &&
             !s["approximations"].empty()) {
-            out += "<p class=dim>Each approximation against the exact model (SPEC §6); pass/fail "
-                   "above compares the kernels with the reference evaluating the same "
-                   "approximation.</p>";
+            out +=
+                "<p class=dim>Each approximation against the exact model (SPEC §6); pass/fail "
+                "above compares the kernels with the reference evaluating the same "
+                "approximation.</p>";
             // SPEC §6's fields first, scalars before nested blocks, the rest as they come.
             static const char* first[] = {"method", "pixels", "mean_rel_err", "p99_rel_err",
                                           "visibility_mismatch"};
@@ -594,8 +643,8 @@ struct Page {
                             keys.push_back(key);
                 out += "<table class=kv>";
                 for (const auto& key : keys)
-                    out += "<tr><th>" + html_escape(key) + "</th><td>" + render_json(block[key], key) +
-                           "</td></tr>";
+                    out += "<tr><th>" + html_escape(key) + "</th><td>" +
+                           render_json(block[key], key) + "</td></tr>";
                 out += "</table></div>";
             }
         } else {
@@ -615,8 +664,9 @@ struct Page {
         out += "</div>\n";
         worst_pixels();
         approximations();
-        out += "<p class=dim>Written by <code>clshade validate --report</code>. A static page: "
-               "everything it shows is in this folder.</p>\n<script>";
+        out +=
+            "<p class=dim>Written by <code>clshade validate --report</code>. A static page: "
+            "everything it shows is in this folder.</p>\n<script>";
         out += kScript;
         out += "</script>\n</body>\n</html>\n";
         return std::move(out);

@@ -21,12 +21,12 @@ struct ValidationMetrics {
     double max_rel_err = 0;
     double mean_rel_err = 0;  // over covered pixels × channels
     double max_abs_err = 0;
-    double rmse = 0;          // over covered pixels × channels
-    double psnr_db = 0;       // 20·log10(max_r / rmse); +inf when identical
+    double rmse = 0;            // over covered pixels × channels
+    double psnr_db = 0;         // 20·log10(max_r / rmse); +inf when identical
     size_t failing_pixels = 0;  // covered pixels with any channel's rel > rel_tol
     int worst_x = -1, worst_y = -1;
     double rel_tol = 1e-3;
-    double max_r = 0;         // the largest reference value over covered pixels
+    double max_r = 0;  // the largest reference value over covered pixels
     bool pass = true;
 };
 

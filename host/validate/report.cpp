@@ -19,28 +19,50 @@ namespace {
 // letters. Each glyph is 5 rows of 3 bits, top row first.
 const char* glyph(char c) {
     switch (c) {
-        case '0': return "111101101101111";
-        case '1': return "010110010010111";
-        case '2': return "111001111100111";
-        case '3': return "111001111001111";
-        case '4': return "101101111001001";
-        case '5': return "111100111001111";
-        case '6': return "111100111101111";
-        case '7': return "111001001010010";
-        case '8': return "111101111101111";
-        case '9': return "111101111001111";
-        case 'e': return "000111111100111";
-        case '-': return "000000111000000";
-        case '.': return "000000000000010";
-        case '<': return "001010100010001";
-        case '>': return "100010001010100";
-        case '=': return "000111000111000";
-        case 'r': return "000110101100100";
-        case 'l': return "110010010010111";
-        case 't': return "010111010010011";
-        case 'o': return "000111101101111";
-        case ' ': return "000000000000000";
-        default: return "111111111111111";
+        case '0':
+            return "111101101101111";
+        case '1':
+            return "010110010010111";
+        case '2':
+            return "111001111100111";
+        case '3':
+            return "111001111001111";
+        case '4':
+            return "101101111001001";
+        case '5':
+            return "111100111001111";
+        case '6':
+            return "111100111101111";
+        case '7':
+            return "111001001010010";
+        case '8':
+            return "111101111101111";
+        case '9':
+            return "111101111001111";
+        case 'e':
+            return "000111111100111";
+        case '-':
+            return "000000111000000";
+        case '.':
+            return "000000000000010";
+        case '<':
+            return "001010100010001";
+        case '>':
+            return "100010001010100";
+        case '=':
+            return "000111000111000";
+        case 'r':
+            return "000110101100100";
+        case 'l':
+            return "110010010010111";
+        case 't':
+            return "010111010010011";
+        case 'o':
+            return "000111101101111";
+        case ' ':
+            return "000000000000000";
+        default:
+            return "111111111111111";
     }
 }
 
@@ -65,8 +87,11 @@ void draw_text(std::vector<float>& rgb, int w, int h, int x0, int y0, const std:
 // Turbo-like false colour for t in [0, 1] (blue → green → yellow → red), linear RGB.
 glm::vec3 false_colour(double t) {
     t = std::clamp(t, 0.0, 1.0);
-    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f}, {0.0f, 0.45f, 0.9f}, {0.1f, 0.8f, 0.3f},
-                               {0.95f, 0.85f, 0.1f}, {0.9f, 0.1f, 0.05f}};
+    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f},
+                               {0.0f, 0.45f, 0.9f},
+                               {0.1f, 0.8f, 0.3f},
+                               {0.95f, 0.85f, 0.1f},
+                               {0.9f, 0.1f, 0.05f}};
     double x = t * 4.0;
     int i = std::min(3, static_cast<int>(x));
     float f = static_cast<float>(x - i);

@@ -16,8 +16,9 @@ constexpr int kMaxImageSide = 16384;  // SPEC §2
 
 EnvironmentLight EnvironmentLight::read(const JsonReader& r, const nlohmann::json& j,
                                         const std::string& at) {
-    r.only_keys(j, at, {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method",
-                        "median_cut_lights"});
+    r.only_keys(j, at,
+                {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method",
+                 "median_cut_lights"});
     EnvironmentLight l;
     l.image = r.existing_file(r.required(j, at, "image"), key_path(at, "image"));
     if (const auto* s = JsonReader::optional(j, "scale")) {

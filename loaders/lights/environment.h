@@ -13,8 +13,8 @@
 namespace clshade {
 
 class JsonReader;
-struct EnvironmentMap;    // loaders/environment.h
-struct MedianCutLight;    // loaders/lights/median_cut.h
+struct EnvironmentMap;  // loaders/environment.h
+struct MedianCutLight;  // loaders/lights/median_cut.h
 struct LightBounds;
 struct LightLoadContext;
 struct PackedLights;

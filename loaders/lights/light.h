@@ -73,9 +73,18 @@ struct Light {
     template <class T, class = std::enable_if_t<!std::is_same_v<std::decay_t<T>, Light>>>
     Light(T&& p) : params(std::forward<T>(p)) {}  // NOLINT: a PointLight is a Light
 
-    template <class T> bool is() const { return std::holds_alternative<T>(params); }
-    template <class T> const T* as() const { return std::get_if<T>(&params); }
-    template <class T> T* as() { return std::get_if<T>(&params); }
+    template <class T>
+    bool is() const {
+        return std::holds_alternative<T>(params);
+    }
+    template <class T>
+    const T* as() const {
+        return std::get_if<T>(&params);
+    }
+    template <class T>
+    T* as() {
+        return std::get_if<T>(&params);
+    }
     // The JSON "type": "point", "spot", ...
     const char* type_name() const;
     LightBounds bounds() const;

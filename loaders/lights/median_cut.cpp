@@ -75,14 +75,18 @@ bool split(const Region& r, const EnergyTable& t, int W, int H, Region& a, Regio
     int first = lo + 1, last = hi - 1;
     while (first < last) {
         const int mid = first + (last - first) / 2;
-        if (below(mid) >= 0.5 * r.energy) last = mid;
-        else first = mid + 1;
+        if (below(mid) >= 0.5 * r.energy)
+            last = mid;
+        else
+            first = mid + 1;
     }
     const int c = first;
     a = r;
     b = r;
-    if (along_x) a.x1 = b.x0 = c;
-    else a.y1 = b.y0 = c;
+    if (along_x)
+        a.x1 = b.x0 = c;
+    else
+        a.y1 = b.y0 = c;
     a.energy = t.energy(a.x0, a.y0, a.x1, a.y1);
     b.energy = t.energy(b.x0, b.y0, b.x1, b.y1);
     return true;
@@ -97,7 +101,7 @@ glm::dvec3 environment_texel_direction(int i, int j, int W, int H, double rotati
 }
 
 std::vector<MedianCutLight> median_cut_lights(const EnvironmentMap& map, double rotation,
-                                                   double scale, int K) {
+                                              double scale, int K) {
     const int W = map.width, H = map.height;
     const EnergyTable table(map);
     std::priority_queue<Region, std::vector<Region>, ByEnergy> open;

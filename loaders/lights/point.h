@@ -27,11 +27,11 @@ struct PointLight {
     // {"type": "point", "position": [x,y,z], "intensity": I, "range"?: r > 0}
     static PointLight read(const JsonReader& r, const nlohmann::json& j, const std::string& at);
     void load_assets(const LightLoadContext&) {}
-    LightBounds bounds() const;                                                 // loaders/
-    void pack(PackedLights& out) const;                                         // host/gpu/
-    double kernel_flops() const;  // host/gpu/: per lane, one evaluation
+    LightBounds bounds() const;          // loaders/
+    void pack(PackedLights& out) const;  // host/gpu/
+    double kernel_flops() const;         // host/gpu/: per lane, one evaluation
     glm::dvec3 reference_contribution(const reference::SurfacePoint& s,
-                                      const reference::Shading& sh) const;      // reference/
+                                      const reference::Shading& sh) const;  // reference/
 };
 
 }  // namespace clshade

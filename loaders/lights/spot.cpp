@@ -11,8 +11,9 @@
 namespace clshade {
 
 SpotLight SpotLight::read(const JsonReader& r, const nlohmann::json& j, const std::string& at) {
-    r.only_keys(j, at, {"type", "position", "direction", "intensity", "total_width_deg",
-                        "falloff_start_deg", "range"});
+    r.only_keys(j, at,
+                {"type", "position", "direction", "intensity", "total_width_deg",
+                 "falloff_start_deg", "range"});
     SpotLight l;
     l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
     l.direction = glm::vec3(

@@ -57,7 +57,6 @@ glm::dvec3 EnvironmentLight::reference_contribution(const reference::SurfacePoin
     return sum;
 }
 
-
 namespace reference {
 
 // What a camera ray that hits nothing sees of a visible environment (docs/environment.md): the
@@ -75,7 +74,9 @@ glm::dvec3 environment_seen(const EnvironmentLight& l, const glm::dvec3& d) {
     const double x = u * W - 0.5, y = v * H - 0.5;  // continuous texel coordinates
     const double x0 = std::floor(x), y0 = std::floor(y);
     const double fx = x - x0, fy = y - y0;
-    auto col = [&](double c) { return static_cast<int>(((static_cast<long long>(c) % W) + W) % W); };
+    auto col = [&](double c) {
+        return static_cast<int>(((static_cast<long long>(c) % W) + W) % W);
+    };
     auto row = [&](double r) { return static_cast<int>(std::clamp(r, 0.0, H - 1.0)); };
     auto at = [&](int i, int j) {
         const float* t = map.texel(i, j);

@@ -34,11 +34,13 @@ std::vector<glm::vec3> shade_points(const std::vector<GPoint>& points, const Sce
         set3(CLS_PLANE_NX_LO, p.N_lo);
     }
     cl::Context& ctx = sh.runtime().context();
-    cl::Buffer gbuf(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, g.size() * sizeof(float), g.data());
+    cl::Buffer gbuf(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, g.size() * sizeof(float),
+                    g.data());
     cl::Buffer out(ctx, CL_MEM_WRITE_ONLY, 3 * stride * sizeof(float));
     sh.shade_gbuffer(gbuf, stride, pack_lights(scene), scene.specular, out);
     std::vector<float> host(3 * stride);
-    sh.runtime().queue().enqueueReadBuffer(out, CL_TRUE, 0, host.size() * sizeof(float), host.data());
+    sh.runtime().queue().enqueueReadBuffer(out, CL_TRUE, 0, host.size() * sizeof(float),
+                                           host.data());
     std::vector<glm::vec3> L(points.size());
     for (size_t i = 0; i < points.size(); ++i)
         L[i] = {host[i], host[stride + i], host[2 * stride + i]};

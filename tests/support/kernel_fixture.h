@@ -14,8 +14,8 @@ struct GPoint {
     glm::vec3 P{0.0f}, N{0, 1, 0}, V{0, 1, 0};
     glm::vec3 Kd{0.0f}, Ks{0.0f};
     float Ns = 1.0f;
-    glm::vec3 base{0.0f};  // Ka∘Ia + Ke
-    bool unlit = false;    // illum 0
+    glm::vec3 base{0.0f};              // Ka∘Ia + Ke
+    bool unlit = false;                // illum 0
     glm::vec3 P_lo{0.0f}, N_lo{0.0f};  // double-precision residuals (CLS_PLANE_*_LO)
 };
 

@@ -1,6 +1,6 @@
 // clshade — test and benchmark scenes built in code. See meshes.h.
-#include "common/math.h"
 #include "tests/support/meshes.h"
+#include "common/math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,12 +12,12 @@
 namespace clshade::meshes {
 namespace {
 
-
 // Appends one mesh's local vertices and faces to the scene, in world space.
 class MeshBuilder {
 public:
     MeshBuilder(Scene& scene, const glm::mat4& transform)
-        : scene_(scene), transform_(transform),
+        : scene_(scene),
+          transform_(transform),
           normal_matrix_(glm::transpose(glm::inverse(glm::mat3(transform)))),
           base_(static_cast<std::uint32_t>(scene.positions.size())),
           normal_base_(static_cast<std::uint32_t>(scene.normals.size())) {
@@ -51,7 +51,8 @@ public:
 
     ~MeshBuilder() {
         scene_.mesh_count += 1;
-        for (std::uint32_t i = 0; i < count_; ++i) scene_.bounds.extend(scene_.positions[base_ + i]);
+        for (std::uint32_t i = 0; i < count_; ++i)
+            scene_.bounds.extend(scene_.positions[base_ + i]);
     }
 
 private:
@@ -70,7 +71,8 @@ void ensure_default_material(Scene& scene) {
 
 void add_uv_sphere(Scene& scene, int target_triangles, const glm::mat4& transform) {
     // rings latitude bands, 2 * rings segments: 2 * segments * (rings - 1) triangles.
-    int rings = std::max(2, static_cast<int>(std::lround((1.0 + std::sqrt(1.0 + target_triangles)) / 2.0)));
+    int rings =
+        std::max(2, static_cast<int>(std::lround((1.0 + std::sqrt(1.0 + target_triangles)) / 2.0)));
     int segments = std::max(3, 2 * rings);
     MeshBuilder mb(scene, transform);
     std::uint32_t north = mb.vertex({0, 1, 0}, {0, 1, 0});
@@ -78,7 +80,8 @@ void add_uv_sphere(Scene& scene, int target_triangles, const glm::mat4& transfor
         float theta = kPiF * static_cast<float>(r) / static_cast<float>(rings);
         for (int s = 0; s < segments; ++s) {
             float phi = 2.0f * kPiF * static_cast<float>(s) / static_cast<float>(segments);
-            glm::vec3 p(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+            glm::vec3 p(std::sin(theta) * std::cos(phi), std::cos(theta),
+                        std::sin(theta) * std::sin(phi));
             mb.vertex(p, p);
         }
     }
@@ -102,8 +105,9 @@ void add_uv_sphere(Scene& scene, int target_triangles, const glm::mat4& transfor
 
 void add_icosphere(Scene& scene, int subdivisions, const glm::mat4& transform) {
     const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-    std::vector<glm::vec3> v = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<glm::vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
     for (auto& p : v) p = glm::normalize(p);
     std::vector<glm::uvec3> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                  {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -123,7 +127,8 @@ void add_icosphere(Scene& scene, int subdivisions, const glm::mat4& transform) {
         std::vector<glm::uvec3> next;
         next.reserve(f.size() * 4);
         for (const auto& tri : f) {
-            unsigned ab = midpoint(tri.x, tri.y), bc = midpoint(tri.y, tri.z), ca = midpoint(tri.z, tri.x);
+            unsigned ab = midpoint(tri.x, tri.y), bc = midpoint(tri.y, tri.z),
+                     ca = midpoint(tri.z, tri.x);
             next.push_back({tri.x, ab, ca});
             next.push_back({tri.y, bc, ab});
             next.push_back({tri.z, ca, bc});
@@ -136,9 +141,11 @@ void add_icosphere(Scene& scene, int subdivisions, const glm::mat4& transform) {
     for (const auto& tri : f) mb.triangle(tri.x, tri.y, tri.z);
 }
 
-void add_torus(Scene& scene, int target_triangles, float major, float minor, const glm::mat4& transform) {
+void add_torus(Scene& scene, int target_triangles, float major, float minor,
+               const glm::mat4& transform) {
     double ratio = std::max(1.0, static_cast<double>(major) / static_cast<double>(minor));
-    int nv = std::max(3, static_cast<int>(std::lround(std::sqrt(target_triangles / (2.0 * ratio)))));
+    int nv =
+        std::max(3, static_cast<int>(std::lround(std::sqrt(target_triangles / (2.0 * ratio)))));
     int nu = std::max(3, static_cast<int>(std::lround(target_triangles / (2.0 * nv))));
     MeshBuilder mb(scene, transform);
     for (int i = 0; i < nu; ++i) {
@@ -162,7 +169,8 @@ void add_torus(Scene& scene, int target_triangles, float major, float minor, con
 void add_cube(Scene& scene, const glm::mat4& transform) {
     MeshBuilder mb(scene, transform);
     for (int i = 0; i < 8; ++i) {
-        mb.vertex({(i & 1) ? 1.0f : -1.0f, (i & 2) ? 1.0f : -1.0f, (i & 4) ? 1.0f : -1.0f}, glm::vec3(0.0f));
+        mb.vertex({(i & 1) ? 1.0f : -1.0f, (i & 2) ? 1.0f : -1.0f, (i & 4) ? 1.0f : -1.0f},
+                  glm::vec3(0.0f));
     }
     // Faces as quads (a, b, c, d) counter-clockwise seen from outside.
     const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
@@ -187,7 +195,8 @@ void add_grid(Scene& scene, int nx, int ny, const glm::vec3& origin, const glm::
     auto idx = [&](int i, int j) { return static_cast<std::uint32_t>(j * (nx + 1) + i); };
     for (int j = 0; j < ny; ++j) {
         for (int i = 0; i < nx; ++i) {
-            std::uint32_t a = idx(i, j), b = idx(i + 1, j), c = idx(i + 1, j + 1), d = idx(i, j + 1);
+            std::uint32_t a = idx(i, j), b = idx(i + 1, j), c = idx(i + 1, j + 1),
+                          d = idx(i, j + 1);
             if (diagonal_flip && ((i + j) & 1)) {
                 mb.triangle(a, b, d);
                 mb.triangle(b, c, d);
@@ -239,7 +248,8 @@ glm::mat4 random_rotation(std::mt19937& rng) {
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     float u1 = u(rng), u2 = u(rng), u3 = u(rng);
     float a = std::sqrt(1.0f - u1), b = std::sqrt(u1);
-    glm::quat q(a * std::sin(2 * kPiF * u2), a * std::cos(2 * kPiF * u2), b * std::sin(2 * kPiF * u3),
+    glm::quat q(a * std::sin(2 * kPiF * u2), a * std::cos(2 * kPiF * u2),
+                b * std::sin(2 * kPiF * u3),
                 b * std::cos(2 * kPiF * u3));  // glm::quat(w, x, y, z)
     return glm::mat4_cast(glm::normalize(q));
 }

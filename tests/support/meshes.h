@@ -21,7 +21,8 @@ void ensure_default_material(Scene& scene);
 
 // A closed UV sphere of radius 1 at the origin (before `transform`): single pole vertices, about
 // `target_triangles` triangles (at least 2 * 3 * 2 = 12). Convex: every quad is planar.
-void add_uv_sphere(Scene& scene, int target_triangles, const glm::mat4& transform = glm::mat4(1.0f));
+void add_uv_sphere(Scene& scene, int target_triangles,
+                   const glm::mat4& transform = glm::mat4(1.0f));
 
 // A closed icosphere (subdivided icosahedron, 20 * 4^subdivisions triangles) of radius 1.
 void add_icosphere(Scene& scene, int subdivisions, const glm::mat4& transform = glm::mat4(1.0f));
@@ -40,7 +41,8 @@ void add_grid(Scene& scene, int nx, int ny, const glm::vec3& origin, const glm::
               const glm::vec3& dv, bool diagonal_flip = true);
 
 // A grid of about `target_triangles` triangles over the square [-1, 1]^2 in the XZ plane, y = 0.
-void add_grid_target(Scene& scene, int target_triangles, const glm::mat4& transform = glm::mat4(1.0f));
+void add_grid_target(Scene& scene, int target_triangles,
+                     const glm::mat4& transform = glm::mat4(1.0f));
 
 // Recomputes Scene::bounds from all positions.
 void update_bounds(Scene& scene);

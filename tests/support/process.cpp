@@ -24,12 +24,15 @@ bool file_exists(const std::string& path) { return fs::exists(path); }
 
 ProcessResult run_command(const std::string& command) {
     TempDir tmp;
-    std::string full = "(" + command + ") <" + "/dev/null >" + tmp.file("out") + " 2>" + tmp.file("err");
+    std::string full =
+        "(" + command + ") <" + "/dev/null >" + tmp.file("out") + " 2>" + tmp.file("err");
     int raw = std::system(full.c_str());
     ProcessResult r;
     if (raw == -1) throw std::runtime_error("cannot run: " + command);
-    if (WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
-    else if (WIFSIGNALED(raw)) r.status = 128 + WTERMSIG(raw);
+    if (WIFEXITED(raw))
+        r.status = WEXITSTATUS(raw);
+    else if (WIFSIGNALED(raw))
+        r.status = 128 + WTERMSIG(raw);
     r.out = read_file(tmp.file("out"));
     r.err = read_file(tmp.file("err"));
     return r;

@@ -10,8 +10,8 @@ static_assert(alignof(ClsDirectionalLight) == 16, "light records must be float4-
 void DirectionalLight::pack(PackedLights& out) const {
     // vL in double: the kernel's sign test uses the residual (to_light_lo).
     const glm::dvec3 to_light = -glm::normalize(glm::dvec3(direction));
-    out.directional.push_back(directional_light(to_light.x, to_light.y, to_light.z, radiance.x,
-                                                radiance.y, radiance.z));
+    out.directional.push_back(
+        directional_light(to_light.x, to_light.y, to_light.z, radiance.x, radiance.y, radiance.z));
 }
 
 double DirectionalLight::kernel_flops() const { return 0; }  // vL and E are the record

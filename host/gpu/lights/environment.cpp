@@ -1,9 +1,9 @@
 // clshade — environment light, the device side: no record of its own. "exact" turns every texel
 // of non-zero radiance into one directional record (vL = ω, E = scale·L·Δω), SPEC §3.3 term by
 // term; "median-cut" packs the K lights that loading computed (loaders/lights/median_cut.h).
+#include "loaders/environment.h"
 #include "common/math.h"
 #include "host/gpu/lights.h"
-#include "loaders/environment.h"
 #include "loaders/lights/light.h"
 #include "loaders/lights/median_cut.h"
 
