@@ -1112,11 +1112,8 @@ void ObjReader::set_slot(std::uint64_t face, int slot) {
 void ObjReader::apply(Event::Kind kind, size_t line, std::uint64_t face, std::string_view text) {
     switch (kind) {
         case Event::kUsemtl: {
-            if (text.empty()) {
-                warn(line, "usemtl without a name: the default material is used");
-                set_slot(face, -1);
-                return;
-            }
+            // `usemtl ` with no name selects the unnamed material (Blender's `newmtl `), and
+            // like any name the default material when no library defines it.
             const std::string name(text);
             auto it = material_slot_.find(name);
             if (it == material_slot_.end()) {
@@ -1236,8 +1233,13 @@ std::vector<size_t> ObjReader::resolve_materials() {
             local[s] = it->second;
         } else if (!missing_mtl_) {
             // With a library missing, its one warning already explains the default material.
-            warn("material '" + material_names_[s] +
-                 "' (usemtl) is defined by no material library; the default material is used");
+            warn(material_names_[s].empty()
+                     ? std::string(
+                           "usemtl without a name, and no unnamed material (newmtl without a "
+                           "name) in the material libraries: the default material is used")
+                     : "material '" + material_names_[s] +
+                           "' (usemtl) is defined by no material library; the default material is "
+                           "used");
         }
     }
     return local;

@@ -4,6 +4,7 @@
 // real ones from Debian's assimp-testmodels when installed.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -60,10 +61,29 @@ TEST(LoaderNames, BlendersUnnamedMaterialLoads) {
     ASSERT_EQ(s.materials.size(), 2u);
     EXPECT_EQ(s.materials[1].name, "");
     EXPECT_FLOAT_EQ(s.materials[1].Kd.x, 0.5f);
+    EXPECT_EQ(s.triangles.at(0).material, 1u) << "`usemtl ` selects the unnamed material";
     int warnings = 0;
     for (const std::string& w : s.warnings)
         warnings += w.find("newmtl without a name") != std::string::npos;
     EXPECT_EQ(warnings, 1);
+}
+
+TEST(LoaderNames, UnnamedUsemtlWithoutAnUnnamedMaterialTakesTheDefault) {
+    const std::string dir = ::testing::TempDir();
+    const std::string obj = dir + "/clshade_unnamed_usemtl.obj";
+    {
+        FILE* f = std::fopen(obj.c_str(), "w");
+        ASSERT_TRUE(f);
+        std::fputs("v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl \nf 1 2 3\n", f);
+        std::fclose(f);
+    }
+    const Scene s = load_scene(obj);
+    EXPECT_EQ(s.triangles.at(0).material, 0u);
+    int warnings = 0;
+    for (const std::string& w : s.warnings)
+        warnings += w.find("usemtl without a name") != std::string::npos;
+    EXPECT_EQ(warnings, 1);
+    std::remove(obj.c_str());
 }
 
 TEST(LoaderNames, AssimpTestModelsWithForeignNamesLoad) {

@@ -259,11 +259,6 @@ void ObjParser::parse_line(const text::Line& line) {
         parse_face(n, t);
     } else if (key == "usemtl") {
         const std::string name = text::rest_after_keyword(line.text);
-        if (name.empty()) {
-            warn(n, "usemtl without a name: the default material is used");
-            current_slot_ = -1;
-            return;
-        }
         auto it = material_slot_.find(name);
         if (it == material_slot_.end()) {
             it = material_slot_.emplace(name, static_cast<int>(material_names_.size())).first;
@@ -292,8 +287,13 @@ std::vector<size_t> ObjParser::resolve_materials() {
             local[s] = it->second;
         } else if (!missing_mtl_) {
             // With a library missing, its one warning already explains the default material.
-            warn("material '" + material_names_[s] +
-                 "' (usemtl) is defined by no material library; the default material is used");
+            warn(material_names_[s].empty()
+                     ? std::string(
+                           "usemtl without a name, and no unnamed material (newmtl without a "
+                           "name) in the material libraries: the default material is used")
+                     : "material '" + material_names_[s] +
+                           "' (usemtl) is defined by no material library; the default material is "
+                           "used");
         }
     }
     return local;
