@@ -127,23 +127,9 @@ std::array<size_t, kRelHistogramBuckets> rel_histogram(const std::vector<double>
 
 namespace {
 
-// The heatmap's scale (report.cpp): log10(rel) from kLo (blue) to kHi (red), a legend strip of
-// kLegendH rows below the image. Kept in step with write_report by hand.
-constexpr double kLo = -7.0, kHi = -1.0;
-constexpr int kLegendH = 40;
-
-glm::vec3 false_colour(double t) {  // the same stops as report.cpp's heatmap
-    t = std::clamp(t, 0.0, 1.0);
-    const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f},
-                               {0.0f, 0.45f, 0.9f},
-                               {0.1f, 0.8f, 0.3f},
-                               {0.95f, 0.85f, 0.1f},
-                               {0.9f, 0.1f, 0.05f}};
-    double x = t * 4.0;
-    int i = std::min(3, static_cast<int>(x));
-    float f = static_cast<float>(x - i);
-    return glm::mix(stops[i], stops[i + 1], f);
-}
+// The heatmap's scale and colours: host/validate/report.h.
+constexpr double kLo = kHeatmapLogLo, kHi = kHeatmapLogHi;
+constexpr int kLegendH = kHeatmapLegendRows;
 
 std::string css_colour(const glm::vec3& linear) {
     char buf[32];
@@ -428,7 +414,7 @@ struct Page {
         // The legend: the same colour scale as a CSS gradient, decades and the tolerance marked.
         std::string grad;
         for (int i = 0; i <= 24; ++i)
-            grad += (i ? "," : "") + css_colour(false_colour(i / 24.0)) + " " +
+            grad += (i ? "," : "") + css_colour(heatmap_colour(i / 24.0)) + " " +
                     fmt("%.2f", 100.0 * i / 24.0) + "%";
         out += "<div><h3>Legend</h3><div class=scale style=\"background:linear-gradient(to right," +
                grad + ")\">";
@@ -531,7 +517,7 @@ struct Page {
                 label = "uncovered";
             if (b < 8) {
                 const double mid = b == 0 ? kLo - 0.5 : b == 7 ? kHi + 0.5 : kLo + (b - 1) + 0.5;
-                colour = css_colour(false_colour((mid - kLo) / (kHi - kLo)));
+                colour = css_colour(heatmap_colour((mid - kLo) / (kHi - kLo)));
                 const double lower = b == 0 ? 0.0 : kDecades[b - 1];
                 const double upper = b == 7 ? INFINITY : kDecades[b];
                 if (b > 0 && lower > t)

@@ -84,8 +84,10 @@ void draw_text(std::vector<float>& rgb, int w, int h, int x0, int y0, const std:
     }
 }
 
+}  // namespace
+
 // Turbo-like false colour for t in [0, 1] (blue → green → yellow → red), linear RGB.
-glm::vec3 false_colour(double t) {
+glm::vec3 heatmap_colour(double t) {
     t = std::clamp(t, 0.0, 1.0);
     const glm::vec3 stops[] = {{0.05f, 0.03f, 0.35f},
                                {0.0f, 0.45f, 0.9f},
@@ -97,8 +99,6 @@ glm::vec3 false_colour(double t) {
     float f = static_cast<float>(x - i);
     return glm::mix(stops[i], stops[i + 1], f);
 }
-
-}  // namespace
 
 void write_report(const std::string& dir, const ReportInputs& in) {
     const ShadedImage& kernel = *in.kernel;
@@ -124,16 +124,16 @@ void write_report(const std::string& dir, const ReportInputs& in) {
 
     // Heatmap: log10(rel) from 1e-7 (blue) to 1e-1 (red); uncovered pixels dark grey; a legend
     // bar below the image with the decades marked and the tolerance drawn as a white tick.
-    const double lo = -7.0, hi = -1.0;
+    const double lo = kHeatmapLogLo, hi = kHeatmapLogHi;
     std::vector<double> rel = relative_error_map(kernel, ref);
-    const int legend_h = 40;
+    const int legend_h = kHeatmapLegendRows;
     const int H = h + legend_h;
     std::vector<float> img(static_cast<size_t>(w) * H * 3, 0.0f);
     for (size_t p = 0; p < pixels; ++p) {
         glm::vec3 c(0.08f);
         if (ref.covered[p]) {
             double l = rel[p] > 0 ? std::log10(rel[p]) : lo;
-            c = false_colour((l - lo) / (hi - lo));
+            c = heatmap_colour((l - lo) / (hi - lo));
         }
         for (int k = 0; k < 3; ++k) img[p * 3 + k] = c[k];
     }
@@ -141,7 +141,7 @@ void write_report(const std::string& dir, const ReportInputs& in) {
     const int margin = std::min(10, w / 10);
     const int bar_w = std::max(1, w - 2 * margin);
     for (int x = 0; x < bar_w; ++x) {
-        glm::vec3 c = false_colour(static_cast<double>(x) / std::max(1, bar_w - 1));
+        glm::vec3 c = heatmap_colour(static_cast<double>(x) / std::max(1, bar_w - 1));
         for (int y = bar_y0; y < bar_y1; ++y)
             for (int k = 0; k < 3; ++k) img[(size_t(y) * w + margin + x) * 3 + k] = c[k];
     }

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
 #include "host/validate/metrics.h"
@@ -26,6 +27,13 @@ struct ReportInputs {
     const VisibilityBuffer* vis = nullptr;        // optional: the triangle of each pixel
     nlohmann::json summary;                       // the `validate --json` object (may be null)
 };
+
+// The heatmap's scale: log10(rel) from kHeatmapLogLo (blue) to kHeatmapLogHi (red), with a
+// legend strip of kHeatmapLegendRows rows below the image; heatmap_colour(t) is its false
+// colour for t in [0, 1] (linear RGB). Shared by error_heatmap.png and index.html's legend.
+constexpr double kHeatmapLogLo = -7.0, kHeatmapLogHi = -1.0;
+constexpr int kHeatmapLegendRows = 40;
+glm::vec3 heatmap_colour(double t);
 
 // Writes the report into DIR (created if needed). Throws InputError naming DIR when it cannot.
 void write_report(const std::string& dir, const ReportInputs& in);

@@ -13,7 +13,11 @@ KernelShader& test_shader() {
 }
 
 std::vector<glm::vec3> shade_points(const std::vector<GPoint>& points, const Scene& scene) {
-    KernelShader& sh = test_shader();
+    return shade_points(test_shader(), points, scene);
+}
+
+std::vector<glm::vec3> shade_points(KernelShader& sh, const std::vector<GPoint>& points,
+                                    const Scene& scene) {
     const size_t stride = std::max<size_t>(
         (points.size() + sh.padding() - 1) / sh.padding() * sh.padding(), sh.padding());
     std::vector<float> g(CLS_PLANE_COUNT * stride, 0.0f);

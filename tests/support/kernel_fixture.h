@@ -25,5 +25,8 @@ KernelShader& test_shader();
 
 // Shades the points with the scene's lights and specular model on the device; returns L per point.
 std::vector<glm::vec3> shade_points(const std::vector<GPoint>& points, const Scene& lights_from);
+// The same with a shader of any layout (lanes, work-group size, doubles on or off).
+std::vector<glm::vec3> shade_points(KernelShader& shader, const std::vector<GPoint>& points,
+                                    const Scene& lights_from);
 
 }  // namespace clshade::testing
