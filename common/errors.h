@@ -32,4 +32,12 @@ private:
     std::string file_, place_;
 };
 
+// An output that could not be written because nothing can be written into its folder now (the
+// disk is full, the file system is read-only, no permission): a batch stops at the first one
+// instead of failing every later output the same way.
+class UnwritableFolderError : public InputError {
+public:
+    using InputError::InputError;
+};
+
 }  // namespace clshade

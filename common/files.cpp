@@ -1,9 +1,11 @@
 #include "common/files.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <atomic>
@@ -121,15 +123,54 @@ void write_atomically(const std::string& path, const std::function<void(const st
     }
 }
 
+namespace {
+
+// Writes all of `bytes` to a new file `path` with POSIX calls; false with errno set on failure
+// (ENOSPC may only show at close, on some file systems).
+bool write_new_file(const std::string& path, const char* bytes, size_t n) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) return false;
+    while (n > 0) {
+        const ssize_t w = ::write(fd, bytes, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            if (w == 0) errno = ENOSPC;
+            const int e = errno;
+            ::close(fd);
+            errno = e;
+            return false;
+        }
+        bytes += w;
+        n -= static_cast<size_t>(w);
+    }
+    return ::close(fd) == 0;
+}
+
+}  // namespace
+
+std::string folder_write_problem(const std::string& dir) {
+    const std::string probe =
+        temp_path_beside((fs::path(dir.empty() ? "." : dir) / "write-probe").string());
+    const std::string block(64 * 1024, '\0');
+    const bool ok = write_new_file(probe, block.data(), block.size());
+    const std::string why = ok ? "" : std::strerror(errno);
+    std::error_code ec;
+    fs::remove(probe, ec);
+    return why;
+}
+
 void write_file_atomically(const std::string& path, const std::string& bytes,
                            const std::string& what) {
     write_atomically(
         path,
         [&](const std::string& tmp) {
-            std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-            f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-            f.close();
-            if (!f) throw InputError(path, "", what);
+            if (!write_new_file(tmp, bytes.data(), bytes.size())) {
+                const int e = errno;
+                const std::string why = what + ": " + std::strerror(e);
+                if (e == ENOSPC || e == EDQUOT || e == EROFS || e == EACCES || e == EPERM)
+                    throw UnwritableFolderError(path, "", why);
+                throw InputError(path, "", why);
+            }
         },
         what);
 }

@@ -38,6 +38,12 @@ bool parse_temp_name(const std::string& filename, long& pid);
 size_t remove_stale_temporaries(const std::string& dir, bool recursive,
                                 const std::string& target = "");
 
+// Why files cannot be written into the folder `dir` now ("No space left on device", "Read-only
+// file system", "Permission denied", ...), or "" when they can: creates one of this process's
+// temporaries there, writes 64 KiB into it and removes it. Tells a failed write that any file
+// would fail (the folder or its file system) from one that only this file fails.
+std::string folder_write_problem(const std::string& dir);
+
 // write_atomically for a text or binary blob. Throws InputError naming `path` on failure.
 void write_file_atomically(const std::string& path, const std::string& bytes,
                            const std::string& what = "cannot write");

@@ -54,7 +54,9 @@ EnvironmentMap read_image(const std::string& path) {
     if (static_cast<long long>(spec.width) * spec.height > kMaxTexels)
         throw BadImage{"the environment image " + path + " is " + std::to_string(spec.width) + "x" +
                        std::to_string(spec.height) + ", more than the " +
-                       std::to_string(kMaxTexels) + " texels clshade reads"};
+                       std::to_string(kMaxTexels) +
+                       " texels (8192x4096) clshade reads; reduce it first, e.g. `oiiotool " +
+                       path + " --resize 8192x4096 -o smaller.exr`"};
     const int nch = spec.nchannels;
     std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * nch);
     if (!in->read_image(0, 0, 0, nch, TypeDesc::FLOAT, data.data())) {

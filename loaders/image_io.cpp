@@ -72,9 +72,16 @@ struct ImageFileWriter::Impl {
     [[noreturn]] void fail(const std::string& why) {
         if (out) out->close();
         out.reset();
+        // OpenEXR says only "File output failed": name the reason when it is the folder's (a
+        // full disk, a read-only file system, no permission). Asked while the partial temporary
+        // still holds its space, so that a disk this image filled reads as full.
+        const std::string problem = folder_write_problem(fs::path(path).parent_path().string());
         std::error_code ec;
         fs::remove(tmp, ec);
-        throw InputError(path, "", "cannot write image: " + why);
+        if (problem.empty()) throw InputError(path, "", "cannot write image: " + why);
+        throw UnwritableFolderError(
+            path, "",
+            "cannot write image: " + problem + (why.empty() ? std::string() : " (" + why + ")"));
     }
 };
 

@@ -71,10 +71,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;     // no `vn` at a corner
-constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;  // `v`s and `vn`s a file may have (32-bit refs)
-constexpr size_t kChunkBytes = size_t(1) << 16;   // parse work items (64 KB)
-constexpr size_t kWindowChunks = 16;              // chunks read and parsed together
+constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;      // no `vn` at a corner
+constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;   // `v`s and `vn`s a file may have (32-bit refs)
+constexpr size_t kChunkBytes = size_t(1) << 16;    // parse work items (64 KB)
+constexpr size_t kWindowChunks = 16;               // chunks read and parsed together
+constexpr size_t kMaxLineBytes = size_t(1) << 28;  // 256 MiB: no OBJ line is longer
 
 size_t env_size(const char* name, size_t fallback) {
     const char* s = std::getenv(name);
@@ -891,6 +892,18 @@ void ObjReader::read(Appender* stream) {
         const char* hi = lo + got;
         const char* usable = last ? hi : text::last_line_start(lo, hi);
         if (usable == lo) {  // one line longer than the window: larger ones
+            // ...unless what has no line end is binary (a 2 GB file of zeros must fail here, not
+            // after reading it whole) or longer than any OBJ line (kMaxLineBytes).
+            size_t nl = 0;
+            const size_t at = text::find_binary(lo, got, nl);
+            if (at < got)
+                text::throw_binary(path_, 1 + newlines_ + nl, static_cast<unsigned char>(lo[at]),
+                                   offset + at);
+            if (window >= kMaxLineBytes)
+                throw InputError(path_, "line " + std::to_string(1 + newlines_),
+                                 "a line longer than " + std::to_string(kMaxLineBytes >> 20) +
+                                     " MiB (at offset " + std::to_string(offset) +
+                                     "): not an OBJ file");
             window *= 2;
             buffers[0] = MappedBytes(window);
             buffers[1] = MappedBytes();

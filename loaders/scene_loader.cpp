@@ -50,8 +50,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr int kMaxImageSide = 16384;                       // SPEC §2
-constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;  // SPEC §2: at most 64 Mpixels
+constexpr int kMaxImageSide = 16384;                                 // SPEC §2
+constexpr long long kMaxImagePixels = 64LL * 1024 * 1024;            // SPEC §2: at most 64 Mpixels
+constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(256) << 20;  // a scene or manifest
 constexpr int kDefaultWidth = 640, kDefaultHeight = 480;
 constexpr float kDefaultFovY = 40.0f;
 
@@ -63,8 +64,53 @@ std::string fmt(const glm::vec3& v) {
 using Reader = JsonReader;
 const char* type_name(const json& j) { return json_type_name(j); }
 
-// JSON parse with positions: a parse error names its line and column, and a duplicate key its path.
-json parse_json(const std::string& path, const std::string& content) {
+// The DOM parser of json::parse behind a SAX handler that keeps the path to the value being read,
+// so that a duplicate key is an error naming its path. (json::parse with a parser callback does
+// the same but scans the whole parent array after every object it closes: quadratic, 10 s for
+// 100 000 lights, 1000 s for a million.)
+class PathTrackingSax {
+public:
+    PathTrackingSax(json& root, const std::string& file) : dom_(root, true), file_(file) {}
+
+    bool null() { return element(), dom_.null(); }
+    bool boolean(bool v) { return element(), dom_.boolean(v); }
+    bool number_integer(json::number_integer_t v) { return element(), dom_.number_integer(v); }
+    bool number_unsigned(json::number_unsigned_t v) { return element(), dom_.number_unsigned(v); }
+    bool number_float(json::number_float_t v, const json::string_t& s) {
+        return element(), dom_.number_float(v, s);
+    }
+    bool string(json::string_t& v) { return element(), dom_.string(v); }
+    bool binary(json::binary_t& v) { return element(), dom_.binary(v); }
+    bool start_object(std::size_t n) {
+        element();
+        stack_.emplace_back(false);
+        return dom_.start_object(n);
+    }
+    bool key(json::string_t& k) {
+        Frame& f = stack_.back();
+        f.key = k;
+        if (!f.keys.insert(k).second) throw InputError(file_, path(), "duplicate key");
+        return dom_.key(k);
+    }
+    bool end_object() {
+        stack_.pop_back();
+        return dom_.end_object();
+    }
+    bool start_array(std::size_t n) {
+        element();
+        stack_.emplace_back(true);
+        return dom_.start_array(n);
+    }
+    bool end_array() {
+        stack_.pop_back();
+        return dom_.end_array();
+    }
+    template <class Exception>
+    bool parse_error(std::size_t position, const std::string& token, const Exception& ex) {
+        return dom_.parse_error(position, token, ex);  // throws ex
+    }
+
+private:
     struct Frame {
         explicit Frame(bool is_array) : array(is_array) {}
         bool array;
@@ -72,48 +118,26 @@ json parse_json(const std::string& path, const std::string& content) {
         std::string key;
         std::set<std::string> keys;
     };
-    std::vector<Frame> stack;
-    auto path_of = [&](size_t upto) {
+    void element() {  // a value begins: in an array, it is the next element
+        if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
+    }
+    std::string path() const {
         std::string p;
-        for (size_t i = 0; i < upto; ++i) {
-            const Frame& f = stack[i];
+        for (const Frame& f : stack_) {
             if (f.array)
                 p += "[" + std::to_string(f.index) + "]";
             else
                 p = key_path(p, f.key);
         }
         return p;
-    };
-    auto element_begins = [&]() {
-        if (!stack.empty() && stack.back().array) ++stack.back().index;
-    };
-    json::parser_callback_t cb = [&](int, json::parse_event_t event, json& parsed) -> bool {
-        switch (event) {
-            case json::parse_event_t::object_start:
-                element_begins();
-                stack.emplace_back(false);
-                break;
-            case json::parse_event_t::array_start:
-                element_begins();
-                stack.emplace_back(true);
-                break;
-            case json::parse_event_t::object_end:
-            case json::parse_event_t::array_end:
-                if (!stack.empty()) stack.pop_back();
-                break;
-            case json::parse_event_t::key: {
-                Frame& f = stack.back();
-                f.key = parsed.get<std::string>();
-                if (!f.keys.insert(f.key).second)
-                    throw InputError(path, path_of(stack.size()), "duplicate key");
-                break;
-            }
-            case json::parse_event_t::value:
-                element_begins();
-                break;
-        }
-        return true;
-    };
+    }
+    nlohmann::detail::json_sax_dom_parser<json> dom_;
+    const std::string& file_;
+    std::vector<Frame> stack_;
+};
+
+// JSON parse with positions: a parse error names its line and column, and a duplicate key its path.
+json parse_json(const std::string& path, const std::string& content) {
     auto place_of = [&](size_t offset) {  // 0-based byte offset -> "line L, column C"
         offset = std::min(offset, content.size());
         size_t line = 1, column = 1;
@@ -148,7 +172,10 @@ json parse_json(const std::string& path, const std::string& content) {
         return out;
     };
     try {
-        return json::parse(content, cb);
+        json result;
+        PathTrackingSax sax(result, path);
+        json::sax_parse(content, &sax);
+        return result;
     } catch (const json::parse_error& e) {
         // e.byte is the 1-based offset of the character that failed.
         throw InputError(path, place_of(e.byte == 0 ? 0 : e.byte - 1),
@@ -334,8 +361,7 @@ Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, Asset
 }
 
 Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
-    const std::string content = text::read_file(path, "scene file");
-    const json doc = parse_json(path, content);
+    const json doc = read_json_file(path, "scene file");
     const Reader r(path);
     if (!doc.is_object())
         r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
@@ -420,6 +446,15 @@ Camera frame_bounds(const Bounds& bounds, int width, int height) {
 }
 
 json read_json_file(const std::string& path, const char* kind) {
+    // The parsed document takes about 8 bytes of memory a byte of JSON (docs/limits.md): a cap
+    // keeps a runaway generator's file an error instead of an out-of-memory kill.
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxJsonBytes)
+        throw InputError(path, "",
+                         "the " + std::string(kind) + " is " + std::to_string(size >> 20) +
+                             " MiB; clshade reads at most " + std::to_string(kMaxJsonBytes >> 20) +
+                             " MiB of JSON (about 2 million lights)");
     return parse_json(path, text::read_file(path, kind));
 }
 

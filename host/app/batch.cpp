@@ -20,6 +20,7 @@
 
 #include "common/errors.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/timer.h"
 #include "host/app/batch_manifest.h"
 #include "host/app/pipeline.h"
@@ -240,6 +241,9 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     ClRuntime& rt = pipeline.runtime();
     fs::create_directories(dir, ec);
     if (ec) throw InputError(o.out_dir, "", "cannot create the output folder: " + ec.message());
+    // A folder nothing can be written into (read-only, full, not ours): say so before any work.
+    if (const std::string problem = folder_write_problem(dir.string()); !problem.empty())
+        throw InputError(o.out_dir, "", "cannot write into the output folder: " + problem);
     const fs::path root = fs::weakly_canonical(dir);
     // What killed runs left (docs/batch.md, "After a kill"): their temporaries, once their process
     // is gone. A live shard's are left alone.
@@ -257,6 +261,7 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     BoundedQueue<Ready> queue(o.queue_depth);
     std::thread loader([&] {
         for (size_t w = 0; w < work.size(); ++w) {
+            if (interrupt_signal()) break;  // the main loop stops too
             Ready r;
             r.work = w;
             if (!work[w].skip) r = prepare(work, w, m, cache);
@@ -276,7 +281,10 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
     nlohmann::json entries = nlohmann::json::array();
     std::map<size_t, nlohmann::json> jobs;
     size_t ok = 0, failed = 0, skipped = 0, validation_failed = 0, rendered = 0;
+    int interrupted = 0;  // the signal that stopped the batch (common/interrupt.h)
+    std::string stopped;  // the folder no output can be written into any more (a full disk)
     while (std::optional<Ready> r = queue.pop()) {
+        if ((interrupted = interrupt_signal()) != 0) break;
         const Work& wk = work[r->work];
         const BatchOutput& bo = *wk.out;
         const BatchJob& job = m.jobs[bo.job];
@@ -318,6 +326,15 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
                 }
                 status = "ok";
                 ++rendered;
+            } catch (const Interrupted& ex) {  // between two bands: the temporary is gone
+                interrupted = ex.signal();
+                break;
+            } catch (const UnwritableFolderError& ex) {
+                // Nothing can be written there now (the disk is full, the file system went
+                // read-only): every later output would fail the same way.
+                status = "failed";
+                error = ex.what();
+                stopped = fs::path(wk.path).parent_path().string();
             } catch (const std::exception& ex) {
                 status = "failed";
                 error = ex.what();
@@ -350,8 +367,11 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
         entries.push_back(std::move(e));
         progress.output_done(bo.output, status, seconds, --outputs_left[bo.job] == 0,
                              status == "ok");
+        if (!stopped.empty()) break;
     }
+    if (!interrupted) interrupted = interrupt_signal();  // the loader stopped first
     progress.finish();
+    const size_t done = entries.size(), not_done = work.size() - done;
 
     nlohmann::json job_list = nlohmann::json::array();
     for (auto& [index, js] : jobs) {
@@ -391,15 +411,45 @@ int cmd_batch(const BatchOptions& o, std::ostream& out, std::ostream& err) {
             {"evicted", assets.evicted}}},
           {"program_build_ms", rt.build_ms()},
           {"stale_temporaries_removed", stale_removed},
+          {"interrupted",
+           interrupted ? nlohmann::json(signal_name(interrupted)) : nlohmann::json(nullptr)},
+          {"not_done", not_done},
+          {"stopped", stopped.empty() ? nlohmann::json(nullptr) : nlohmann::json(stopped)},
           {"seconds", total_seconds},
           {"frames_per_second", total_seconds > 0 ? rendered / total_seconds : 0.0}}},
         {"jobs", std::move(job_list)},
         {"outputs", std::move(entries)}};
     const fs::path report_path = dir / batch_report_name(shard);
+    if (!stopped.empty()) {  // exit 2 with what is left; the report too if it still fits
+        std::string report_note = "report " + report_path.string();
+        try {
+            write_file_atomically(
+                report_path.string(),
+                report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+                "cannot write the batch report");
+        } catch (const InputError&) {
+            report_note = "no report written";
+        }
+        throw InputError(o.out_dir, "",
+                         "the batch stopped: nothing can be written into " + stopped +
+                             " now (the error above); " + std::to_string(done) + " of " +
+                             std::to_string(work.size()) + " outputs done (" + std::to_string(ok) +
+                             " ok, " + std::to_string(failed) + " failed), " +
+                             std::to_string(not_done) + " not done, no partial file left; " +
+                             report_note +
+                             "; run the same command with --skip-existing once it is fixed");
+    }
     write_file_atomically(
         (report_path).string(),
         report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
         "cannot write the batch report");
+    if (interrupted) {  // said even with --quiet: the batch did not finish
+        err << "clshade: batch interrupted by " << signal_name(interrupted) << " after " << done
+            << " of " << work.size() << " outputs (" << ok << " ok, " << failed << " failed, "
+            << skipped << " skipped; " << not_done << " not done, no partial file left); report "
+            << report_path.string() << "; run the same command with --skip-existing to finish\n";
+        throw Interrupted(interrupted);
+    }
     if (!o.quiet) {
         out << "clshade batch: " << work.size() << " outputs of " << jobs_in_run << " jobs: " << ok
             << " ok, " << failed << " failed, " << skipped << " skipped";

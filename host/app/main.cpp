@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/errors.h"
+#include "common/interrupt.h"
 #include "host/app/batch.h"
 #include "host/app/commands.h"
 #include "host/gpu/cl_runtime.h"
@@ -113,15 +114,36 @@ int main(int argc, char** argv) {
         return 2;
     }
 
+    bool finished = false;  // the command's work is done (a signal came after it)
     try {
         if (*devices) return clshade::cmd_devices(std::cout, devices_json);
-        if (*render_cmd) return clshade::cmd_render(render, std::cout, std::cerr);
+        if (*render_cmd) {
+            clshade::install_interrupt_handlers();
+            const int status = clshade::cmd_render(render, std::cout, std::cerr);
+            finished = true;
+            clshade::throw_if_interrupted();  // a signal after the last band: the file is whole
+            return status;
+        }
         if (*info) return clshade::cmd_info(info_scene, info_json, std::cout, std::cerr);
         if (*validate_cmd) return clshade::cmd_validate(validate, std::cout, std::cerr);
         if (*batch_cmd) {
             batch.terminal = ::isatty(::fileno(stdout)) == 1;
-            return clshade::cmd_batch(batch, std::cout, std::cerr);
+            clshade::install_interrupt_handlers();
+            const int status = clshade::cmd_batch(batch, std::cout, std::cerr);
+            clshade::throw_if_interrupted();  // after the last output and the report
+            return status;
         }
+    } catch (const clshade::Interrupted& e) {
+        // The temporary being written is gone; batch has written its report and said what is
+        // left. End the way the signal would have ended us (a shell's status 128 + N).
+        if (*render_cmd && !finished)
+            std::cerr << "clshade: " << e.what() << ": " << render.output
+                      << " was not written (no partial file is left)\n";
+        else if (*render_cmd)
+            std::cerr << "clshade: " << e.what() << " after " << render.output << " was written\n";
+        std::cerr.flush();
+        std::cout.flush();
+        clshade::die_of_signal(e.signal());
     } catch (const clshade::InputError& e) {
         std::cerr << "clshade: error: " << e.what() << "\n";
         return 2;

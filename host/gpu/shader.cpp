@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "common/interrupt.h"
 #include "common/timer.h"
 #include "host/gpu/environment.h"
 #include "host/gpu/gbuffer.h"
@@ -121,6 +122,7 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     prims.reserve(band_capacity);
     ShadedImage band;
     for (int y0 = 0; y0 < H; y0 += rows) {
+        throw_if_interrupted();  // SIGINT/SIGTERM: stop between bands (common/interrupt.h)
         Stopwatch clock;
         const int band_rows = std::min(rows, H - y0);
         const size_t first = size_t(y0) * W, pixels = size_t(band_rows) * W;
