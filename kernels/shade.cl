@@ -53,31 +53,56 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 }
 #endif
 
-/* The kernel's light arguments: a record array and its length for each type of CLS_LIGHT_TYPES. */
-#define CLS_LIGHT_ARGS(name, Record) __global const Record *name##_lights, uint name##_count,
+/* The kernel's light arguments, for each type of CLS_LIGHT_TYPES: its record array and length,
+ * and its culled light lists (SPEC §3.7, docs/design.md "Light culling"). With `culled` set, work-
+ * item g visits only records index[ranges[g].x … ranges[g].x + ranges[g].y − 1], in increasing
+ * order: the host has dropped exactly the lights whose contribution is 0 for all of g's points
+ * (beyond their range, outside their cone), so the sums are the same bits as over every record.
+ * With `culled` clear (a type that is never culled, or "light_culling": "off") it visits every
+ * record, as the brute-force path always has. */
+#define CLS_LIGHT_ARGS(name, Record)                                             \
+    __global const Record *name##_lights, uint name##_count, uint name##_culled, \
+        __global const uint *name##_index, __global const uint2 *name##_ranges,
 
-/* One light type's loop: every record adds its E·max(0,N·vL) and E·S to the sums. */
-#define CLS_LIGHT_LOOP(name, Record)                                            \
-    for (uint l = 0; l < name##_count; ++l) {                                   \
-        Record light = name##_lights[l];                                        \
-        Incident in = name##_incident(light, P);                                \
-        floatW NoL = dot3W(N, in.vL);                                           \
-        near_any |= fabs(NoL) < CLS_SIGN_BAND;                                  \
-        add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns); \
+/* The records a type's loop visits: every one, or work-item g's culled list. `body` sees the
+ * record as `light`. */
+#define CLS_FOR_EACH_LIGHT(name, Record, body)               \
+    if (name##_culled) {                                     \
+        const uint2 range = name##_ranges[g];                \
+        for (uint k = range.x; k < range.x + range.y; ++k) { \
+            Record light = name##_lights[name##_index[k]];   \
+            body                                             \
+        }                                                    \
+    } else {                                                 \
+        for (uint l = 0; l < name##_count; ++l) {            \
+            Record light = name##_lights[l];                 \
+            body                                             \
+        }                                                    \
     }
 
-/* The same type's correction loop (CLS_FP64): where the double sign of N·vL differs from the
- * float one, that light's E·S moves in or out of the sum. */
-#define CLS_LIGHT_CORRECTION_LOOP(name, Record)                                           \
-    for (uint l = 0; l < name##_count; ++l) {                                             \
-        Record light = name##_lights[l];                                                  \
-        Incident in = name##_incident(light, P);                                          \
-        floatW NoL = dot3W(N, in.vL);                                                     \
-        intW near = fabs(NoL) < CLS_SIGN_BAND;                                            \
-        if (anyW(near))                                                                   \
-            correct_sign(&sum, in, NoL, near, name##_lit_precise(light, gbuf, stride, g), \
-                         name##_colour(light), V, NoV, Ns);                               \
-    }
+/* One light's part of the main loop: its E·max(0,N·vL) and E·S added to the sums. */
+#define CLS_LIGHT_BODY(name)                 \
+    Incident in = name##_incident(light, P); \
+    floatW NoL = dot3W(N, in.vL);            \
+    near_any |= fabs(NoL) < CLS_SIGN_BAND;   \
+    add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns);
+
+/* One light type's loop: every record it visits adds its E·max(0,N·vL) and E·S to the sums. */
+#define CLS_LIGHT_LOOP(name, Record) CLS_FOR_EACH_LIGHT(name, Record, CLS_LIGHT_BODY(name))
+
+/* One light's part of the correction loop (CLS_FP64): where the double sign of N·vL differs
+ * from the float one, that light's E·S moves in or out of the sum. */
+#define CLS_LIGHT_CORRECTION_BODY(name)                                               \
+    Incident in = name##_incident(light, P);                                          \
+    floatW NoL = dot3W(N, in.vL);                                                     \
+    intW near = fabs(NoL) < CLS_SIGN_BAND;                                            \
+    if (anyW(near))                                                                   \
+        correct_sign(&sum, in, NoL, near, name##_lit_precise(light, gbuf, stride, g), \
+                     name##_colour(light), V, NoV, Ns);
+
+/* The same type's correction loop, over the same records as its main loop. */
+#define CLS_LIGHT_CORRECTION_LOOP(name, Record) \
+    CLS_FOR_EACH_LIGHT(name, Record, CLS_LIGHT_CORRECTION_BODY(name))
 
 __kernel void shade(__global const float* gbuf, uint stride,
                     CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)

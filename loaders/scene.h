@@ -43,6 +43,10 @@ struct Camera {
 
 enum class SpecularModel : int { BlinnPhong = 0, Phong = 1 };
 
+// SPEC §3.7 "light_culling": clustered (per-work-item light lists, docs/design.md "Light
+// culling") or off (every pixel visits every light). The image is the same either way.
+enum class LightCulling : int { Clustered = 0, Off = 1 };
+
 // A triangle of the flattened scene. Vertex and normal indices point into Scene::positions and
 // Scene::normals; a face without `vn` has normal[0] == kNoNormal and shades with its geometric
 // normal (SPEC §3.1).
@@ -79,6 +83,10 @@ struct Scene {
     glm::vec3 ambient{0.0f};
     glm::vec3 background{0.0f};
     SpecularModel specular = SpecularModel::BlinnPhong;
+    LightCulling light_culling = LightCulling::Clustered;
+    // SPEC §3.7 "light_cutoff" E (0 = off). The loader has already given every point and spot
+    // light without a range the range sqrt(max(I) / E); this is what the file said.
+    double light_cutoff = 0.0;
     int mesh_count = 0;
     Bounds bounds;
     std::vector<std::string> warnings;  // every warning met while loading, in order

@@ -18,6 +18,9 @@
 //               "resolution" [W, H] (integers >= 1; default: the image's own), "visible" false,
 //               "method" "exact" (or "median-cut", with "median_cut_lights" 256); the image is
 //               decoded and checked by loaders/environment.cpp after the file is read.
+//   "light_culling" "clustered" (default) or "off"; "light_cutoff" E >= 0 (default 0 = off): every
+//               point and spot light without "range" gets the range sqrt(max(I) / E) (SPEC §3.7);
+//               a light with I = 0 keeps none (it contributes nothing anyway).
 // Every key outside these is an error naming its path. Integers (width, height, resolution) may
 // be written 640 or 640.0 but not 640.5. Paths resolve against the scene file's folder; the
 // environment image must exist (decoding it is the image loader's job).
@@ -28,6 +31,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -360,12 +364,33 @@ Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, Asset
     return s;
 }
 
+// SPEC §3.7: range = sqrt(max(I) / E) for every point and spot light without one. A range that
+// does not fit a positive float (I = 0, or E so large that it underflows) leaves the light as it
+// was; with I = 0 it contributes nothing either way, and an underflowing range is below 1e-38.
+template <class T>
+void cutoff_range(T& light, double cutoff) {
+    if (light.range > 0) return;
+    const double i =
+        std::max({double(light.intensity.x), double(light.intensity.y), double(light.intensity.z)});
+    const float range = static_cast<float>(std::sqrt(i / cutoff));
+    if (range >= std::numeric_limits<float>::min() && std::isfinite(range)) light.range = range;
+}
+
+void apply_light_cutoff(std::vector<Light>& lights, double cutoff) {
+    for (Light& l : lights) {
+        if (auto* p = l.as<PointLight>()) cutoff_range(*p, cutoff);
+        if (auto* sp = l.as<SpotLight>()) cutoff_range(*sp, cutoff);
+    }
+}
+
 Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, AssetCache* cache) {
     const json doc = read_json_file(path, "scene file");
     const Reader r(path);
     if (!doc.is_object())
         r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
-    r.only_keys(doc, "", {"camera", "meshes", "ambient", "background", "specular", "lights"});
+    r.only_keys(doc, "",
+                {"camera", "meshes", "ambient", "background", "specular", "lights", "light_culling",
+                 "light_cutoff"});
 
     Scene s;
     s.path = path;
@@ -400,6 +425,22 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
             r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
         for (size_t i = 0; i < lights->size(); ++i)
             s.lights.push_back(read_light(r, (*lights)[i], index_path("lights", i)));
+    }
+
+    if (const json* c = Reader::optional(doc, "light_culling")) {
+        const std::string m = r.string(*c, "light_culling");
+        if (m == "clustered")
+            s.light_culling = LightCulling::Clustered;
+        else if (m == "off")
+            s.light_culling = LightCulling::Off;
+        else
+            r.fail("light_culling", "expected \"clustered\" or \"off\", got \"" + m + "\"");
+    }
+    if (const json* c = Reader::optional(doc, "light_cutoff")) {
+        const double e = r.number(*c, "light_cutoff");
+        if (!(e >= 0.0)) r.fail("light_cutoff", "must be >= 0, got " + fmt_number(e));
+        s.light_cutoff = e;
+        if (e > 0.0) apply_light_cutoff(s.lights, e);
     }
 
     for (size_t i = 0; i < s.lights.size(); ++i) {

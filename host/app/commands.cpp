@@ -83,8 +83,11 @@ int cmd_render(const RenderOptions& o, std::ostream& out, std::ostream& err) {
     out << "clshade: " << o.output << ": " << scene.triangles.size() << " triangles, "
         << scene.lights.size() << " lights, " << r.vis.width << "x" << r.vis.height << ", raster "
         << std::fixed << std::setprecision(1) << r.raster_ms << " ms, shade " << st.shading_ms()
-        << " ms (kernels " << st.resolve_ms + st.shade_ms << " ms), write " << st.sink_ms
-        << " ms (build " << pipeline.runtime().build_ms() << " ms, "
+        << " ms (kernels " << st.resolve_ms + st.shade_ms << " ms";
+    if (st.culled)
+        out << ", light culling " << st.cull_ms << " ms, " << std::setprecision(1)
+            << st.lights_per_point() << " point/spot lights a pixel";
+    out << "), write " << st.sink_ms << " ms (build " << pipeline.runtime().build_ms() << " ms, "
         << pipeline.runtime().device().name << ")\n";
     return 0;
 }

@@ -147,7 +147,10 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
                         {"shade_ms", ks.shade_ms},
                         {"transfer_ms", ks.transfer_ms},
                         {"host_ms", ks.host_ms},
-                        {"bands", ks.bands}};
+                        {"bands", ks.bands},
+                        {"light_culling", ks.culled ? "clustered" : "off"},
+                        {"cull_ms", ks.cull_ms},
+                        {"lights_per_point", ks.lights_per_point()}};
     v.json["reference_ms"] = reference_ms;
 
     // SPEC §6, the second half: each approximation against the exact model, both from the

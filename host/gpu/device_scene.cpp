@@ -25,8 +25,37 @@ cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
 
 }  // namespace
 
+namespace {
+
+// The grid of a type's record spheres, or null when none is bounded (records without bounds,
+// e.g. a benchmark's hand-made set, reach everywhere).
+std::shared_ptr<const LightGrid> grid_of(size_t records, const std::vector<LightBounds>& bounds) {
+    std::vector<CullSphere> spheres(records);
+    bool any = false;
+    for (size_t i = 0; i < records && i < bounds.size(); ++i) {
+        spheres[i] = cull_sphere(bounds[i]);
+        any = any || spheres[i].kind != CullSphere::Everywhere;
+    }
+    if (!any) return nullptr;
+    return std::make_shared<const LightGrid>(std::move(spheres));
+}
+
+}  // namespace
+
+bool DeviceLights::cullable() const {
+    for (const auto& g : grids)
+        if (g) return true;
+    return false;
+}
+
 DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
     DeviceLights d;
+    const Stopwatch clock;
+#define CLS_GRID(name, Record) \
+    d.grids[kLightType_##name] = grid_of(lights.name.size(), lights.name##_bounds);
+    CLS_LIGHT_TYPES(CLS_GRID)
+#undef CLS_GRID
+    d.grid_ms = clock.ms();
     try {
 #define CLS_UPLOAD(name, Record)               \
     d.name = upload(rt, lights.name, d.bytes); \

@@ -3,24 +3,32 @@
 // (CLS_TRI_*), materials, the scene constants and the packed lights.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/gpu_types.h"
+#include "host/gpu/light_culling.h"
 #include "host/gpu/lights.h"
 #include "loaders/scene.h"
 
 namespace clshade {
 
-// The light records on the device: one buffer and count a type of CLS_LIGHT_TYPES.
+// The light records on the device: one buffer and count a type of CLS_LIGHT_TYPES, and, for a
+// type with some bounded record (a point or spot light with a range), the host's grid of their
+// spheres that the frame's light culling queries (host/gpu/light_culling.h; null: never culled).
 struct DeviceLights {
 #define CLS_DEVICE_LIGHT_FIELDS(name, Record) \
     cl::Buffer name;                          \
     cl_uint name##_count = 0;
     CLS_LIGHT_TYPES(CLS_DEVICE_LIGHT_FIELDS)
 #undef CLS_DEVICE_LIGHT_FIELDS
+    std::array<std::shared_ptr<const LightGrid>, kLightTypeCount> grids;
+    bool cullable() const;  // some type has a grid
     size_t bytes = 0;
+    double grid_ms = 0;  // building the grids
 };
 DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights);
 

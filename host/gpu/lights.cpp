@@ -10,9 +10,18 @@ size_t PackedLights::count() const {
     return n;
 }
 
+void PackedLights::bound_new_records(const LightBounds& b) {
+#define CLS_BOUND(name, Record) name##_bounds.resize(name.size(), b);
+    CLS_LIGHT_TYPES(CLS_BOUND)
+#undef CLS_BOUND
+}
+
 PackedLights pack_lights(const Scene& scene) {
     PackedLights out;
-    for (const Light& l : scene.lights) std::visit([&](const auto& t) { t.pack(out); }, l.params);
+    for (const Light& l : scene.lights) {
+        std::visit([&](const auto& t) { t.pack(out); }, l.params);
+        out.bound_new_records(l.bounds());
+    }
     return out;
 }
 

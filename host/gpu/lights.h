@@ -11,14 +11,28 @@
 
 namespace clshade {
 
+// The types of CLS_LIGHT_TYPES by number, in their order.
+enum LightTypeIndex : int {
+#define CLS_TYPE_INDEX(name, Record) kLightType_##name,
+    CLS_LIGHT_TYPES(CLS_TYPE_INDEX)
+#undef CLS_TYPE_INDEX
+        kLightTypeCount
+};
+
 struct PackedLights {
-#define CLS_PACKED_FIELD(name, Record) std::vector<Record> name;
+    // A type's records and, beside each, where the light it came from can reach (SPEC §3.7's
+    // culling: LightBounds of loaders/lights/; infinite unless the light says otherwise).
+#define CLS_PACKED_FIELD(name, Record) \
+    std::vector<Record> name;          \
+    std::vector<LightBounds> name##_bounds;
     CLS_LIGHT_TYPES(CLS_PACKED_FIELD)
 #undef CLS_PACKED_FIELD
     size_t count() const;  // records of every type
+    // Gives every record added since the last call that has no bounds yet the bounds `b`.
+    void bound_new_records(const LightBounds& b);
 };
 
-// Every light's records, in scene order within each type.
+// Every light's records, in scene order within each type, with their lights' bounds.
 PackedLights pack_lights(const Scene& scene);
 
 // The kernel files of the light types, in the order a program concatenates them:

@@ -48,15 +48,27 @@ void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& 
 }
 
 ShadePass::ShadePass(cl::Program& program, int lanes, size_t local)
-    : kernel_(program, "shade"), lanes_(lanes), local_(local) {}
+    : kernel_(program, "shade"), lanes_(lanes), local_(local) {
+    static const cl_uint zero[2] = {0, 0};
+    none_ =
+        cl::Buffer(program.getInfo<CL_PROGRAM_CONTEXT>(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                   sizeof zero, const_cast<cl_uint*>(zero));
+}
 
 void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
-                    const DeviceLights& lights, cl::Buffer& out) {
+                    const DeviceLights& lights, cl::Buffer& out, const DeviceCulling* culling) {
     try {
-        // kernels/shade.cl, shade(gbuf, stride, <records, count> per CLS_LIGHT_TYPES, out)
+        // kernels/shade.cl, shade(gbuf, stride, <records, count, culled, index, ranges> per
+        // CLS_LIGHT_TYPES, out)
         Args args(kernel_);
         args(gbuf)(static_cast<cl_uint>(stride));
-#define CLS_LIGHT_ARG(name, Record) args(lights.name)(lights.name##_count);
+#define CLS_LIGHT_ARG(name, Record)                                                   \
+    {                                                                                 \
+        const bool culled = culling && culling->culled[kLightType_##name];            \
+        args(lights.name)(lights.name##_count)(static_cast<cl_uint>(culled ? 1 : 0)); \
+        args(culled ? culling->index[kLightType_##name]                               \
+                    : none_)(culled ? culling->ranges[kLightType_##name] : none_);    \
+    }
         CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
 #undef CLS_LIGHT_ARG
         args(out);

@@ -7,6 +7,8 @@
 //   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl)
 #pragma once
 
+#include <array>
+
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/device_scene.h"
 
@@ -25,15 +27,25 @@ private:
     cl::Kernel geometry_, material_;
 };
 
+// One band's culled light lists on the device (host/gpu/light_culling.h): for a type with
+// `culled` set, `index` holds the lists and `ranges` an (offset, count) uint2 a work-item; the
+// other types visit every record.
+struct DeviceCulling {
+    std::array<bool, kLightTypeCount> culled{};
+    std::array<cl::Buffer, kLightTypeCount> index, ranges;
+};
+
 class ShadePass {
 public:
     ShadePass(cl::Program& program, int lanes, size_t local);
     // `stride` points (a multiple of lanes × local) of `gbuf` into `out`: 3 planes of `stride`.
+    // With `culling`, its culled types visit their lists; without, every record.
     void run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
-             cl::Buffer& out);
+             cl::Buffer& out, const DeviceCulling* culling = nullptr);
 
 private:
     cl::Kernel kernel_;
+    cl::Buffer none_;  // stands in for the lists of a type that is not culled
     int lanes_;
     size_t local_;
 };

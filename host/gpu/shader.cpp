@@ -102,6 +102,41 @@ void KernelShader::ensure_capacity(size_t points) {
     capacity_ = points;
 }
 
+std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride) {
+    positions_.resize(3 * stride);  // planes PX, PY, PZ are the first three
+    static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_PY == 1 && CLS_PLANE_PZ == 2, "P planes moved");
+    rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0, positions_.size() * sizeof(float),
+                                  positions_.data());
+    const size_t items = stride / size_t(lanes_);
+    std::uint64_t visits = 0;
+    cl::Context& ctx = rt_.context();
+    for (int t = 0; t < kLightTypeCount; ++t) {
+        culling_.culled[t] = lights.grids[t] != nullptr;
+        if (!culling_.culled[t]) continue;
+        CulledLists& l = lists_[t];
+        build_culled_lists(*lights.grids[t], positions_.data(), positions_.data() + stride,
+                           positions_.data() + 2 * stride, count, size_t(lanes_), items, l);
+        visits += l.visits;
+        const size_t index_bytes = std::max<size_t>(l.index.size(), 1) * sizeof(cl_uint);
+        const size_t ranges_bytes = l.ranges.size() * sizeof(cl_uint);
+        if (index_bytes > index_capacity_[t]) {
+            const size_t grown = std::max(index_bytes, index_capacity_[t] * 3 / 2);
+            culling_.index[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, grown);
+            index_capacity_[t] = grown;
+        }
+        if (ranges_bytes > ranges_capacity_[t]) {
+            culling_.ranges[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, ranges_bytes);
+            ranges_capacity_[t] = ranges_bytes;
+        }
+        if (!l.index.empty())
+            rt_.queue().enqueueWriteBuffer(culling_.index[t], CL_FALSE, 0,
+                                           l.index.size() * sizeof(cl_uint), l.index.data());
+        rt_.queue().enqueueWriteBuffer(culling_.ranges[t], CL_TRUE, 0, ranges_bytes,
+                                       l.ranges.data());
+    }
+    return visits;
+}
+
 FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& device,
                                      const DeviceLights& lights, const VisibilityBuffer& vis,
                                      bool want_aov, ImageSink& sink) {
@@ -115,6 +150,12 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     ensure_capacity(band_capacity);
     Passes& pass = passes(scene.specular);
     const ClsCamera camera = pack_camera(scene.camera, W, H);
+    // SPEC §3.7: culled lists when the scene asks for them and some light has a finite reach;
+    // otherwise (and for "off") every point visits every record, as it always has.
+    st.culled = scene.light_culling == LightCulling::Clustered && lights.cullable();
+    std::uint64_t records_culled_types = 0;  // what brute force visits a point
+    for (int t = 0; t < kLightTypeCount; ++t)
+        if (lights.grids[t]) records_culled_types += lights.grids[t]->size();
 
     std::vector<cl_uint> pixel_ids, prims;
     std::vector<float> colours, aov_planes;
@@ -151,8 +192,15 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                 clock.restart();
                 pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
                 st.resolve_ms += clock.ms();
+                if (st.culled) {
+                    clock.restart();
+                    st.light_visits += cull_band(lights, count, stride);
+                    st.cull_ms += clock.ms();
+                } else {
+                    st.light_visits += records_culled_types * count;
+                }
                 clock.restart();
-                pass.shade->run(rt_, gbuf_, stride, lights, out_);
+                pass.shade->run(rt_, gbuf_, stride, lights, out_, st.culled ? &culling_ : nullptr);
                 st.shade_ms += clock.ms();
                 clock.restart();
                 colours.resize(3 * stride);

@@ -9,6 +9,7 @@
 // same bits whatever the band size.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/device_scene.h"
 #include "host/gpu/gpu_types.h"
+#include "host/gpu/light_culling.h"
 #include "host/gpu/lights.h"
 #include "host/gpu/passes.h"
 #include "loaders/image.h"
@@ -47,9 +49,15 @@ struct FrameStats {
     double transfer_ms = 0;  // point lists up, colours (and AOV planes) down
     double host_ms = 0;      // compaction, scatter, background
     double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
+    double cull_ms = 0;      // light culling: P read back, per-work-item lists built and uploaded
     double total_ms = 0;     // all of the above
     double shading_ms() const { return total_ms - sink_ms; }  // the frame without its output
     size_t bands = 0, points = 0;
+    bool culled = false;  // the frame used culled light lists (SPEC §3.7)
+    // Σ over points of the point and spot records (every culled type's) their loops visited:
+    // with culling the lists' lengths, without it every record of those types.
+    std::uint64_t light_visits = 0;
+    double lights_per_point() const { return points ? double(light_visits) / points : 0.0; }
 };
 
 class KernelShader {
@@ -95,6 +103,8 @@ private:
     };
     Passes& passes(SpecularModel model);
     void ensure_capacity(size_t points);
+    // Builds and uploads the band's light lists from the resolved P planes; returns the visits.
+    std::uint64_t cull_band(const DeviceLights& lights, size_t count, size_t stride);
 
     ClRuntime& rt_;
     int lanes_;
@@ -105,6 +115,11 @@ private:
     // One band's device buffers, grown on demand and reused by every band and frame.
     size_t capacity_ = 0;
     cl::Buffer pixels_, prims_, gbuf_, out_;
+    // The band's light lists: host side, and device buffers grown on demand.
+    std::array<CulledLists, kLightTypeCount> lists_;
+    std::array<size_t, kLightTypeCount> index_capacity_{}, ranges_capacity_{};
+    DeviceCulling culling_;
+    std::vector<float> positions_;  // the band's P planes, read back for culling
 };
 
 }  // namespace clshade

@@ -38,9 +38,10 @@ struct Shading;       // reference/model.h
 
 // Where a light can reach: outside it the light contributes exactly 0 (SPEC §3.7's culling may
 // drop it there). `infinite`: everywhere (directional and environment lights, and point and spot
-// lights without a range).
+// lights without a range). `none`: nowhere (a point or spot light of intensity 0).
 struct LightBounds {
     bool infinite = true;
+    bool none = false;
     glm::dvec3 center{0.0};
     double radius = 0.0;
 };

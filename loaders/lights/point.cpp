@@ -19,9 +19,14 @@ PointLight PointLight::read(const JsonReader& r, const nlohmann::json& j, const 
     return l;
 }
 
-// With a range the window is 0 from d = range on (SPEC §3.2): a sphere.
+// With a range the window is 0 from d = range on (SPEC §3.2): a sphere. I = 0: nowhere.
 LightBounds PointLight::bounds() const {
     LightBounds b;
+    if (intensity.x == 0 && intensity.y == 0 && intensity.z == 0) {
+        b.infinite = false;
+        b.none = true;
+        return b;
+    }
     if (range > 0) {
         b.infinite = false;
         b.center = glm::dvec3(position);

@@ -1,0 +1,243 @@
+#include "host/gpu/light_culling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "common/parallel.h"
+
+namespace clshade {
+
+CullSphere cull_sphere(const LightBounds& b) {
+    CullSphere s;
+    if (b.none) {
+        s.kind = CullSphere::Nowhere;
+        return s;
+    }
+    if (b.infinite || !std::isfinite(b.radius) || !std::isfinite(b.center.x) ||
+        !std::isfinite(b.center.y) || !std::isfinite(b.center.z)) {
+        s.kind = CullSphere::Everywhere;
+        return s;
+    }
+    s.kind = CullSphere::Bounded;
+    s.x = static_cast<float>(b.center.x);
+    s.y = static_cast<float>(b.center.y);
+    s.z = static_cast<float>(b.center.z);
+    const double far =
+        std::max({std::fabs(b.center.x), std::fabs(b.center.y), std::fabs(b.center.z)}) + b.radius;
+    // The margin: far above float rounding, far below what changes a list.
+    s.r = static_cast<float>(b.radius * 1.005 + 1e-5 * far + 1e-30);
+    return s;
+}
+
+namespace {
+
+// Squared distance from (x, y, z) to the box [lo, hi] (0 inside).
+inline float box_distance2(float x, float y, float z, const float lo[3], const float hi[3]) {
+    const float dx = std::max({lo[0] - x, 0.0f, x - hi[0]});
+    const float dy = std::max({lo[1] - y, 0.0f, y - hi[1]});
+    const float dz = std::max({lo[2] - z, 0.0f, z - hi[2]});
+    return dx * dx + dy * dy + dz * dz;
+}
+
+}  // namespace
+
+bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3]) {
+    if (s.kind != CullSphere::Bounded) return s.kind == CullSphere::Everywhere;
+    return box_distance2(s.x, s.y, s.z, lo, hi) <= s.r * s.r;
+}
+
+LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
+    : spheres_(std::move(spheres)) {
+    if (spheres_.size() >= std::numeric_limits<std::uint32_t>::max())
+        throw std::length_error("LightGrid: too many lights");
+    double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                    std::numeric_limits<double>::max()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    std::vector<float> radii;
+    for (size_t i = 0; i < spheres_.size(); ++i) {
+        const CullSphere& s = spheres_[i];
+        if (s.kind == CullSphere::Everywhere) everywhere_.push_back(static_cast<std::uint32_t>(i));
+        if (s.kind != CullSphere::Bounded) continue;
+        ++bounded_;
+        radii.push_back(s.r);
+        const double c[3] = {s.x, s.y, s.z};
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], c[a] - s.r);
+            hi[a] = std::max(hi[a], c[a] + s.r);
+        }
+    }
+    if (bounded_ == 0) return;
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    cell_ = cell_size > 0 ? cell_size : std::max<double>(radii[radii.size() / 2], 1e-30);
+    const double extent =
+        std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], std::numeric_limits<double>::min()});
+    // At most 256 cells an axis and 2^24 list entries.
+    cell_ = std::max(cell_, extent / 256.0);
+    auto dims_for = [&](double cell, int a) {
+        return std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / cell)));
+    };
+    auto cells_of = [&](double cell, const CullSphere& s, int a, int& c0, int& c1) {
+        const double c[3] = {s.x, s.y, s.z};
+        const int n = dims_for(cell, a);
+        c0 = std::clamp(static_cast<int>(std::floor((c[a] - s.r - lo[a]) / cell)), 0, n - 1);
+        c1 = std::clamp(static_cast<int>(std::floor((c[a] + s.r - lo[a]) / cell)), 0, n - 1);
+    };
+    for (;;) {
+        size_t total = 0;
+        for (const CullSphere& s : spheres_) {
+            if (s.kind != CullSphere::Bounded) continue;
+            size_t n = 1;
+            for (int a = 0; a < 3; ++a) {
+                int c0, c1;
+                cells_of(cell_, s, a, c0, c1);
+                n *= size_t(c1 - c0 + 1);
+            }
+            total += n;
+        }
+        if (total <= (size_t(1) << 24)) break;
+        cell_ *= 1.25;
+    }
+    for (int a = 0; a < 3; ++a) {
+        origin_[a] = static_cast<float>(lo[a]);
+        dims_[a] = dims_for(cell_, a);
+    }
+    // The origin as a float may sit above lo by a rounding: cells_of clamps, and query clamps
+    // the same way, so a sphere is always listed in the cells a box near it looks in.
+    const size_t cells = size_t(dims_[0]) * dims_[1] * dims_[2];
+    std::vector<std::uint32_t> count(cells + 1, 0);
+    auto for_cells = [&](const CullSphere& s, auto&& fn) {
+        int c0[3], c1[3];
+        for (int a = 0; a < 3; ++a) {
+            const double c[3] = {s.x, s.y, s.z};
+            c0[a] = std::clamp(static_cast<int>(std::floor((c[a] - s.r - origin_[a]) / cell_)), 0,
+                               dims_[a] - 1);
+            c1[a] = std::clamp(static_cast<int>(std::floor((c[a] + s.r - origin_[a]) / cell_)), 0,
+                               dims_[a] - 1);
+        }
+        for (int z = c0[2]; z <= c1[2]; ++z)
+            for (int y = c0[1]; y <= c1[1]; ++y)
+                for (int x = c0[0]; x <= c1[0]; ++x) fn((size_t(z) * dims_[1] + y) * dims_[0] + x);
+    };
+    for (const CullSphere& s : spheres_)
+        if (s.kind == CullSphere::Bounded) for_cells(s, [&](size_t c) { ++count[c + 1]; });
+    for (size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
+    cell_start_ = count;
+    entry_.resize(count[cells]);
+    entry_id_.resize(count[cells]);
+    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+    for (size_t i = 0; i < spheres_.size(); ++i) {
+        const CullSphere& s = spheres_[i];
+        if (s.kind != CullSphere::Bounded) continue;
+        for_cells(s, [&](size_t c) {
+            const std::uint32_t k = fill[c]++;
+            entry_[k] = {s.x, s.y, s.z, s.r * s.r};
+            entry_id_[k] = static_cast<std::uint32_t>(i);
+        });
+    }
+}
+
+void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
+                      std::vector<std::uint32_t>& scratch) const {
+    const size_t first = out.size();
+    if (bounded_ == 0) {
+        out.insert(out.end(), everywhere_.begin(), everywhere_.end());
+        return;
+    }
+    int c0[3], c1[3];
+    bool outside = false;
+    for (int a = 0; a < 3; ++a) {
+        const double f0 = std::floor((double(lo[a]) - origin_[a]) / cell_);
+        const double f1 = std::floor((double(hi[a]) - origin_[a]) / cell_);
+        // A box beyond the grid on either side meets only the edge cells' spheres, if any.
+        if (f1 < -1.0 || f0 > double(dims_[a])) outside = true;
+        c0[a] = static_cast<int>(std::clamp(f0, 0.0, double(dims_[a] - 1)));
+        c1[a] = static_cast<int>(std::clamp(f1, 0.0, double(dims_[a] - 1)));
+    }
+    size_t cells_visited = 0;
+    if (!outside) {
+        for (int z = c0[2]; z <= c1[2]; ++z)
+            for (int y = c0[1]; y <= c1[1]; ++y)
+                for (int x = c0[0]; x <= c1[0]; ++x) {
+                    const size_t c = (size_t(z) * dims_[1] + y) * dims_[0] + x;
+                    const std::uint32_t b = cell_start_[c], e = cell_start_[c + 1];
+                    if (b == e) continue;
+                    ++cells_visited;
+                    for (std::uint32_t k = b; k < e; ++k) {
+                        const Entry& en = entry_[k];
+                        if (box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr)
+                            out.push_back(entry_id_[k]);
+                    }
+                }
+    }
+    // A sphere listed in several of the visited cells appears once a cell: sort and unique
+    // (one cell's list is increasing already), then merge the Everywhere records in.
+    if (cells_visited > 1) {
+        std::sort(out.begin() + first, out.end());
+        out.erase(std::unique(out.begin() + first, out.end()), out.end());
+    }
+    if (!everywhere_.empty()) {
+        scratch.assign(out.begin() + first, out.end());
+        out.resize(first);
+        std::merge(scratch.begin(), scratch.end(), everywhere_.begin(), everywhere_.end(),
+                   std::back_inserter(out));
+    }
+}
+
+void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
+                        size_t count, size_t lanes, size_t items, CulledLists& out, int threads) {
+    out.index.clear();
+    out.ranges.assign(2 * items, 0);
+    out.visits = 0;
+    if (items == 0) return;
+    const int n_threads = std::max(1, std::min<int>(resolve_threads(threads), int(items / 64 + 1)));
+    // Contiguous blocks of work-items a thread, concatenated in order: the same lists for any
+    // thread count.
+    const size_t chunks = size_t(n_threads) * 8;
+    std::vector<std::vector<std::uint32_t>> lists(chunks);
+    std::vector<std::uint64_t> visits(chunks, 0);
+    parallel_run(n_threads, [&](int t) {
+        std::vector<std::uint32_t> scratch;
+        for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
+            const size_t g0 = items * ch / chunks, g1 = items * (ch + 1) / chunks;
+            std::vector<std::uint32_t>& list = lists[ch];
+            for (size_t g = g0; g < g1; ++g) {
+                const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
+                if (p0 >= p1) {  // all padding: an empty list
+                    out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());
+                    continue;
+                }
+                float lo[3] = {px[p0], py[p0], pz[p0]}, hi[3] = {px[p0], py[p0], pz[p0]};
+                for (size_t p = p0 + 1; p < p1; ++p) {
+                    lo[0] = std::min(lo[0], px[p]);
+                    hi[0] = std::max(hi[0], px[p]);
+                    lo[1] = std::min(lo[1], py[p]);
+                    hi[1] = std::max(hi[1], py[p]);
+                    lo[2] = std::min(lo[2], pz[p]);
+                    hi[2] = std::max(hi[2], pz[p]);
+                }
+                const size_t before = list.size();
+                grid.query(lo, hi, list, scratch);
+                const size_t n = list.size() - before;
+                out.ranges[2 * g] = static_cast<std::uint32_t>(before);  // rebased below
+                out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
+                visits[ch] += std::uint64_t(n) * (p1 - p0);
+            }
+        }
+    });
+    size_t total = 0;
+    for (const auto& l : lists) total += l.size();
+    if (total >= std::numeric_limits<std::uint32_t>::max())
+        throw std::length_error("build_culled_lists: light lists too long for one band");
+    out.index.reserve(total);
+    for (size_t ch = 0; ch < chunks; ++ch) {
+        const size_t g0 = items * ch / chunks, g1 = items * (ch + 1) / chunks;
+        const auto base = static_cast<std::uint32_t>(out.index.size());
+        for (size_t g = g0; g < g1; ++g) out.ranges[2 * g] += base;
+        out.index.insert(out.index.end(), lists[ch].begin(), lists[ch].end());
+        out.visits += visits[ch];
+    }
+}
+
+}  // namespace clshade

@@ -1,0 +1,88 @@
+// clshade — SPEC §3.7's light culling, on the host: for every shade work-item (CLS_W consecutive
+// points of a band), the list of a light type's records that can reach one of its points.
+//
+// The cluster is the work-item itself: its points' world-space bounding box, from the resolved
+// P planes (docs/design.md, "Light culling", says why and what else was measured). A light is
+// dropped from a work-item's list only when its bounding sphere — LightBounds (loaders/lights/)
+// widened by a margin far above the kernel's float rounding — misses that box, so every dropped
+// light contributes exactly 0 to each of the work-item's points, and lists keep the records'
+// order: the culled image is the same bits as the brute-force one.
+//
+//   LightGrid        one light type's spheres in a uniform world-space grid (camera independent:
+//                    built when the lights are uploaded, reused by every band, frame and pass)
+//   build_culled_lists   per band: each work-item's box, its grid cells, the spheres that meet it
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "loaders/lights/light.h"
+
+namespace clshade {
+
+// A record's reach as the culler tests it.
+struct CullSphere {
+    enum Kind : std::uint8_t {
+        Bounded,     // contributes 0 outside the sphere (x, y, z, r)
+        Everywhere,  // no finite bound: in every list
+        Nowhere      // contributes 0 everywhere (I = 0): in no list
+    };
+    float x = 0, y = 0, z = 0, r = 0;
+    Kind kind = Everywhere;
+};
+
+// LightBounds widened for the kernel's float arithmetic: the radius by 0.2% plus 1e-5 of the
+// sphere's distance from the origin (P, P_L and d each carry ~1e-7 relative rounding; a spot
+// light's cone bound is off by well under 0.1% of its range for a 1e-4 rad error in cosθ).
+CullSphere cull_sphere(const LightBounds& b);
+
+// Does the sphere meet the box [lo, hi]? (Touching counts.)
+bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3]);
+
+class LightGrid {
+public:
+    // cell_size <= 0: chosen from the spheres (their median radius, grown until the grid's lists
+    // stay under 2^24 entries).
+    explicit LightGrid(std::vector<CullSphere> spheres, double cell_size = 0);
+
+    size_t size() const { return spheres_.size(); }
+    bool any_bounded() const { return bounded_ > 0; }
+    double cell_size() const { return cell_; }
+    size_t entries() const { return entry_id_.size(); }
+
+    // Appends to `out`, in increasing order, the indices of every Everywhere record and of every
+    // Bounded record whose sphere meets [lo, hi]; `scratch` is reused between calls.
+    void query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
+               std::vector<std::uint32_t>& scratch) const;
+
+private:
+    struct Entry {
+        float x, y, z, rr;  // centre and squared radius
+    };
+    std::vector<CullSphere> spheres_;
+    std::vector<std::uint32_t> everywhere_;  // increasing
+    size_t bounded_ = 0;
+    double cell_ = 1;
+    float origin_[3] = {0, 0, 0};
+    int dims_[3] = {0, 0, 0};
+    std::vector<std::uint32_t> cell_start_;  // dims product + 1 offsets into the entries
+    std::vector<Entry> entry_;               // per cell, increasing record index
+    std::vector<std::uint32_t> entry_id_;
+};
+
+// One light type's lists for one band.
+struct CulledLists {
+    std::vector<std::uint32_t> index;   // the lists, one work-item's after the other
+    std::vector<std::uint32_t> ranges;  // (offset, count) a work-item: 2 uints each
+    std::uint64_t visits = 0;           // Σ over points of their work-item's list length
+};
+
+// Lists for the `items` work-items of `lanes` consecutive points each: point i at (px[i], py[i],
+// pz[i]); points from `count` on are padding (their work-items' boxes leave them out). `threads`
+// as resolve_threads.
+void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
+                        size_t count, size_t lanes, size_t items, CulledLists& out,
+                        int threads = 0);
+
+}  // namespace clshade
