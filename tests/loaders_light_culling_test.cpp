@@ -80,6 +80,9 @@ TEST(LightCullingKeys, CutoffGivesUnrangedPointAndSpotLightsTheirRange) {
     EXPECT_FALSE(s.lights[0].bounds().infinite);
     EXPECT_DOUBLE_EQ(s.lights[0].bounds().radius, 20.0);
     EXPECT_TRUE(s.lights[4].bounds().infinite);
+    SpotLight dark;
+    dark.range = 2;
+    EXPECT_TRUE(Light(dark).bounds().none);  // I = 0, range or not
 }
 
 TEST(LightCullingKeys, HugeCutoffGivesATinyRangeNotZero) {

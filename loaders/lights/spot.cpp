@@ -42,8 +42,14 @@ SpotLight SpotLight::read(const JsonReader& r, const nlohmann::json& j, const st
 // the smaller of two spheres: for θ ≤ 45° the sphere through the apex and the cap's rim
 // (radius range / (2 cos θ), centred on the axis); for 45° < θ ≤ 90° the sphere around the rim's
 // disc (centre apex + D·range·cos θ, radius range·sin θ); wider cones: the range sphere.
+// I = 0: nowhere.
 LightBounds SpotLight::bounds() const {
     LightBounds b;
+    if (intensity.x == 0 && intensity.y == 0 && intensity.z == 0) {
+        b.infinite = false;
+        b.none = true;
+        return b;
+    }
     if (!(range > 0)) return b;
     b.infinite = false;
     const double theta = radians(total_width_deg), r = range;
