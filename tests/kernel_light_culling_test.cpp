@@ -15,6 +15,7 @@
 #include "host/raster/raster.h"
 #include "host/validate/metrics.h"
 #include "loaders/camera.h"
+#include "loaders/scene_loader.h"
 #include "reference/reference.h"
 #include "tests/support/kernel_fixture.h"
 #include "tests/support/meshes.h"
@@ -129,6 +130,15 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
     EXPECT_EQ(one.index, many.index);
     EXPECT_EQ(one.ranges, many.ranges);
     EXPECT_EQ(one.visits, many.visits);
+    // Grouping work-items by a key (the host's image rows) changes how the grid is queried, not
+    // the lists.
+    std::vector<std::uint32_t> key(items);
+    for (size_t g = 0; g < items; ++g) key[g] = std::uint32_t(g / 5);
+    CulledLists keyed;
+    build_culled_lists(grid, px.data(), py.data(), pz.data(), count, lanes, items, keyed, 2,
+                       key.data());
+    EXPECT_EQ(one.index, keyed.index);
+    EXPECT_EQ(one.ranges, keyed.ranges);
     // Work-item 62 holds points 992..999 and 8 padding points at the origin, which must not pull
     // its box (and lights near the origin) in; work-item 63 is all padding: an empty list.
     EXPECT_EQ(one.ranges[2 * 63 + 1], 0u);
@@ -238,11 +248,12 @@ struct Frame {
     FrameStats stats;
 };
 
-Frame shade_with(KernelShader& shader, const Scene& s, const VisibilityBuffer& vis) {
+Frame shade_with(KernelShader& shader, const Scene& s, const VisibilityBuffer& vis,
+                 bool aov = false) {
     DeviceScene device(shader.runtime(), s);
-    ImageAccumulator acc(vis.width, vis.height, false);
+    ImageAccumulator acc(vis.width, vis.height, aov);
     Frame f;
-    f.stats = shader.shade_frame(s, device, device.lights, vis, false, acc);
+    f.stats = shader.shade_frame(s, device, device.lights, vis, aov, acc);
     f.image = std::move(acc.image);
     return f;
 }
@@ -357,6 +368,33 @@ TEST(LightCulling, SceneWithoutRangesTakesTheBrutePath) {
     s.lights.resize(2);
     const VisibilityBuffer vis = rasterize(s);
     EXPECT_FALSE(shade_with(testing::test_shader(), s, vis).stats.culled);
+}
+
+// The many-light examples (scripts/make_many_lights.py) at small sizes: the reference loops over
+// all 1,000 / 10,000 / 100,000 lights and agrees; culling and brute force give the same bits,
+// AOVs included (the copies that fill a row's last work-item land on their own pixel).
+TEST(LightCullingExamples, ValidateAndMatchBruteForce) {
+    struct Case {
+        const char* name;
+        int width, height;
+    };
+    for (const Case c : {Case{"many_lights_1k", 96, 54}, Case{"many_lights_10k", 64, 36},
+                         Case{"many_lights_100k", 32, 18}}) {
+        Scene s = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/" + c.name + ".json",
+                             {c.width, c.height});
+        const VisibilityBuffer vis = rasterize(s);
+        const Frame culled = shade_with(testing::test_shader(), s, vis, true);
+        ASSERT_TRUE(culled.stats.culled) << c.name;
+        const ValidationMetrics m = compare_images(culled.image, reference::shade(s, vis), 1e-3);
+        EXPECT_TRUE(m.pass) << c.name << ": max rel " << m.max_rel_err;
+        EXPECT_GT(m.covered, m.pixels / 3) << c.name;
+        s.light_culling = LightCulling::Off;
+        const Frame brute = shade_with(testing::test_shader(), s, vis, true);
+        EXPECT_EQ(culled.image.rgb, brute.image.rgb) << c.name;
+        EXPECT_EQ(culled.image.P, brute.image.P) << c.name;
+        EXPECT_EQ(culled.image.primid, brute.image.primid) << c.name;
+        EXPECT_LT(culled.stats.lights_per_point(), 0.2 * brute.stats.lights_per_point()) << c.name;
+    }
 }
 
 }  // namespace

@@ -52,6 +52,14 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
     : spheres_(std::move(spheres)) {
     if (spheres_.size() >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("LightGrid: too many lights");
+    by_record_.resize(spheres_.size());
+    for (size_t i = 0; i < spheres_.size(); ++i) {
+        const CullSphere& s = spheres_[i];
+        by_record_[i] = {s.x, s.y, s.z,
+                         s.kind == CullSphere::Bounded      ? s.r * s.r
+                         : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
+                                                            : -1.0f};
+    }
     double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                     std::numeric_limits<double>::max()};
     double hi[3] = {-lo[0], -lo[1], -lo[2]};
@@ -185,44 +193,79 @@ void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uin
     }
 }
 
+namespace {
+
+// The box of points [p0, p1).
+void box_of(const float* px, const float* py, const float* pz, size_t p0, size_t p1, float lo[3],
+            float hi[3]) {
+    lo[0] = hi[0] = px[p0];
+    lo[1] = hi[1] = py[p0];
+    lo[2] = hi[2] = pz[p0];
+    for (size_t p = p0 + 1; p < p1; ++p) {
+        lo[0] = std::min(lo[0], px[p]);
+        hi[0] = std::max(hi[0], px[p]);
+        lo[1] = std::min(lo[1], py[p]);
+        hi[1] = std::max(hi[1], py[p]);
+        lo[2] = std::min(lo[2], pz[p]);
+        hi[2] = std::max(hi[2], pz[p]);
+    }
+}
+
+}  // namespace
+
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
-                        size_t count, size_t lanes, size_t items, CulledLists& out, int threads) {
+                        size_t count, size_t lanes, size_t items, CulledLists& out, int threads,
+                        const std::uint32_t* key) {
     out.index.clear();
     out.ranges.assign(2 * items, 0);
     out.visits = 0;
     if (items == 0) return;
-    const int n_threads = std::max(1, std::min<int>(resolve_threads(threads), int(items / 64 + 1)));
-    // Contiguous blocks of work-items a thread, concatenated in order: the same lists for any
+    const size_t group_items = std::max<size_t>(1, kGroupPoints / lanes);
+    // Group g spans work-items [start[g], start[g + 1]).
+    std::vector<size_t> start;
+    for (size_t g = 0; g < items; ++g)
+        if (start.empty() || g - start.back() >= group_items || (key && key[g] != key[g - 1]))
+            start.push_back(g);
+    const size_t groups = start.size();
+    start.push_back(items);
+    const int n_threads = std::max(1, std::min<int>(resolve_threads(threads), int(groups / 8 + 1)));
+    // Contiguous runs of groups a chunk, chunks concatenated in order: the same lists for any
     // thread count.
-    const size_t chunks = size_t(n_threads) * 8;
+    const size_t chunks = std::min(groups, size_t(n_threads) * 8);
     std::vector<std::vector<std::uint32_t>> lists(chunks);
     std::vector<std::uint64_t> visits(chunks, 0);
     parallel_run(n_threads, [&](int t) {
-        std::vector<std::uint32_t> scratch;
+        std::vector<std::uint32_t> group_list, scratch;
         for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
-            const size_t g0 = items * ch / chunks, g1 = items * (ch + 1) / chunks;
+            const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
             std::vector<std::uint32_t>& list = lists[ch];
-            for (size_t g = g0; g < g1; ++g) {
-                const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
-                if (p0 >= p1) {  // all padding: an empty list
-                    out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());
-                    continue;
+            for (size_t q = q0; q < q1; ++q) {
+                const size_t g0 = start[q], g1 = start[q + 1];
+                const size_t gp0 = g0 * lanes, gp1 = std::min(count, g1 * lanes);
+                group_list.clear();
+                if (gp0 < gp1) {
+                    float lo[3], hi[3];
+                    box_of(px, py, pz, gp0, gp1, lo, hi);
+                    grid.query(lo, hi, group_list, scratch);
                 }
-                float lo[3] = {px[p0], py[p0], pz[p0]}, hi[3] = {px[p0], py[p0], pz[p0]};
-                for (size_t p = p0 + 1; p < p1; ++p) {
-                    lo[0] = std::min(lo[0], px[p]);
-                    hi[0] = std::max(hi[0], px[p]);
-                    lo[1] = std::min(lo[1], py[p]);
-                    hi[1] = std::max(hi[1], py[p]);
-                    lo[2] = std::min(lo[2], pz[p]);
-                    hi[2] = std::max(hi[2], pz[p]);
+                for (size_t g = g0; g < g1; ++g) {
+                    out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());  // rebased below
+                    const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
+                    if (p0 >= p1) continue;  // all padding: an empty list
+                    float lo[3], hi[3];
+                    box_of(px, py, pz, p0, p1, lo, hi);
+                    const size_t before = list.size();
+                    for (const std::uint32_t id : group_list) {
+                        const LightGrid::Entry& e = grid.entry(id);
+                        const float dx = std::max({lo[0] - e.x, 0.0f, e.x - hi[0]});
+                        const float dy = std::max({lo[1] - e.y, 0.0f, e.y - hi[1]});
+                        const float dz = std::max({lo[2] - e.z, 0.0f, e.z - hi[2]});
+                        if (dx * dx + dy * dy + dz * dz <= e.rr) list.push_back(id);
+                    }
+                    const size_t n = list.size() - before;
+                    out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
+                    visits[ch] += std::uint64_t(n) * (p1 - p0);
                 }
-                const size_t before = list.size();
-                grid.query(lo, hi, list, scratch);
-                const size_t n = list.size() - before;
-                out.ranges[2 * g] = static_cast<std::uint32_t>(before);  // rebased below
-                out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
-                visits[ch] += std::uint64_t(n) * (p1 - p0);
             }
         }
     });
@@ -232,7 +275,8 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
         throw std::length_error("build_culled_lists: light lists too long for one band");
     out.index.reserve(total);
     for (size_t ch = 0; ch < chunks; ++ch) {
-        const size_t g0 = items * ch / chunks, g1 = items * (ch + 1) / chunks;
+        const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
+        const size_t g0 = start[q0], g1 = start[q1];
         const auto base = static_cast<std::uint32_t>(out.index.size());
         for (size_t g = g0; g < g1; ++g) out.ranges[2 * g] += base;
         out.index.insert(out.index.end(), lists[ch].begin(), lists[ch].end());

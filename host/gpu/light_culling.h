@@ -56,10 +56,13 @@ public:
     void query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
                std::vector<std::uint32_t>& scratch) const;
 
-private:
     struct Entry {
-        float x, y, z, rr;  // centre and squared radius
+        float x, y, z, rr;  // centre and squared radius (+inf: everywhere, -1: nowhere)
     };
+    // Record i's sphere as query tests it.
+    const Entry& entry(size_t i) const { return by_record_[i]; }
+
+private:
     std::vector<CullSphere> spheres_;
     std::vector<std::uint32_t> everywhere_;  // increasing
     size_t bounded_ = 0;
@@ -69,6 +72,7 @@ private:
     std::vector<std::uint32_t> cell_start_;  // dims product + 1 offsets into the entries
     std::vector<Entry> entry_;               // per cell, increasing record index
     std::vector<std::uint32_t> entry_id_;
+    std::vector<Entry> by_record_;
 };
 
 // One light type's lists for one band.
@@ -80,9 +84,14 @@ struct CulledLists {
 
 // Lists for the `items` work-items of `lanes` consecutive points each: point i at (px[i], py[i],
 // pz[i]); points from `count` on are padding (their work-items' boxes leave them out). `threads`
-// as resolve_threads.
+// as resolve_threads. The grid is queried once for a group of up to kGroupPoints consecutive
+// points whose work-items share a `key` (the host passes each work-item's image row; null: one
+// key), so that a group's box stays small; it holds every work-item's box of the group, so its
+// list holds every work-item's list, and each work-item keeps the group's lights that meet its
+// own box, in order.
+constexpr size_t kGroupPoints = 128;
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
-                        size_t count, size_t lanes, size_t items, CulledLists& out,
-                        int threads = 0);
+                        size_t count, size_t lanes, size_t items, CulledLists& out, int threads = 0,
+                        const std::uint32_t* key = nullptr);
 
 }  // namespace clshade

@@ -102,12 +102,16 @@ void KernelShader::ensure_capacity(size_t points) {
     capacity_ = points;
 }
 
-std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride) {
+std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride,
+                                      const std::vector<cl_uint>& pixel_ids, int width) {
     positions_.resize(3 * stride);  // planes PX, PY, PZ are the first three
     static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_PY == 1 && CLS_PLANE_PZ == 2, "P planes moved");
     rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0, positions_.size() * sizeof(float),
                                   positions_.data());
     const size_t items = stride / size_t(lanes_);
+    item_rows_.resize(items);
+    for (size_t g = 0; g < items; ++g)
+        item_rows_[g] = g * lanes_ < count ? pixel_ids[g * lanes_] / cl_uint(width) : ~0u;
     std::uint64_t visits = 0;
     cl::Context& ctx = rt_.context();
     for (int t = 0; t < kLightTypeCount; ++t) {
@@ -115,7 +119,8 @@ std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, 
         if (!culling_.culled[t]) continue;
         CulledLists& l = lists_[t];
         build_culled_lists(*lights.grids[t], positions_.data(), positions_.data() + stride,
-                           positions_.data() + 2 * stride, count, size_t(lanes_), items, l);
+                           positions_.data() + 2 * stride, count, size_t(lanes_), items, l, 0,
+                           item_rows_.data());
         visits += l.visits;
         const size_t index_bytes = std::max<size_t>(l.index.size(), 1) * sizeof(cl_uint);
         const size_t ranges_bytes = l.ranges.size() * sizeof(cl_uint);
@@ -146,16 +151,19 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     if (W <= 0 || H <= 0 || vis.prim.size() != size_t(W) * size_t(H))
         throw std::invalid_argument("KernelShader: malformed visibility buffer");
     const int rows = static_cast<int>(std::clamp<size_t>(band_pixels_ / size_t(W), 1, size_t(H)));
-    const size_t band_capacity = std::max(round_up(size_t(rows) * W, padding()), padding());
-    ensure_capacity(band_capacity);
-    Passes& pass = passes(scene.specular);
-    const ClsCamera camera = pack_camera(scene.camera, W, H);
     // SPEC §3.7: culled lists when the scene asks for them and some light has a finite reach;
     // otherwise (and for "off") every point visits every record, as it always has.
     st.culled = scene.light_culling == LightCulling::Clustered && lights.cullable();
     std::uint64_t records_culled_types = 0;  // what brute force visits a point
     for (int t = 0; t < kLightTypeCount; ++t)
         if (lights.grids[t]) records_culled_types += lights.grids[t]->size();
+    // With culling a row may gain up to lanes − 1 copies of its last point (below).
+    const size_t row_points = size_t(W) + (st.culled ? size_t(lanes_) - 1 : 0);
+    const size_t band_capacity =
+        std::max(round_up(size_t(rows) * row_points, padding()), padding());
+    ensure_capacity(band_capacity);
+    Passes& pass = passes(scene.specular);
+    const ClsCamera camera = pack_camera(scene.camera, W, H);
 
     std::vector<cl_uint> pixel_ids, prims;
     std::vector<float> colours, aov_planes;
@@ -168,15 +176,28 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         const int band_rows = std::min(rows, H - y0);
         const size_t first = size_t(y0) * W, pixels = size_t(band_rows) * W;
         band.allocate(W, band_rows, want_aov);
-        // Compact the covered pixels: the kernels see only shading points.
+        // Compact the covered pixels: the kernels see only shading points. With culling, each
+        // row's points fill whole work-items (copies of its last point pad the last one; they
+        // shade to the same value and land on the same pixel), so that no work-item's box spans
+        // two rows, from one side of the image to the other.
         pixel_ids.clear();
         prims.clear();
-        for (size_t p = 0; p < pixels; ++p)
-            if (vis.prim[first + p] != VisibilityBuffer::kMiss) {
-                pixel_ids.push_back(static_cast<cl_uint>(first + p));
-                prims.push_back(vis.prim[first + p]);
-                band.covered[p] = 1;
-            }
+        size_t covered = 0;
+        for (int row = 0; row < band_rows; ++row) {
+            const size_t row_first = pixel_ids.size();
+            for (size_t p = size_t(row) * W; p < size_t(row + 1) * W; ++p)
+                if (vis.prim[first + p] != VisibilityBuffer::kMiss) {
+                    pixel_ids.push_back(static_cast<cl_uint>(first + p));
+                    prims.push_back(vis.prim[first + p]);
+                    band.covered[p] = 1;
+                    ++covered;
+                }
+            if (st.culled && pixel_ids.size() > row_first)
+                while (pixel_ids.size() % size_t(lanes_) != 0) {
+                    pixel_ids.push_back(pixel_ids.back());
+                    prims.push_back(prims.back());
+                }
+        }
         const size_t count = pixel_ids.size();
         const size_t stride = std::max(round_up(count, padding()), padding());
         st.host_ms += clock.ms();
@@ -194,7 +215,7 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                 st.resolve_ms += clock.ms();
                 if (st.culled) {
                     clock.restart();
-                    st.light_visits += cull_band(lights, count, stride);
+                    st.light_visits += cull_band(lights, count, stride, pixel_ids, W);
                     st.cull_ms += clock.ms();
                 } else {
                     st.light_visits += records_culled_types * count;
@@ -245,7 +266,8 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         clock.restart();
         sink.write_band(y0, band);
         st.sink_ms += clock.ms();
-        st.points += count;
+        st.points += covered;
+        st.shaded += count;
         ++st.bands;
     }
     st.total_ms = total.ms();

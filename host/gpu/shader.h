@@ -57,7 +57,10 @@ struct FrameStats {
     // Σ over points of the point and spot records (every culled type's) their loops visited:
     // with culling the lists' lengths, without it every record of those types.
     std::uint64_t light_visits = 0;
-    double lights_per_point() const { return points ? double(light_visits) / points : 0.0; }
+    // Points the kernels shaded: `points`, plus, with culling, the copies of a row's last point
+    // that fill its last work-item (so that no work-item spans two rows).
+    size_t shaded = 0;
+    double lights_per_point() const { return shaded ? double(light_visits) / shaded : 0.0; }
 };
 
 class KernelShader {
@@ -104,7 +107,8 @@ private:
     Passes& passes(SpecularModel model);
     void ensure_capacity(size_t points);
     // Builds and uploads the band's light lists from the resolved P planes; returns the visits.
-    std::uint64_t cull_band(const DeviceLights& lights, size_t count, size_t stride);
+    std::uint64_t cull_band(const DeviceLights& lights, size_t count, size_t stride,
+                            const std::vector<cl_uint>& pixel_ids, int width);
 
     ClRuntime& rt_;
     int lanes_;
@@ -119,7 +123,8 @@ private:
     std::array<CulledLists, kLightTypeCount> lists_;
     std::array<size_t, kLightTypeCount> index_capacity_{}, ranges_capacity_{};
     DeviceCulling culling_;
-    std::vector<float> positions_;  // the band's P planes, read back for culling
+    std::vector<float> positions_;          // the band's P planes, read back for culling
+    std::vector<std::uint32_t> item_rows_;  // each work-item's image row
 };
 
 }  // namespace clshade
