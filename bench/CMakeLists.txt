@@ -8,8 +8,9 @@ if(CLSHADE_BENCH_SOURCES)
   target_link_libraries(clshade-bench PRIVATE clshade_core benchmark::benchmark embree
                         OpenMP::OpenMP_CXX)
   target_compile_options(clshade-bench PRIVATE ${CLSHADE_WARNINGS})
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peer_omp.cpp PROPERTIES COMPILE_OPTIONS
-                              "-O3;-march=native;-ffast-math;-ffp-contract=fast")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peer_omp.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/peer_omp_tiled.cpp PROPERTIES
+                              COMPILE_OPTIONS "-O3;-march=native;-ffast-math;-ffp-contract=fast")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peak_fma.cpp PROPERTIES COMPILE_OPTIONS
                               "-O3;-march=native")
   set_target_properties(clshade-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

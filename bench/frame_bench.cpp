@@ -86,7 +86,11 @@ const bool registered = [] {
     std::error_code ec;
     for (const auto& e :
          std::filesystem::directory_iterator(std::string(CLSHADE_SOURCE_DIR) + "/examples", ec))
-        if (e.path().extension() == ".json") scenes.push_back(e.path());
+        // The many-light examples have their own cases (lights_bench.cpp): the reference check
+        // here would loop over 100,000 lights at every 8th row.
+        if (e.path().extension() == ".json" &&
+            e.path().stem().string().rfind("many_lights_", 0) != 0)
+            scenes.push_back(e.path());
     std::sort(scenes.begin(), scenes.end());
     for (const auto& p : scenes) register_frame("frame/" + p.stem().string(), p.string());
     return true;

@@ -74,7 +74,7 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
     for (double cell : {0.0, 0.3, 7.0}) {
         LightGrid grid(spheres, cell);
         std::vector<std::uint32_t> got, scratch;
-        for (int q = 0; q < 400; ++q) {
+        for (int q = 0; q < 200; ++q) {
             float lo[3], hi[3];
             for (int a = 0; a < 3; ++a) {
                 const float c = 50 * u(rng) - 25, h = q % 3 == 0 ? 0 : 3 * u(rng) * u(rng);

@@ -116,7 +116,7 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
     const size_t cells = size_t(dims_[0]) * dims_[1] * dims_[2];
     std::vector<std::uint32_t> count(cells + 1, 0);
     auto for_cells = [&](const CullSphere& s, auto&& fn) {
-        int c0[3], c1[3];
+        int c0[3], c1[3];  // dims_ <= 256: each fits 8 bits
         for (int a = 0; a < 3; ++a) {
             const double c[3] = {s.x, s.y, s.z};
             c0[a] = std::clamp(static_cast<int>(std::floor((c[a] - s.r - origin_[a]) / cell_)), 0,
@@ -124,24 +124,30 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
             c1[a] = std::clamp(static_cast<int>(std::floor((c[a] + s.r - origin_[a]) / cell_)), 0,
                                dims_[a] - 1);
         }
+        const std::uint32_t first =
+            std::uint32_t(c0[0]) | std::uint32_t(c0[1]) << 8 | std::uint32_t(c0[2]) << 16;
         for (int z = c0[2]; z <= c1[2]; ++z)
             for (int y = c0[1]; y <= c1[1]; ++y)
-                for (int x = c0[0]; x <= c1[0]; ++x) fn((size_t(z) * dims_[1] + y) * dims_[0] + x);
+                for (int x = c0[0]; x <= c1[0]; ++x)
+                    fn((size_t(z) * dims_[1] + y) * dims_[0] + x, first);
     };
     for (const CullSphere& s : spheres_)
-        if (s.kind == CullSphere::Bounded) for_cells(s, [&](size_t c) { ++count[c + 1]; });
+        if (s.kind == CullSphere::Bounded)
+            for_cells(s, [&](size_t c, std::uint32_t) { ++count[c + 1]; });
     for (size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
     cell_start_ = count;
     entry_.resize(count[cells]);
     entry_id_.resize(count[cells]);
+    entry_first_cell_.resize(count[cells]);
     std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
     for (size_t i = 0; i < spheres_.size(); ++i) {
         const CullSphere& s = spheres_[i];
         if (s.kind != CullSphere::Bounded) continue;
-        for_cells(s, [&](size_t c) {
+        for_cells(s, [&](size_t c, std::uint32_t first) {
             const std::uint32_t k = fill[c]++;
             entry_[k] = {s.x, s.y, s.z, s.r * s.r};
             entry_id_[k] = static_cast<std::uint32_t>(i);
+            entry_first_cell_[k] = first;
         });
     }
 }
@@ -173,18 +179,23 @@ void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uin
                     if (b == e) continue;
                     ++cells_visited;
                     for (std::uint32_t k = b; k < e; ++k) {
+                        // A sphere is listed in every cell it touches: report it only from the
+                        // first visited cell of its own (per axis the later of its first cell
+                        // and the query's), so each appears once.
+                        const std::uint32_t f = entry_first_cell_[k];
+                        if (std::max(int(f & 255), c0[0]) != x ||
+                            std::max(int(f >> 8 & 255), c0[1]) != y ||
+                            std::max(int(f >> 16), c0[2]) != z)
+                            continue;
                         const Entry& en = entry_[k];
                         if (box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr)
                             out.push_back(entry_id_[k]);
                     }
                 }
     }
-    // A sphere listed in several of the visited cells appears once a cell: sort and unique
-    // (one cell's list is increasing already), then merge the Everywhere records in.
-    if (cells_visited > 1) {
-        std::sort(out.begin() + first, out.end());
-        out.erase(std::unique(out.begin() + first, out.end()), out.end());
-    }
+    // Each cell's list is increasing; several cells' together are not: sort. Then merge the
+    // Everywhere records in.
+    if (cells_visited > 1) std::sort(out.begin() + first, out.end());
     if (!everywhere_.empty()) {
         scratch.assign(out.begin() + first, out.end());
         out.resize(first);
@@ -236,6 +247,7 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     std::vector<std::uint64_t> visits(chunks, 0);
     parallel_run(n_threads, [&](int t) {
         std::vector<std::uint32_t> group_list, scratch;
+        std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays
         for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
             const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
             std::vector<std::uint32_t>& list = lists[ch];
@@ -248,6 +260,12 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                     box_of(px, py, pz, gp0, gp1, lo, hi);
                     grid.query(lo, hi, group_list, scratch);
                 }
+                const size_t m = group_list.size();
+                gx.resize(m), gy.resize(m), gz.resize(m), grr.resize(m);
+                for (size_t j = 0; j < m; ++j) {
+                    const LightGrid::Entry& e = grid.entry(group_list[j]);
+                    gx[j] = e.x, gy[j] = e.y, gz[j] = e.z, grr[j] = e.rr;
+                }
                 for (size_t g = g0; g < g1; ++g) {
                     out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());  // rebased below
                     const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
@@ -255,14 +273,17 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                     float lo[3], hi[3];
                     box_of(px, py, pz, p0, p1, lo, hi);
                     const size_t before = list.size();
-                    for (const std::uint32_t id : group_list) {
-                        const LightGrid::Entry& e = grid.entry(id);
-                        const float dx = std::max({lo[0] - e.x, 0.0f, e.x - hi[0]});
-                        const float dy = std::max({lo[1] - e.y, 0.0f, e.y - hi[1]});
-                        const float dz = std::max({lo[2] - e.z, 0.0f, e.z - hi[2]});
-                        if (dx * dx + dy * dy + dz * dz <= e.rr) list.push_back(id);
+                    list.resize(before + m);  // at most every sphere of the group
+                    std::uint32_t* dst = list.data() + before;
+                    size_t n = 0;
+                    for (size_t j = 0; j < m; ++j) {
+                        const float dx = std::max(std::max(lo[0] - gx[j], gx[j] - hi[0]), 0.0f);
+                        const float dy = std::max(std::max(lo[1] - gy[j], gy[j] - hi[1]), 0.0f);
+                        const float dz = std::max(std::max(lo[2] - gz[j], gz[j] - hi[2]), 0.0f);
+                        dst[n] = group_list[j];
+                        n += dx * dx + dy * dy + dz * dz <= grr[j] ? 1 : 0;
                     }
-                    const size_t n = list.size() - before;
+                    list.resize(before + n);
                     out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
                     visits[ch] += std::uint64_t(n) * (p1 - p0);
                 }

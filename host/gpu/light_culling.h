@@ -72,6 +72,8 @@ private:
     std::vector<std::uint32_t> cell_start_;  // dims product + 1 offsets into the entries
     std::vector<Entry> entry_;               // per cell, increasing record index
     std::vector<std::uint32_t> entry_id_;
+    std::vector<std::uint32_t>
+        entry_first_cell_;  // x | y << 8 | z << 16 of the sphere's first cell
     std::vector<Entry> by_record_;
 };
 
