@@ -135,7 +135,11 @@ TEST(Cli, ExamplesFolderHoldsTheShippedScenes) {
 class CliExample : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CliExample, ValidatePasses) {
-    auto r = clshade("validate " + q(GetParam()) + " --json");
+    // The many-light examples at 96×54: the reference loops over up to 100,000 lights a pixel
+    // (LightCullingExamples.* validates them through the library at small sizes too).
+    const bool many = GetParam().find("/many_lights_") != std::string::npos;
+    auto r =
+        clshade("validate " + q(GetParam()) + (many ? " --width 96 --height 54" : "") + " --json");
     ASSERT_EQ(r.status, 0) << GetParam() << "\n" << r.out << r.err;
     nlohmann::json j = nlohmann::json::parse(r.out);
     for (const char* key : {"pixels", "covered", "max_rel_err", "mean_rel_err", "max_abs_err",
