@@ -11,4 +11,5 @@ $SUDO apt-get install -y --no-install-recommends \
   libglm-dev libopenimageio-dev openimageio-tools \
   libtinyobjloader-dev libfast-float-dev nlohmann-json3-dev libcli11-dev libembree-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  blender-data assimp-testmodels assimp-utils clang-format python3 chromium
+  blender-data assimp-testmodels assimp-utils clang-format python3 chromium \
+  slurm-wlm munge parallel

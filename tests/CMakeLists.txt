@@ -72,3 +72,20 @@ endif()
 # Formatting (.clang-format): every C++ and OpenCL source as clang-format writes it
 # (scripts/check_format.sh lists the files that are not, with the command that fixes them).
 add_test(NAME Format.TreeIsClangFormatted COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_format.sh)
+
+# The cluster recipes of docs/batch.md run for real (tests/cluster/cluster_recipes_test.py): a
+# one-node Slurm cluster started by the test (root, munge and slurm-wlm installed; else skipped
+# with the reason) and the GNU parallel recipe. About 40 s and 20 s on 2 cores.
+if(Python3_Interpreter_FOUND)
+  foreach(which slurm parallel)
+    if(which STREQUAL "slurm")
+      set(test_name Cluster.SlurmArrayCancelAndResubmit)
+    else()
+      set(test_name Cluster.GnuParallelRecipe)
+    endif()
+    add_test(NAME ${test_name}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_recipes_test.py
+                     ${which} --clshade $<TARGET_FILE:clshade> --source ${CMAKE_SOURCE_DIR})
+    set_tests_properties(${test_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cluster)
+  endforeach()
+endif()
