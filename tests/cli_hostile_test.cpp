@@ -222,6 +222,21 @@ TEST(Hostile, ADuplicateKeyDeepInALongArrayStillNamesItsPath) {
         << r.err;
 }
 
+TEST(Hostile, ASceneFileOverTheJsonCapIsRefusedUnread) {
+    // docs/limits.md: at most 256 MiB of JSON (its document takes about 6 bytes a byte). A
+    // sparse 300 MiB file: refused from its size, so nothing of it is read.
+    TempDir dir;
+    const std::string scene = dir.write("big.json", "{\"lights\": [");
+    ASSERT_EQ(::truncate(scene.c_str(), 300LL << 20), 0);
+    const Child c = run({kBin, "info", scene}, dir);
+    EXPECT_EQ(c.status, 2) << c.err;
+    EXPECT_NE(c.err.find("big.json: the scene file is 300 MiB; clshade reads at most 256 MiB of "
+                         "JSON"),
+              std::string::npos)
+        << c.err;
+    EXPECT_LT(c.peak_mib, 250.0) << "read the file before checking its size";
+}
+
 TEST(Hostile, ATwoGigabyteObjOfZerosFailsAtOnceWithoutReadingItWhole) {
     // A sparse 2 GiB file: a valid start, then zeros (a disk image, a truncated download). The
     // reader grew its window to hold the "line" until the whole file was in memory (2.2 GB,
