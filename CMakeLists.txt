@@ -80,7 +80,8 @@ file(GLOB CLSHADE_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/refere
      ${CMAKE_SOURCE_DIR}/reference/lights/*.cpp)
 add_library(clshade_reference STATIC ${CLSHADE_REFERENCE_SOURCES})
 target_include_directories(clshade_reference PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm Threads::Threads)
+# Embree: SPEC §3.5's exact visibility (occlusion rays), the reference's own.
+target_link_libraries(clshade_reference PUBLIC clshade_loaders glm::glm embree Threads::Threads)
 target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
 
 # --- host/raster: the visibility buffer, and its Embree cross-check (no OpenCL) -----------------

@@ -56,11 +56,20 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 /* The kernel's light arguments: a record array and its length for each type of CLS_LIGHT_TYPES. */
 #define CLS_LIGHT_ARGS(name, Record) __global const Record *name##_lights, uint name##_count,
 
+/* A shadowed light's visibility (kernels/shadow.h) multiplies its attenuation; the slot is
+ * uniform across the lanes, so an unshadowed light pays one compare. */
+#define CLS_APPLY_SHADOW(name, light, in)                                        \
+    {                                                                            \
+        float slot = name##_shadow(light);                                       \
+        if (slot != 0.0f) in.attenuation *= shadow_visibility(&sh, slot, in.vL); \
+    }
+
 /* One light type's loop: every record adds its E·max(0,N·vL) and E·S to the sums. */
 #define CLS_LIGHT_LOOP(name, Record)                                            \
     for (uint l = 0; l < name##_count; ++l) {                                   \
         Record light = name##_lights[l];                                        \
         Incident in = name##_incident(light, P);                                \
+        CLS_APPLY_SHADOW(name, light, in)                                       \
         floatW NoL = dot3W(N, in.vL);                                           \
         near_any |= fabs(NoL) < CLS_SIGN_BAND;                                  \
         add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns); \
@@ -72,6 +81,7 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
     for (uint l = 0; l < name##_count; ++l) {                                             \
         Record light = name##_lights[l];                                                  \
         Incident in = name##_incident(light, P);                                          \
+        CLS_APPLY_SHADOW(name, light, in)                                                 \
         floatW NoL = dot3W(N, in.vL);                                                     \
         intW near = fabs(NoL) < CLS_SIGN_BAND;                                            \
         if (anyW(near))                                                                   \
@@ -80,8 +90,9 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
     }
 
 __kernel void shade(__global const float* gbuf, uint stride,
-                    CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
-                        __global float* out /* 3 planes of `stride` floats: R, G, B */) {
+                    CLS_LIGHT_TYPES(CLS_LIGHT_ARGS) __global const ClsShadowMap* shadow_maps,
+                    uint shadow_map_count, __global const float* shadow_texels,
+                    __global float* out /* 3 planes of `stride` floats: R, G, B */) {
     uint g = get_global_id(0); /* points g·W … g·W+W−1 */
     if (g * CLS_W >= stride) return;
 #define PLANE(p) vloadW(g, gbuf + (p)*stride)
@@ -94,6 +105,30 @@ __kernel void shade(__global const float* gbuf, uint stride,
     floatW NoV = dot3W(N, V);
     LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
                      {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
+    /* The shadow lookups' P and N: in double from the residual planes where the device has
+     * doubles (kernels/shadow.h), read only when some light is shadowed. */
+    ShadowInputs sh;
+    sh.maps = shadow_maps;
+    sh.texels = shadow_texels;
+    if (shadow_map_count > 0) {
+#ifdef CLS_FP64
+        double3W Pd = load_precise(gbuf, stride, g, CLS_PLANE_PX, CLS_PLANE_PX_LO);
+        double3W Nd = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
+        sh.P.x = Pd.x;
+        sh.P.y = Pd.y;
+        sh.P.z = Pd.z;
+        sh.N.x = Nd.x;
+        sh.N.y = Nd.y;
+        sh.N.z = Nd.z;
+#else
+        sh.P.x = P.x;
+        sh.P.y = P.y;
+        sh.P.z = P.z;
+        sh.N.x = N.x;
+        sh.N.y = N.y;
+        sh.N.z = N.z;
+#endif
+    }
 
     intW near_any = (intW)0; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
     CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)

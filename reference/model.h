@@ -15,6 +15,10 @@ namespace clshade::reference {
 struct Shading {
     glm::dvec3 Ks;
     SpecularModel model = SpecularModel::BlinnPhong;
+    // Shadows (SPEC §3.5): how, and which scene light is being evaluated.
+    const Shadowing* shadowing = nullptr;
+    size_t light_index = 0;
+    bool* mismatch = nullptr;  // Compare: set where |V − V_exact| > 0.5 for a contributing light
 };
 
 inline glm::dvec3 d3(const glm::vec3& v) { return glm::dvec3(v); }
@@ -30,6 +34,14 @@ Ray camera_ray(const Camera& cam, int x, int y);
 // N·vL ≤ 0.
 glm::dvec3 light_contribution(const SurfacePoint& s, const Shading& sh, const glm::dvec3& vL,
                               const glm::dvec3& E);
+
+// light_contribution times the light's visibility V (SPEC §3.5) when `shadowed`: the lookup of
+// its map number `sub` (shadow_map_visibility) or the exact V along vL over `distance`
+// (infinity: a directional light), as sh.shadowing says; V is evaluated only where the
+// contribution is not 0.
+glm::dvec3 shadowed_contribution(const SurfacePoint& s, const Shading& sh, bool shadowed,
+                                 size_t sub, const glm::dvec3& vL, const glm::dvec3& E,
+                                 double distance);
 
 // glTF KHR_lights_punctual range window: max(min(1 − (d/range)⁴, 1), 0); range ≤ 0: 1.
 double range_window(double d, double range);

@@ -49,17 +49,23 @@ glm::dvec3 background_seen(const Scene& scene, int x, int y) {
 
 // L = Ka ∘ Ia + Ke + Σ contributions; illum 0: L = Kd; illum 1: Ks taken as 0; any other illum
 // as 2 (SPEC §3.2).
-glm::dvec3 radiance(const SurfacePoint& s, const Scene& scene) {
+glm::dvec3 radiance(const SurfacePoint& s, const Scene& scene, const Shadowing& shadowing,
+                    bool* mismatch) {
     if (s.illum == 0) return s.Kd;
-    const Shading sh{s.illum == 1 ? glm::dvec3(0.0) : s.Ks, scene.specular};
+    Shading sh{s.illum == 1 ? glm::dvec3(0.0) : s.Ks, scene.specular};
+    sh.shadowing = &shadowing;
+    sh.mismatch = mismatch;
     glm::dvec3 L = s.Ka * d3(scene.ambient) + s.Ke;
-    for (const Light& l : scene.lights)
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+        sh.light_index = i;
         L += std::visit([&](const auto& light) { return light.reference_contribution(s, sh); },
-                        l.params);
+                        scene.lights[i].params);
+    }
     return L;
 }
 
-Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
+Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads,
+            const Shadowing& shadowing) {
     if (vis.width != scene.camera.width || vis.height != scene.camera.height)
         throw std::invalid_argument("reference: visibility buffer is " + std::to_string(vis.width) +
                                     "x" + std::to_string(vis.height) + " but the camera is " +
@@ -89,7 +95,7 @@ Image shade(const Scene& scene, const VisibilityBuffer& vis, int threads) {
                 if (prim == VisibilityBuffer::kMiss) {
                     if (visible_environment) L = background_seen(scene, x, y);
                 } else {
-                    L = radiance(surface_point(scene, x, y, prim), scene);
+                    L = radiance(surface_point(scene, x, y, prim), scene, shadowing);
                     img.covered[i] = 1;
                 }
                 img.rgb[3 * i + 0] = L.r;

@@ -8,6 +8,7 @@
 
 #include "common/timer.h"
 #include "host/raster/raster.h"
+#include "host/raster/shadow_maps.h"
 #include "host/validate/approximations.h"
 #include "host/validate/report.h"
 
@@ -106,15 +107,29 @@ const DeviceScene& FramePipeline::device_scene(const Scene& scene, const void* k
     return *device_;
 }
 
+FrameLights FramePipeline::frame_lights(const Scene& scene, const DeviceScene& device) {
+    FrameLights f;
+    f.lights = &device.lights;
+    if (!scene_has_shadows(scene)) return f;
+    // The maps depend on the camera (a directional light's map is fitted to its view): built for
+    // every frame, from the same rasterizer as the visibility buffer.
+    f.maps = build_shadow_maps(scene);
+    f.shadowed = upload_lights(*rt_, pack_lights(scene, &f.maps));
+    f.lights = &f.shadowed;
+    return f;
+}
+
 FrameStats FramePipeline::render(const Scene& scene, const VisibilityBuffer& vis,
                                  const std::string& output, const WriteOptions& options,
                                  const void* key) {
     const DeviceScene& device = device_scene(scene, key);
+    const FrameLights fl = frame_lights(scene, device);
     ImageFileWriter writer(output, vis.width, vis.height, options);
     FrameStats st;
     {
         AsyncSink async(writer);
-        st = shader_->shade_frame(scene, device, device.lights, vis, options.aov, async);
+        st = shader_->shade_frame(scene, device, *fl.lights, vis, options.aov, async);
+        st.shadow_maps_ms = fl.maps.raster_ms;
         const Stopwatch clock;
         async.finish();
         st.sink_ms += clock.ms();  // what the writer still had to do after the last band
@@ -131,13 +146,21 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
                                    const ValidateSettings& settings, const void* key) {
     Validation v;
     const DeviceScene& device = device_scene(scene, key);
+    const FrameLights fl = frame_lights(scene, device);
     ImageAccumulator kernel(vis.width, vis.height, true);
-    const FrameStats ks = shader_->shade_frame(scene, device, device.lights, vis, true, kernel);
+    const FrameStats ks = shader_->shade_frame(scene, device, *fl.lights, vis, true, kernel);
     v.kernel = std::move(kernel.image);
     v.kernel.shade_ms = ks.shading_ms();
 
+    // The reference looks the same maps up (docs/shadows.md), so pass/fail judges the kernel.
+    reference::Shadowing with_maps;
+    const bool shadows = !fl.maps.empty();
+    if (shadows) {
+        with_maps.mode = reference::Shadowing::Mode::Maps;
+        with_maps.maps = &fl.maps;
+    }
     Stopwatch clock;
-    v.reference = reference::shade(scene, vis);
+    v.reference = reference::shade(scene, vis, 0, with_maps);
     const double reference_ms = clock.ms();
     v.metrics = compare_images(v.kernel, v.reference, settings.rel_tol);
     v.json = settings.context.is_object() ? settings.context : nlohmann::json::object();
@@ -152,8 +175,34 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
 
     // SPEC §6, the second half: each approximation against the exact model, both from the
     // reference; the kernels' exact path is timed beside it for the speed it buys.
+    // Each kind is judged alone: the environment's with every light unshadowed (the local
+    // model), the shadows' against the exact V with every other approximation kept.
     const std::vector<ApproximationUse> uses = approximations_in(scene);
-    if (!uses.empty()) {
+    nlohmann::json approx = nlohmann::json::object();
+    for (const ApproximationUse& u : uses) {
+        if (u.kind == "shadows") {
+            clock.restart();
+            const reference::ExactVisibility exact_v(scene);
+            reference::Shadowing exact_mode;
+            exact_mode.mode = reference::Shadowing::Mode::Exact;
+            exact_mode.exact = &exact_v;
+            const reference::Image exact_ref = reference::shade(scene, vis, 0, exact_mode);
+            const double exact_reference_ms = clock.ms();
+            const reference::VisibilityMismatch mm =
+                reference::visibility_mismatch(scene, vis, fl.maps, exact_v);
+            nlohmann::json a = approximation_errors(v.reference, exact_ref, v.kernel);
+            a["method"] = u.method;
+            a["visibility_mismatch"] = mm.fraction();
+            a["mismatched_pixels"] = mm.mismatched;
+            size_t maps = 0;
+            for (const auto& m : fl.maps.per_light) maps += m.size();
+            a["maps"] = maps;
+            a["shadow_maps_ms"] = fl.maps.raster_ms;
+            a["kernel_ms"] = ks.shading_ms();
+            a["exact_reference_ms"] = exact_reference_ms;
+            approx[u.kind] = a;
+            continue;
+        }
         const Scene exact = exact_scene(scene);
         clock.restart();
         const reference::Image exact_ref = reference::shade(exact, vis);
@@ -162,17 +211,16 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
         ImageAccumulator exact_kernel(vis.width, vis.height, false);
         const FrameStats es =
             shader_->shade_frame(exact, device, exact_lights, vis, false, exact_kernel);
-        nlohmann::json approx = nlohmann::json::object();
-        for (const ApproximationUse& u : uses) {
-            nlohmann::json a = approximation_errors(v.reference, exact_ref, v.kernel);
-            a["method"] = u.method;
-            a["kernel_ms"] = ks.shading_ms();
-            a["exact_kernel_ms"] = es.shading_ms();
-            a["exact_reference_ms"] = exact_reference_ms;
-            approx[u.kind] = a;
-        }
-        v.json["approximations"] = approx;
+        nlohmann::json a =
+            shadows ? approximation_errors(reference::shade(scene, vis), exact_ref, v.kernel)
+                    : approximation_errors(v.reference, exact_ref, v.kernel);
+        a["method"] = u.method;
+        a["kernel_ms"] = ks.shading_ms();
+        a["exact_kernel_ms"] = es.shading_ms();
+        a["exact_reference_ms"] = exact_reference_ms;
+        approx[u.kind] = a;
     }
+    if (!uses.empty()) v.json["approximations"] = approx;
 
     if (!settings.report_dir.empty()) {
         ReportInputs in;

@@ -41,6 +41,14 @@ struct Validation {
     reference::Image reference;
 };
 
+// The light records a frame shades with: the scene's own, or, when some light casts shadows,
+// the same records with their shadow slots and the frame's maps (host/raster/shadow_maps.h).
+struct FrameLights {
+    const DeviceLights* lights = nullptr;
+    ShadowMaps maps;
+    DeviceLights shadowed;
+};
+
 class FramePipeline {
 public:
     explicit FramePipeline(int device_index = -1, ShaderLayout layout = {});
@@ -65,6 +73,9 @@ public:
     // image against its exact one. Writes the report when settings.report_dir is set.
     Validation validate(const Scene& scene, const VisibilityBuffer& vis,
                         const ValidateSettings& settings, const void* key = nullptr);
+
+    // The frame's lights: `device`'s, or with shadow maps rasterized for the scene's camera.
+    FrameLights frame_lights(const Scene& scene, const DeviceScene& device);
 
 private:
     std::unique_ptr<ClRuntime> rt_;

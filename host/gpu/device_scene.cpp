@@ -33,6 +33,9 @@ DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
     d.name##_count = static_cast<cl_uint>(lights.name.size());
         CLS_LIGHT_TYPES(CLS_UPLOAD)
 #undef CLS_UPLOAD
+        d.shadow_maps = upload(rt, lights.shadow_maps, d.bytes);
+        d.shadow_map_count = static_cast<cl_uint>(lights.shadow_maps.size());
+        d.shadow_texels = upload(rt, lights.shadow_texels, d.bytes);
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (light upload)", e.err());
     }

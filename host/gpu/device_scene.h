@@ -20,6 +20,8 @@ struct DeviceLights {
     cl_uint name##_count = 0;
     CLS_LIGHT_TYPES(CLS_DEVICE_LIGHT_FIELDS)
 #undef CLS_DEVICE_LIGHT_FIELDS
+    cl::Buffer shadow_maps, shadow_texels;  // kernels/shadow.h
+    cl_uint shadow_map_count = 0;
     size_t bytes = 0;
 };
 DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights);

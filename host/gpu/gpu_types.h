@@ -6,6 +6,7 @@
 
 #include "kernels/clshade_types.h"
 #include "kernels/lights/lights.h"
+#include "kernels/shadow.h"
 
 namespace clshade {
 

@@ -8,6 +8,7 @@
 
 #include "host/gpu/gpu_types.h"
 #include "loaders/scene.h"
+#include "loaders/shadow.h"
 
 namespace clshade {
 
@@ -15,11 +16,20 @@ struct PackedLights {
 #define CLS_PACKED_FIELD(name, Record) std::vector<Record> name;
     CLS_LIGHT_TYPES(CLS_PACKED_FIELD)
 #undef CLS_PACKED_FIELD
+    // The shadow maps that shadowed records point to (their slot: 1 + the index here), and all
+    // their texels (host/gpu/shadows.cpp).
+    std::vector<ClsShadowMap> shadow_maps;
+    std::vector<float> shadow_texels;
     size_t count() const;  // records of every type
 };
 
-// Every light's records, in scene order within each type.
-PackedLights pack_lights(const Scene& scene);
+// Every light's records, in scene order within each type. With `shadows`, each shadowed light's
+// records carry the slot of their map (one map a record: a median-cut environment's K lights
+// have K maps).
+PackedLights pack_lights(const Scene& scene, const ShadowMaps* shadows = nullptr);
+
+// Appends map `m` to `out` (record and texels) and returns its slot (1 + its index).
+float pack_shadow_map(const ShadowMap& m, PackedLights& out);
 
 // The kernel files of the light types, in the order a program concatenates them:
 // lights/incident.h, lights/<name>.h for each type, lights/lights.h.

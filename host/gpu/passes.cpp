@@ -53,12 +53,14 @@ ShadePass::ShadePass(cl::Program& program, int lanes, size_t local)
 void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
                     const DeviceLights& lights, cl::Buffer& out) {
     try {
-        // kernels/shade.cl, shade(gbuf, stride, <records, count> per CLS_LIGHT_TYPES, out)
+        // kernels/shade.cl, shade(gbuf, stride, <records, count> per CLS_LIGHT_TYPES,
+        // shadow_maps, shadow_map_count, shadow_texels, out)
         Args args(kernel_);
         args(gbuf)(static_cast<cl_uint>(stride));
 #define CLS_LIGHT_ARG(name, Record) args(lights.name)(lights.name##_count);
         CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
 #undef CLS_LIGHT_ARG
+        args(lights.shadow_maps)(lights.shadow_map_count)(lights.shadow_texels);
         args(out);
         const size_t groups = stride / static_cast<size_t>(lanes_);
         rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),

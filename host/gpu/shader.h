@@ -42,12 +42,13 @@ struct ShaderLayout {
 
 // Where a frame's time went, each number what its name says (wall-clock milliseconds).
 struct FrameStats {
-    double resolve_ms = 0;   // resolve kernels, enqueue to finish
-    double shade_ms = 0;     // shade kernel, enqueue to finish
-    double transfer_ms = 0;  // point lists up, colours (and AOV planes) down
-    double host_ms = 0;      // compaction, scatter, background
-    double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
-    double total_ms = 0;     // all of the above
+    double resolve_ms = 0;      // resolve kernels, enqueue to finish
+    double shade_ms = 0;        // shade kernel, enqueue to finish
+    double transfer_ms = 0;     // point lists up, colours (and AOV planes) down
+    double host_ms = 0;         // compaction, scatter, background
+    double sink_ms = 0;         // handing bands to the sink (for a file: encoding and writing)
+    double total_ms = 0;        // all of the above
+    double shadow_maps_ms = 0;  // rasterizing the frame's shadow maps (not in total_ms)
     double shading_ms() const { return total_ms - sink_ms; }  // the frame without its output
     size_t bands = 0, points = 0;
 };

@@ -136,6 +136,21 @@ inline bool depth_plane(const Hom& h0, const Hom& h1, const Hom& h2, const doubl
     return std::isfinite(out.a) && std::isfinite(out.b) && std::isfinite(out.c);
 }
 
+// The orthographic depth mode (rasterize_depth): w = 1, so pixel = (hx, hy), and the depth key
+// q (larger = nearer, linear in pixel space) is the plane through the corners' (px, py, q).
+inline bool depth_plane_ortho(const Hom& h0, const Hom& h1, const Hom& h2, const double q[3],
+                              DepthPlane& out) {
+    glm::dvec3 p0(h0.hx, h0.hy, q[0]), p1(h1.hx, h1.hy, q[1]), p2(h2.hx, h2.hy, q[2]);
+    glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+    if (n.z == 0.0) return false;  // seen edge-on
+    out.a = -n.x / n.z;
+    out.b = -n.y / n.z;
+    out.c = glm::dot(n, p0) / n.z;
+    out.lo = std::min({q[0], q[1], q[2]});
+    out.hi = std::max({q[0], q[1], q[2]});
+    return std::isfinite(out.a) && std::isfinite(out.b) && std::isfinite(out.c);
+}
+
 // A triangle ready for the tiles: snapped, oriented so the edge functions are positive inside.
 struct TriSetup {
     std::int32_t x[3], y[3];
@@ -242,13 +257,15 @@ struct LazyPlane {
     const Hom* h[3];
     double inv_w[3];
     bool done = false, ok = false;
+    bool ortho = false;    // the orthographic depth mode: inv_w holds the depth keys q
     bool clipped = false;  // then [lo, hi] comes from the clipped polygon's corners
     double clipped_lo = 0, clipped_hi = 0;
     DepthPlane plane;
 
     bool get(DepthPlane& out) {
         if (!done) {
-            ok = depth_plane(*h[0], *h[1], *h[2], inv_w, plane);
+            ok = ortho ? depth_plane_ortho(*h[0], *h[1], *h[2], inv_w, plane)
+                       : depth_plane(*h[0], *h[1], *h[2], inv_w, plane);
             if (clipped) {
                 plane.lo = clipped_lo;
                 plane.hi = clipped_hi;
@@ -370,7 +387,7 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
         z.clipped_hi = i == 0 ? inv_w : std::max(z.clipped_hi, inv_w);
         s[i] = pv.original >= 0 ? snapped[static_cast<std::size_t>(pv.original)] : cs.snap(pv.h);
     }
-    z.clipped = true;
+    z.clipped = !z.ortho;  // ortho: w = 1 everywhere, the unclipped corners' q range stays
     for (int i = 1; i + 1 < n; ++i) {
         TriSetup t;
         if (!setup_triangle(s[0], s[i], s[i + 1], img, t)) continue;
@@ -433,10 +450,20 @@ Workspace& workspace() {
     return ws;
 }
 
+// The orthographic projection of the depth mode: pixel = (x·scale + W/2, H/2 − y·scale) in the
+// frame's (right, up), depth key q = 2 − z/range (z along forward, in [0, range] for the scene).
+struct OrthoProjection {
+    double scale, range;
+};
+
 // The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
+// depth_out (not with kCount): also the winning depth key of every pixel (1/w, or the ortho q),
+// 0 where nothing is hit. ortho: the orthographic projection instead of the frame's perspective.
 template <bool kCount>
 std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f,
-                                        int requested_threads, RasterStats* stats) {
+                                        int requested_threads, RasterStats* stats,
+                                        std::vector<double>* depth_out = nullptr,
+                                        const OrthoProjection* ortho = nullptr) {
     const int W = f.width, H = f.height;
     if (W <= 0 || H <= 0) return {};
     const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift,
@@ -444,6 +471,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     const int threads = resolve_threads(requested_threads);
     std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H,
                                       kCount ? 0u : VisibilityBuffer::kMiss);
+    if (depth_out) depth_out->assign(static_cast<std::size_t>(W) * H, 0.0);
     if (scene.triangles.empty()) return result;
     Stopwatch clock;
 
@@ -474,6 +502,10 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     }
     if (!(extent > 0.0)) return result;  // every vertex at the eye: nothing can be seen
     cs.near = kNearFraction * extent;
+    if (ortho) {
+        cs.kx = cs.ky = ortho->scale;
+        cs.near = 0.5;  // w = 1 for every vertex: the near plane never clips
+    }
 
     // 1. Vertices to homogeneous pixel space, outcodes, snapped pixel positions.
     const std::size_t nv = scene.positions.size();
@@ -490,6 +522,19 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     double* const inv_w = ws.inv_w.data();
     parallel_run(threads, [&](int t) {
         std::size_t begin = nv * t / threads, end = nv * (t + 1) / threads;
+        if (ortho) {
+            for (std::size_t i = begin; i < end; ++i) {
+                const glm::dvec3 d = glm::dvec3(scene.positions[i]) - f.eye;
+                Hom h{glm::dot(d, f.right) * cs.kx + cs.half_w,
+                      -glm::dot(d, f.up) * cs.ky + cs.half_h, 1.0};
+                std::uint8_t c = cs.outcode(h);
+                hom[i] = h;
+                code[i] = c;
+                snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
+                inv_w[i] = 2.0 - glm::dot(d, f.forward) / ortho->range;  // the depth key q
+            }
+            return;
+        }
         for (std::size_t i = begin; i < end; ++i) {
             Hom h = cs.to_hom(scene.positions[i], f);
             std::uint8_t c = cs.outcode(h);
@@ -582,7 +627,9 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                         DepthPlane zp;
                         if constexpr (!kCount) {
                             const double iw[3] = {inv_w[v0], inv_w[v1], inv_w[v2]};
-                            if (!depth_plane(hom[v0], hom[v1], hom[v2], iw, zp)) continue;
+                            if (!(ortho ? depth_plane_ortho(hom[v0], hom[v1], hom[v2], iw, zp)
+                                        : depth_plane(hom[v0], hom[v1], hom[v2], iw, zp)))
+                                continue;
                         }
                         do {
                             const int bit = (mask & 1u) ? 0 : (mask & 2u) ? 1 : (mask & 4u) ? 2 : 3;
@@ -608,12 +655,14 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     fill_setup(ts, sa, sb, sc, x0, x1, y0, y1);
                     ts.prim = prim;
                     LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
+                    z.ortho = ortho != nullptr;
                     emit_triangle<kCount>(ts, z, img, b);
                     continue;
                 }
                 if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid))
                     continue;  // wholly outside
                 LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
+                z.ortho = ortho != nullptr;
                 clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom, snapped, cs,
                                       z, prim, img, b);
             }
@@ -672,6 +721,13 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                 std::copy(row, row + (x1 - x0 + 1),
                           result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
             }
+            if (depth_out) {
+                for (int y = y0; y <= y1; ++y) {
+                    const double* row = zbuf + ((y - y0) << kTileShift);
+                    std::copy(row, row + (x1 - x0 + 1),
+                              depth_out->begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
+                }
+            }
         }
     });
     if (stats) stats->raster_ms = clock.ms();
@@ -691,6 +747,34 @@ VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
 
 VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options) {
     return rasterize(scene, make_camera_frame(scene.camera), options);
+}
+
+std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
+                                   const RasterOptions& options, RasterStats* stats) {
+    CameraFrame f;
+    f.eye = view.eye;
+    f.forward = view.forward;
+    f.right = view.right;
+    f.up = view.up;
+    f.width = f.height = view.resolution;
+    std::vector<double> key;
+    if (view.orthographic) {
+        f.tan_half_x = f.tan_half_y = 1.0;  // unused
+        const OrthoProjection o{view.scale, view.range};
+        run_pipeline<false>(scene, f, options.threads, stats, &key, &o);
+    } else {
+        // pixel = (x/z)·scale + R/2: the frame's tan_half = (R/2)/scale.
+        f.tan_half_x = f.tan_half_y = 0.5 * view.resolution / view.scale;
+        run_pipeline<false>(scene, f, options.threads, stats, &key, nullptr);
+    }
+    std::vector<float> depth(key.size());
+    for (std::size_t i = 0; i < key.size(); ++i) {
+        const double q = key[i];
+        const double z = view.orthographic ? (2.0 - q) * view.range : 1.0 / q;
+        depth[i] =
+            q > 0.0 && std::isfinite(z) && z < kDepthEmpty ? static_cast<float>(z) : kDepthEmpty;
+    }
+    return depth;
 }
 
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,

@@ -56,6 +56,25 @@ VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options = {}
 VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
                            const RasterOptions& options = {}, RasterStats* stats = nullptr);
 
+// The depth-only mode of the same rasterizer (shadow maps, SPEC §3.5): a square view of
+// `resolution`² texels from `eye` along `forward`, texel (i, j) sampled at its centre. Perspective:
+// texel = (x/z·scale + R/2, R/2 − y/z·scale) for view coordinates (x, y, z) along (right, up,
+// forward), the near plane as rasterize()'s; orthographic: texel = (x·scale + R/2, R/2 − y·scale),
+// z in [0, range]. The same snapping, fill rule and clipping as rasterize().
+struct DepthView {
+    bool orthographic = false;
+    glm::dvec3 eye{0.0}, forward{0, 0, -1}, right{1, 0, 0}, up{0, 1, 0};
+    double scale = 1.0;  // texels per unit of tangent (perspective) or of length (orthographic)
+    double range = 1.0;  // orthographic: the depth extent [0, range]
+    int resolution = 0;
+};
+constexpr float kDepthEmpty = 3.402823466e38f;  // FLT_MAX: a texel whose ray meets nothing
+
+// Per texel, row-major: z (the view depth along forward) of the nearest surface on the texel
+// centre's ray, from the triangle's exact depth plane, rounded to float; kDepthEmpty where none.
+std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
+                                   const RasterOptions& options = {}, RasterStats* stats = nullptr);
+
 // Debug: for every pixel centre, how many triangles cover it (no depth test), row-major, with
 // the same clipping, snapping and fill rule as rasterize(). A closed mesh wholly in front of the
 // camera gives an even count at every pixel; a flat mesh without overlaps gives 0 or 1.

@@ -15,6 +15,12 @@ std::vector<ApproximationUse> approximations_in(const Scene& scene) {
             });
             if (!seen) out.push_back({"environment", e->method});
         }
+    // Shadow maps (SPEC §3.5): the reference's lookup against its exact visibility.
+    for (const Light& l : scene.lights)
+        if (l.shadowed()) {
+            out.push_back({"shadows", "shadow-map"});
+            break;
+        }
     return out;
 }
 
@@ -24,6 +30,7 @@ Scene exact_scene(const Scene& scene) {
         if (auto* e = l.as<EnvironmentLight>()) {
             e->method = "exact";
             e->median_cut.reset();
+            e->shadow.enabled = false;  // SPEC §3.5: an exact environment is not shadowed
         }
     return s;
 }

@@ -18,8 +18,9 @@
 
 namespace clshade {
 
-// The kinds of approximation a scene uses, as SPEC §6 names them ("environment", later "area",
-// "shadows"), each with its method ("median-cut"). Empty: the scene is shaded exactly.
+// The kinds of approximation a scene uses, as SPEC §6 names them ("environment", "shadows",
+// later "area"), each with its method ("median-cut", "shadow-map"). Empty: the scene is shaded
+// exactly.
 struct ApproximationUse {
     std::string kind, method;
 };

@@ -9,8 +9,9 @@
 #endif
 
 typedef struct {
-    CLS_FLOAT4 to_light;    /* xyz: vL = −normalize(direction), rounded to float; w: unused (0) */
-    CLS_FLOAT4 radiance;    /* xyz: E (RGB); w: unused (0) */
+    CLS_FLOAT4 to_light; /* xyz: vL = −normalize(direction), rounded to float; w: shadow slot, 1 +
+                            its map's index, 0 none */
+    CLS_FLOAT4 radiance; /* xyz: E (RGB); w: unused (0) */
     CLS_FLOAT4 to_light_lo; /* xyz: vL − to_light (the double-precision residual); w: unused */
 } ClsDirectionalLight;
 
@@ -25,6 +26,7 @@ inline Incident directional_incident(ClsDirectionalLight light, float3W P) {
     return in;
 }
 inline float4 directional_colour(ClsDirectionalLight light) { return light.radiance; }
+inline float directional_shadow(ClsDirectionalLight light) { return light.to_light.w; }
 #ifdef CLS_FP64
 /* The double-precision sign of N·vL, vL = to_light + to_light_lo. */
 inline intW directional_lit_precise(ClsDirectionalLight light, __global const float* gbuf,

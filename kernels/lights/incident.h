@@ -4,11 +4,13 @@
  *
  *   Incident <type>_incident(Rec light, float3W P)   vL and the per-lane attenuation at P
  *   float4   <type>_colour(Rec light)                 the RGB that attenuation scales: E = a·colour
+ *   float    <type>_shadow(Rec light)                 its shadow slot: 1 + the index of its shadow
+ *            map (kernels/shadow.h), 0 when it casts no shadows
  *   intW     <type>_lit_precise(Rec light, gbuf, stride, g)   (CLS_FP64 only) the double-
  *            precision sign of N·vL, for the rare lanes the float product cannot decide
  *
  * and kernels/shade.cl's light loops are generated from CLS_LIGHT_TYPES (kernels/lights/lights.h)
- * over these names. Where shadows come in (SPEC §3.5), a visibility factor multiplies
+ * over these names. A shadowed light's visibility (SPEC §3.5, kernels/shadow.h) multiplies
  * `attenuation`; a culled light list (SPEC §3.7) changes which records a loop visits, not what
  * it does with them. */
 

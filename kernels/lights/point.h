@@ -9,7 +9,7 @@
 
 typedef struct {
     CLS_FLOAT4 position_inv_range; /* xyz: P_L (world); w: 1/range, 0 = no range window */
-    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: unused (0) */
+    CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: shadow slot, 1 + its map's index, 0 none */
 } ClsPointLight;
 
 #ifdef __OPENCL_C_VERSION__
@@ -18,6 +18,7 @@ inline Incident point_incident(ClsPointLight light, float3W P) {
     return toward_position(light.position_inv_range, P);
 }
 inline float4 point_colour(ClsPointLight light) { return light.intensity; }
+inline float point_shadow(ClsPointLight light) { return light.intensity.w; }
 #ifdef CLS_FP64
 inline intW point_lit_precise(ClsPointLight light, __global const float* gbuf, uint stride,
                               uint g) {

@@ -11,6 +11,7 @@ typedef struct {
     CLS_FLOAT4 position_inv_range; /* xyz: P_L; w: 1/range, 0 = no range window */
     CLS_FLOAT4 intensity;          /* xyz: I (RGB); w: cos(total_width) */
     CLS_FLOAT4 direction; /* xyz: normalize(D), where the spot points; w: 1/(cosF − cosT) */
+    CLS_FLOAT4 shadow;    /* x: shadow slot, 1 + its map's index, 0 none; yzw: 0 */
 } ClsSpotLight;
 
 #ifdef __OPENCL_C_VERSION__
@@ -31,6 +32,7 @@ inline Incident spot_incident(ClsSpotLight light, float3W P) {
     return in;
 }
 inline float4 spot_colour(ClsSpotLight light) { return light.intensity; }
+inline float spot_shadow(ClsSpotLight light) { return light.shadow.x; }
 #ifdef CLS_FP64
 inline intW spot_lit_precise(ClsSpotLight light, __global const float* gbuf, uint stride, uint g) {
     return lit_toward_position(light.position_inv_range, gbuf, stride, g);

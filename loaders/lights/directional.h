@@ -7,6 +7,8 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "loaders/shadow.h"
+
 namespace clshade {
 
 class JsonReader;
@@ -22,8 +24,11 @@ struct DirectionalLight {
     static constexpr const char* kType = "directional";
     glm::vec3 direction{0, -1, 0};  // where the light travels, unit
     glm::vec3 radiance{0.0f};       // E (RGB)
+    ShadowSettings shadow;          // an orthographic map fitted to the scene and the camera
 
-    // {"type": "directional", "direction": [x,y,z] ≠ 0, "radiance": E}
+    static constexpr int kDefaultShadowResolution = 2048, kMaxShadowResolution = 8192;
+
+    // {"type": "directional", "direction": [x,y,z] ≠ 0, "radiance": E, "shadows"?, "shadow_map"?}
     static DirectionalLight read(const JsonReader& r, const nlohmann::json& j,
                                  const std::string& at);
     void load_assets(const LightLoadContext&) {}

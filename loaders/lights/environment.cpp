@@ -18,7 +18,7 @@ EnvironmentLight EnvironmentLight::read(const JsonReader& r, const nlohmann::jso
                                         const std::string& at) {
     r.only_keys(j, at,
                 {"type", "image", "scale", "rotation_deg", "resolution", "visible", "method",
-                 "median_cut_lights"});
+                 "median_cut_lights", "shadows", "shadow_map"});
     EnvironmentLight l;
     l.image = r.existing_file(r.required(j, at, "image"), key_path(at, "image"));
     if (const auto* s = JsonReader::optional(j, "scale")) {
@@ -47,6 +47,16 @@ EnvironmentLight EnvironmentLight::read(const JsonReader& r, const nlohmann::jso
     }
     if (const auto* s = JsonReader::optional(j, "median_cut_lights"))
         l.median_cut_lights = r.integer(*s, key_path(at, "median_cut_lights"), 1, 65536);
+    l.shadow = read_shadow_settings(r, j, at, kDefaultShadowResolution, kMaxShadowResolution);
+    if (l.shadow.enabled && l.method != "median-cut")
+        r.fail(key_path(at, "shadows"),
+               "needs \"method\": \"median-cut\" (an exact environment is not shadowed)");
+    const long long texels =
+        static_cast<long long>(l.median_cut_lights) * l.shadow.resolution * l.shadow.resolution;
+    if (l.shadow.enabled && texels > kMaxShadowTexels)
+        r.fail(key_path(at, "shadow_map"),
+               "median_cut_lights x resolution^2 = " + std::to_string(texels) +
+                   " shadow-map texels, more than " + std::to_string(kMaxShadowTexels));
     return l;
 }
 

@@ -10,6 +10,8 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "loaders/shadow.h"
+
 namespace clshade {
 
 class JsonReader;
@@ -32,6 +34,11 @@ struct EnvironmentLight {
     bool visible = false;               // camera rays that miss the geometry see the map
     std::string method = "exact";       // "exact" or "median-cut" (docs/environment.md)
     int median_cut_lights = 256;        // "median-cut": K
+    ShadowSettings shadow;              // "median-cut" only: a small orthographic map a light
+
+    static constexpr int kDefaultShadowResolution = 256, kMaxShadowResolution = 2048;
+    // K × resolution² at most (256 MB of floats): the maps of all K lights.
+    static constexpr long long kMaxShadowTexels = 1LL << 26;
 
     // Set by load_assets: the decoded (and reduced) map, and for "median-cut" its K lights —
     // data that the kernels' packing and the reference both read.
@@ -39,7 +46,8 @@ struct EnvironmentLight {
     std::shared_ptr<const std::vector<MedianCutLight>> median_cut;
 
     // {"type": "environment", "image", "scale"? 1, "rotation_deg"? 0, "resolution"? [W, H],
-    //  "visible"? false, "method"? "exact", "median_cut_lights"? 256}
+    //  "visible"? false, "method"? "exact", "median_cut_lights"? 256,
+    //  "shadows"?, "shadow_map"? (median-cut only)}
     static EnvironmentLight read(const JsonReader& r, const nlohmann::json& j,
                                  const std::string& at);
     // Decodes the image (through the cache when there is one) and runs the median cut.

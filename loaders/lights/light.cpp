@@ -40,6 +40,26 @@ LightBounds Light::bounds() const {
     return std::visit([](const auto& l) { return l.bounds(); }, params);
 }
 
+namespace {
+// Whether light type T carries ShadowSettings (a type without them is never shadowed).
+template <class T, class = void>
+struct HasShadow : std::false_type {};
+template <class T>
+struct HasShadow<T, std::void_t<decltype(std::declval<const T&>().shadow)>> : std::true_type {};
+}  // namespace
+
+const ShadowSettings* Light::shadow_settings() const {
+    return std::visit(
+        [](const auto& l) -> const ShadowSettings* {
+            if constexpr (HasShadow<std::decay_t<decltype(l)>>::value) {
+                return &l.shadow;
+            } else {
+                return nullptr;
+            }
+        },
+        params);
+}
+
 std::string light_type_list() {
     return type_list(std::make_index_sequence<std::variant_size_v<LightParams>>());
 }

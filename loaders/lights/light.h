@@ -88,6 +88,13 @@ struct Light {
     // The JSON "type": "point", "spot", ...
     const char* type_name() const;
     LightBounds bounds() const;
+    // Its "shadows"/"shadow_map" settings (SPEC §3.5), or null for a type that has none.
+    const ShadowSettings* shadow_settings() const;
+    // Whether shadows are on for it ("shadows": true).
+    bool shadowed() const {
+        const ShadowSettings* s = shadow_settings();
+        return s && s->enabled;
+    }
 };
 
 // "point, spot, directional or environment", for messages.

@@ -10,12 +10,13 @@
 namespace clshade {
 
 PointLight PointLight::read(const JsonReader& r, const nlohmann::json& j, const std::string& at) {
-    r.only_keys(j, at, {"type", "position", "intensity", "range"});
+    r.only_keys(j, at, {"type", "position", "intensity", "range", "shadows", "shadow_map"});
     PointLight l;
     l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
     l.intensity = glm::vec3(r.colour(r.required(j, at, "intensity"), key_path(at, "intensity")));
     if (const auto* g = JsonReader::optional(j, "range"))
         l.range = static_cast<float>(r.positive(*g, key_path(at, "range")));
+    l.shadow = read_shadow_settings(r, j, at, kDefaultShadowResolution, kMaxShadowResolution);
     return l;
 }
 

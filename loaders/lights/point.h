@@ -7,6 +7,8 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "loaders/shadow.h"
+
 namespace clshade {
 
 class JsonReader;
@@ -20,11 +22,15 @@ struct Shading;
 
 struct PointLight {
     static constexpr const char* kType = "point";
+    // A cube map: six faces of this resolution (6 × 4096² floats = 400 MB at most).
+    static constexpr int kDefaultShadowResolution = 1024, kMaxShadowResolution = 4096;
     glm::vec3 position{0.0f};   // P_L, world space
     glm::vec3 intensity{0.0f};  // I (RGB)
     float range = 0.0f;         // > 0: the glTF range window; 0: none
+    ShadowSettings shadow;      // "shadows", "shadow_map": a cube map (SPEC §3.5)
 
-    // {"type": "point", "position": [x,y,z], "intensity": I, "range"?: r > 0}
+    // {"type": "point", "position": [x,y,z], "intensity": I, "range"?: r > 0,
+    //  "shadows"?: false, "shadow_map"?: {...} (docs/shadows.md)}
     static PointLight read(const JsonReader& r, const nlohmann::json& j, const std::string& at);
     void load_assets(const LightLoadContext&) {}
     LightBounds bounds() const;          // loaders/

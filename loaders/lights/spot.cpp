@@ -7,13 +7,14 @@
 #include "common/math.h"
 #include "loaders/json_reader.h"
 #include "loaders/lights/light.h"
+#include "loaders/lights/point.h"
 
 namespace clshade {
 
 SpotLight SpotLight::read(const JsonReader& r, const nlohmann::json& j, const std::string& at) {
     r.only_keys(j, at,
                 {"type", "position", "direction", "intensity", "total_width_deg",
-                 "falloff_start_deg", "range"});
+                 "falloff_start_deg", "range", "shadows", "shadow_map"});
     SpotLight l;
     l.position = glm::vec3(r.vec3(r.required(j, at, "position"), key_path(at, "position")));
     l.direction = glm::vec3(
@@ -35,6 +36,13 @@ SpotLight SpotLight::read(const JsonReader& r, const nlohmann::json& j, const st
     l.falloff_start_deg = static_cast<float>(start);
     if (const auto* g = JsonReader::optional(j, "range"))
         l.range = static_cast<float>(r.positive(*g, key_path(at, "range")));
+    l.shadow = read_shadow_settings(r, j, at, kDefaultShadowResolution, kMaxShadowResolution);
+    if (l.cube_shadow() && l.shadow.resolution > PointLight::kMaxShadowResolution)
+        r.fail(key_path(key_path(at, "shadow_map"), "resolution"),
+               "a spot light wider than " + fmt_number(kMaxPerspectiveShadowDeg) +
+                   " degrees is shadowed by a cube map, whose faces are at most " +
+                   std::to_string(PointLight::kMaxShadowResolution) + ", got " +
+                   std::to_string(l.shadow.resolution));
     return l;
 }
 

@@ -7,6 +7,8 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "loaders/shadow.h"
+
 namespace clshade {
 
 class JsonReader;
@@ -26,9 +28,17 @@ struct SpotLight {
     float total_width_deg = 30.0f;    // half-angle of the cone (pbrt's totalWidth)
     float falloff_start_deg = 20.0f;  // half-angle where the falloff begins
     float range = 0.0f;               // > 0: the glTF range window; 0: none
+    ShadowSettings shadow;            // a perspective map, or a cube map for a wide cone
+
+    static constexpr int kDefaultShadowResolution = 2048, kMaxShadowResolution = 8192;
+    // Cones wider than this (total_width_deg) are shadowed by a cube map, as a point light is,
+    // whose faces are at most PointLight::kMaxShadowResolution.
+    static constexpr double kMaxPerspectiveShadowDeg = 75.0;
+    bool cube_shadow() const { return total_width_deg > kMaxPerspectiveShadowDeg; }
 
     // {"type": "spot", "position", "direction", "intensity", "total_width_deg"? 30,
-    //  "falloff_start_deg"? 20, "range"?}, 0 < falloff_start ≤ total_width < 180
+    //  "falloff_start_deg"? 20, "range"?, "shadows"?, "shadow_map"?}, 0 < falloff_start ≤
+    //  total_width < 180
     static SpotLight read(const JsonReader& r, const nlohmann::json& j, const std::string& at);
     void load_assets(const LightLoadContext&) {}
     LightBounds bounds() const;

@@ -1,4 +1,6 @@
 // clshade — directional light, the reference's own (SPEC §3.2), double precision.
+#include <limits>
+
 #include "reference/model.h"
 
 namespace clshade {
@@ -10,7 +12,8 @@ glm::dvec3 DirectionalLight::reference_contribution(const reference::SurfacePoin
     const double d_len = glm::length(d3(direction));
     if (!(d_len > 0.0)) return glm::dvec3(0.0);
     const glm::dvec3 vL = -d3(direction) / d_len;
-    return light_contribution(s, sh, vL, d3(radiance));
+    return shadowed_contribution(s, sh, shadow.enabled, 0, vL, d3(radiance),
+                                 std::numeric_limits<double>::infinity());
 }
 
 }  // namespace clshade

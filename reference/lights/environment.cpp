@@ -2,6 +2,7 @@
 // → ω and Δω, and its own view lookup for the visible background.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -26,9 +27,12 @@ glm::dvec3 EnvironmentLight::reference_contribution(const reference::SurfacePoin
     if (!map) throw std::invalid_argument("reference: environment light without a loaded map");
     if (method == "median-cut") {
         glm::dvec3 sum(0.0);
+        // Shadowed: each light k by its own map k (SPEC §3.5).
         if (median_cut)
-            for (const MedianCutLight& l : *median_cut)
-                sum += light_contribution(s, sh, l.direction, l.E);
+            for (size_t k = 0; k < median_cut->size(); ++k)
+                sum += shadowed_contribution(s, sh, shadow.enabled, k, (*median_cut)[k].direction,
+                                             (*median_cut)[k].E,
+                                             std::numeric_limits<double>::infinity());
         return sum;
     }
     const EnvironmentLight& l = *this;

@@ -15,7 +15,7 @@ glm::dvec3 PointLight::reference_contribution(const reference::SurfacePoint& s,
     if (!(d > 0.0)) return glm::dvec3(0.0);
     const glm::dvec3 vL = to_light / d;
     const glm::dvec3 E = d3(intensity) / (d * d) * range_window(d, range);
-    return light_contribution(s, sh, vL, E);
+    return shadowed_contribution(s, sh, shadow.enabled, 0, vL, E, d);
 }
 
 }  // namespace clshade

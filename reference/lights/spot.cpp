@@ -34,7 +34,7 @@ glm::dvec3 SpotLight::reference_contribution(const reference::SurfacePoint& s,
     const double cos_theta = glm::dot(-vL, d3(direction) / d_len);
     const double falloff = spot_falloff(cos_theta, total_width_deg, falloff_start_deg);
     const glm::dvec3 E = d3(intensity) / (d * d) * range_window(d, range) * falloff;
-    return light_contribution(s, sh, vL, E);
+    return shadowed_contribution(s, sh, shadow.enabled, 0, vL, E, d);
 }
 
 }  // namespace clshade

@@ -7,7 +7,7 @@
 
 namespace clshade {
 
-static_assert(sizeof(ClsSpotLight) == 48, "ClsSpotLight layout changed");
+static_assert(sizeof(ClsSpotLight) == 64, "ClsSpotLight layout changed");
 static_assert(alignof(ClsSpotLight) == 16, "light records must be float4-aligned");
 
 void SpotLight::pack(PackedLights& out) const {
@@ -21,7 +21,8 @@ void SpotLight::pack(PackedLights& out) const {
     const glm::vec3 d = glm::normalize(direction);
     out.spot.push_back({f4(position.x, position.y, position.z, inv_range),
                         f4(intensity.x, intensity.y, intensity.z, static_cast<float>(cos_total)),
-                        f4(d.x, d.y, d.z, inv_band)});
+                        f4(d.x, d.y, d.z, inv_band),
+                        f4(0, 0, 0, 0)});  // shadow: set by pack_lights
 }
 
 // toward_position (19, + 8 for the range window) and the falloff (13), per lane.
