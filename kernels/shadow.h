@@ -86,9 +86,10 @@ inline floatW shadow_visibility(const ShadowInputs* in, float slot, float3W vL) 
     shrealW c = clamp(in->N.x * convert_shrealW(vL.x) + in->N.y * convert_shrealW(vL.y) +
                           in->N.z * convert_shrealW(vL.z),
                       (shrealW)CLS_SHADOW_MIN_COS, (shrealW)1.0f);
-    shrealW tan_theta = sqrt(fmax((shrealW)0.0f, 1.0f - c * c)) / c;
-    /* 3. The lookup point moves along N by normal_offset texels. */
-    shrealW off = t * m.bias.z;
+    shrealW sin_theta = sqrt(fmax((shrealW)0.0f, 1.0f - c * c));
+    shrealW tan_theta = sin_theta / c;
+    /* 3. The lookup point moves along N by normal_offset · sin θ texels. */
+    shrealW off = t * m.bias.z * sin_theta;
     d.x += in->N.x * off;
     d.y += in->N.y * off;
     d.z += in->N.z * off;

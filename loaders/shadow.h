@@ -18,7 +18,7 @@ namespace clshade {
 class JsonReader;
 
 // A light's shadow settings: {"shadows": true, "shadow_map": {"resolution": 2048, "filter":
-// "pcf", "radius": 1, "bias": 0.5, "slope_bias": 0.5, "normal_offset": 1.5}}; every bias is in
+// "pcf", "radius": 1, "bias": 0.5, "slope_bias": 0.25, "normal_offset": 1.5}}; every bias is in
 // texels of the map at the receiver (docs/shadows.md).
 struct ShadowSettings {
     enum class Filter { Hard, Pcf };
@@ -27,8 +27,8 @@ struct ShadowSettings {
     Filter filter = Filter::Pcf;
     int radius = 1;              // PCF tent radius, texels (1: 2x2 taps, bilinear)
     double bias = 0.5;           // constant depth bias
-    double slope_bias = 0.5;     // depth bias × tan(angle between N and vL), tan clamped to 20
-    double normal_offset = 1.5;  // the lookup point moves this far along N
+    double slope_bias = 0.25;    // depth bias × tan(angle between N and vL), tan clamped to 20
+    double normal_offset = 1.5;  // the lookup point moves this far × sin(that angle) along N
     // The PCF radius the lookup uses: 0 for "hard".
     int lookup_radius() const { return filter == Filter::Hard ? 0 : radius; }
 };
@@ -56,7 +56,7 @@ struct ShadowMap {
     static constexpr float kEmpty = 3.402823466e38f;  // FLT_MAX: every receiver is in front
     // The lookup's parameters, from the light's ShadowSettings.
     int radius = 1;  // 0 = hard
-    float bias = 0.5f, slope_bias = 0.5f, normal_offset = 1.5f;
+    float bias = 0.5f, slope_bias = 0.25f, normal_offset = 1.5f;
 };
 
 // The maps of a scene: per scene light (index as in Scene::lights), its maps, one per shadowed

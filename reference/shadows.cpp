@@ -100,9 +100,10 @@ double shadow_map_visibility(const ShadowMap& m, const glm::dvec3& P, const glm:
     const double t = ortho ? 1.0 / scale : z0 / scale;
     // 2. tan θ, cos θ = N·vL clamped to [0.05, 1].
     const double c = std::clamp(glm::dot(N, vL), 0.05, 1.0);
-    const double tan_theta = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
-    // 3. The lookup point: P moved along N by normal_offset texels.
-    d += N * (t * m.normal_offset);
+    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - c * c));
+    const double tan_theta = sin_theta / c;
+    // 3. The lookup point: P moved along N by normal_offset · sin θ texels.
+    d += N * (t * m.normal_offset * sin_theta);
     // 4. Its face, depth and texel position.
     int face = 0;
     glm::dvec3 right(m.right), up(m.up), forward(m.forward);
