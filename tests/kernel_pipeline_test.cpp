@@ -144,9 +144,12 @@ TEST(FramePipeline, ValidatePassesMedianCutAgainstTheReferencesOwnMedianCut) {
 
 TEST(FramePipeline, ExactSceneDropsEveryApproximation) {
     const Scene scene = example("env_sunset_median_cut.json", 16, 9);
-    ASSERT_EQ(approximations_in(scene).size(), 1u);
+    // The example's median-cut lights cast shadows (issue 13): two kinds.
+    ASSERT_EQ(approximations_in(scene).size(), 2u);
     EXPECT_EQ(approximations_in(scene)[0].kind, "environment");
     EXPECT_EQ(approximations_in(scene)[0].method, "median-cut");
+    EXPECT_EQ(approximations_in(scene)[1].kind, "shadows");
+    EXPECT_EQ(approximations_in(scene)[1].method, "shadow-map");
     const Scene exact = exact_scene(scene);
     EXPECT_TRUE(approximations_in(exact).empty());
     EXPECT_EQ(exact.lights[0].as<EnvironmentLight>()->method, "exact");

@@ -7,6 +7,7 @@
 #include "common/timer.h"
 #include "host/gpu/environment.h"
 #include "host/gpu/gbuffer.h"
+#include "host/raster/shadow_maps.h"
 
 namespace clshade {
 
@@ -208,7 +209,13 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
     const Stopwatch clock;
     DeviceScene device(rt_, scene);
     ImageAccumulator acc(vis.width, vis.height, want_aov);
-    shade_frame(scene, device, device.lights, vis, want_aov, acc);
+    if (scene_has_shadows(scene)) {  // the frame's shadow maps, as FramePipeline does
+        const ShadowMaps maps = build_shadow_maps(scene);
+        const DeviceLights lights = upload_lights(rt_, pack_lights(scene, &maps));
+        shade_frame(scene, device, lights, vis, want_aov, acc);
+    } else {
+        shade_frame(scene, device, device.lights, vis, want_aov, acc);
+    }
     acc.image.shade_ms = clock.ms();
     return std::move(acc.image);
 }

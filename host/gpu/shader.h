@@ -65,7 +65,8 @@ public:
                            const DeviceLights& lights, const VisibilityBuffer& vis, bool want_aov,
                            ImageSink& sink);
 
-    // Convenience for tests and benchmarks: uploads the scene and keeps the frame in memory.
+    // Convenience for tests and benchmarks: uploads the scene (with its shadow maps, when a light
+    // casts shadows) and keeps the frame in memory.
     ShadedImage shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov = false);
 
     int lanes() const { return lanes_; }
