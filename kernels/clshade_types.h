@@ -47,12 +47,48 @@ typedef struct {
 /* A triangle as the resolve kernels read it: CLS_TRI_UINTS uints a triangle, in Scene order.
  * Vertex k's position index at CLS_TRI_V0 + k, its normal index at CLS_TRI_N0 + k (all three
  * CLS_TRI_NO_NORMAL for a face without `vn`: it shades with its geometric normal), then the
- * material index. Packed by host/gpu/device_scene.cpp. */
+ * material index, then vertex k's texture coordinate index at CLS_TRI_T0 + k (all three
+ * CLS_TRI_NO_TEXCOORD for a face without `vt`). Packed by host/gpu/device_scene.cpp. */
 #define CLS_TRI_V0 0
 #define CLS_TRI_N0 3
 #define CLS_TRI_MATERIAL 6
-#define CLS_TRI_UINTS 7
+#define CLS_TRI_T0 7
+#define CLS_TRI_UINTS 10
 #define CLS_TRI_NO_NORMAL 0xFFFFFFFFu
+#define CLS_TRI_NO_TEXCOORD 0xFFFFFFFFu
+
+/* Texture maps (SPEC §3.6, docs/textures.md). A material's maps: CLS_MAP_SLOTS records of
+ * CLS_MAP_FLOATS floats each, material m's slot k at maps[(m·CLS_MAP_SLOTS + k)·CLS_MAP_FLOATS]:
+ * the texture index (−1: no map), the -s scale and -o offset of (u, v), -clamp (1 on, 0 repeat)
+ * and -bm. A texture is CLS_TEX_UINTS uints (its first level record, its level count); a level
+ * CLS_LEVEL_UINTS uints (its first texel in the float4 texel array, width, height); texels are
+ * RGBA float4s, row 0 at the top of the image. */
+#define CLS_MAP_KA 0
+#define CLS_MAP_KD 1
+#define CLS_MAP_KS 2
+#define CLS_MAP_NS 3
+#define CLS_MAP_D 4
+#define CLS_MAP_BUMP 5
+#define CLS_MAP_NORM 6
+#define CLS_MAP_SLOTS 7
+#define CLS_MAP_TEXTURE 0
+#define CLS_MAP_SU 1
+#define CLS_MAP_SV 2
+#define CLS_MAP_OU 3
+#define CLS_MAP_OV 4
+#define CLS_MAP_CLAMP 5
+#define CLS_MAP_BM 6
+#define CLS_MAP_FLOATS 8
+#define CLS_TEX_FIRST_LEVEL 0
+#define CLS_TEX_LEVELS 1
+#define CLS_TEX_UINTS 2
+#define CLS_LEVEL_OFFSET 0
+#define CLS_LEVEL_WIDTH 1
+#define CLS_LEVEL_HEIGHT 2
+#define CLS_LEVEL_UINTS 4
+#define CLS_FILTER_TRILINEAR 0u
+#define CLS_FILTER_ANISOTROPIC 1u
+#define CLS_ANISO_MAX_PROBES 16
 
 /* G-buffer planes: the resolve kernel writes one float per shading point per plane, plane p of
  * point i at gbuf[p * stride + i]. The shade kernel reads them W lanes at a time. */
@@ -79,15 +115,17 @@ typedef struct {
 #define CLS_PLANE_KAR 20   /* Ka, for the AOVs */
 #define CLS_PLANE_KAG 21
 #define CLS_PLANE_KAB 22
+#define CLS_PLANE_U 23 /* the texture coordinates used (SPEC §3.6), 0 for a face without `vt` */
+#define CLS_PLANE_V 24
 /* The double-precision residuals of P and N (value − its float), written where the device has
  * doubles, else 0. The shade kernel reads them only to decide the sign of N·vL in the rare lanes
  * where the float product is within rounding of 0 (kernels/shade.cl, lit_toward_*). */
-#define CLS_PLANE_PX_LO 23
-#define CLS_PLANE_PY_LO 24
-#define CLS_PLANE_PZ_LO 25
-#define CLS_PLANE_NX_LO 26
-#define CLS_PLANE_NY_LO 27
-#define CLS_PLANE_NZ_LO 28
-#define CLS_PLANE_COUNT 29
+#define CLS_PLANE_PX_LO 25
+#define CLS_PLANE_PY_LO 26
+#define CLS_PLANE_PZ_LO 27
+#define CLS_PLANE_NX_LO 28
+#define CLS_PLANE_NY_LO 29
+#define CLS_PLANE_NZ_LO 30
+#define CLS_PLANE_COUNT 31
 
 #endif /* CLSHADE_TYPES_H */

@@ -12,12 +12,15 @@
 
 #include "common/errors.h"
 #include "loaders/environment.h"
+#include "loaders/texture.h"
 
 namespace clshade {
 
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr int kTextureKinds = 4;  // TextureKind's values
 
 // What a file was when it was read. A file that is not there (or not a regular file) has
 // exists == false, which is itself a state to compare against (an MTL library that appears).
@@ -58,19 +61,21 @@ size_t bytes_of(const std::vector<std::string>& v) {
 size_t bytes_of(const std::vector<Material>& v) {
     size_t b = 0;
     for (const Material& m : v)
-        b += sizeof(Material) + m.name.size() + m.map_Kd.size() + m.map_Ks.size() +
-             m.map_Ns.size() + m.map_d.size() + m.map_bump.size();
+        b += sizeof(Material) + m.name.size() + m.map_Ka.path.size() + m.map_Kd.path.size() +
+             m.map_Ks.path.size() + m.map_Ns.path.size() + m.map_d.path.size() +
+             m.map_bump.path.size() + m.map_norm.path.size();
     return b;
 }
 size_t bytes_of(const ObjFile& f) {
     return sizeof(ObjFile) + f.positions.size() * (sizeof(glm::dvec3) + sizeof(size_t)) +
            f.normals.size() * (sizeof(glm::dvec3) + sizeof(size_t)) +
-           f.triangles.size() * sizeof(ObjFile::Tri) + bytes_of(f.materials) +
-           bytes_of(f.warnings) + bytes_of(f.dependencies);
+           f.texcoords.size() * sizeof(glm::dvec2) + f.triangles.size() * sizeof(ObjFile::Tri) +
+           bytes_of(f.materials) + bytes_of(f.warnings) + bytes_of(f.dependencies);
 }
 size_t bytes_of(const MtlFile& f) {
     return sizeof(MtlFile) + bytes_of(f.materials) + bytes_of(f.warnings);
 }
+size_t bytes_of(const Texture& t) { return t.bytes(); }
 size_t bytes_of(const EnvironmentMap& m) {
     return sizeof(EnvironmentMap) + m.rgb.size() * sizeof(float);
 }
@@ -109,6 +114,7 @@ struct AssetCache::Impl {
     Table<ObjFile> objs;
     Table<MtlFile> mtls;
     Table<EnvironmentImage> images;
+    Table<Texture> textures[kTextureKinds];  // one table a TextureKind
     Stats stats;
     size_t bytes = 0;
     unsigned long long clock = 0;
@@ -141,6 +147,7 @@ struct AssetCache::Impl {
             scan(objs, 0);
             scan(mtls, 1);
             scan(images, 2);
+            for (int k = 0; k < kTextureKinds; ++k) scan(textures[k], 3 + k);
             if (table < 0) return;
             auto drop = [&](auto& t) {
                 auto it = t.find(key);
@@ -151,8 +158,10 @@ struct AssetCache::Impl {
                 drop(objs);
             else if (table == 1)
                 drop(mtls);
-            else
+            else if (table == 2)
                 drop(images);
+            else
+                drop(textures[table - 3]);
             ++stats.evicted;
         }
     }
@@ -253,6 +262,12 @@ std::shared_ptr<const MtlFile> AssetCache::mtl(const std::string& path) {
 std::shared_ptr<const EnvironmentImage> AssetCache::environment_image(const std::string& path) {
     return impl_->get(impl_->images, impl_->stats.environment_image, path,
                       [&](std::vector<std::string>&) { return decode_environment_image(path); });
+}
+
+std::shared_ptr<const Texture> AssetCache::texture(const std::string& path, TextureKind kind) {
+    const int k = static_cast<int>(kind);
+    return impl_->get(impl_->textures[k], impl_->stats.texture, path,
+                      [&](std::vector<std::string>&) { return load_texture(path, kind); });
 }
 
 std::shared_ptr<const EnvironmentMap> AssetCache::reduced_environment(

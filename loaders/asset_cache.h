@@ -1,5 +1,6 @@
-// clshade — files that several scenes name, read once: parsed OBJ meshes, MTL libraries and
-// environment images (decoded, and reduced per "resolution").
+// clshade — files that several scenes name, read once: parsed OBJ meshes, MTL libraries,
+// environment images (decoded, and reduced per "resolution") and texture maps (decoded, with
+// their MIP pyramids).
 //
 // `clshade batch` keeps one AssetCache for its whole run and passes it to load_scene, so two
 // different scene files that name the same OBJ or the same sky parse or decode it once. What is
@@ -39,6 +40,8 @@ namespace clshade {
 
 struct EnvironmentMap;
 struct EnvironmentImage;  // loaders/environment.h
+struct Texture;           // loaders/texture.h
+enum class TextureKind : int;
 
 class AssetCache {
 public:
@@ -55,6 +58,9 @@ public:
     std::shared_ptr<const MtlFile> mtl(const std::string& path);
     // decode_environment_image(path) (loaders/environment.h).
     std::shared_ptr<const EnvironmentImage> environment_image(const std::string& path);
+    // load_texture(path, kind) (loaders/texture.h): a texture map's image and its MIP pyramid,
+    // shared by every material and scene that names the file for the same kind of map.
+    std::shared_ptr<const Texture> texture(const std::string& path, TextureKind kind);
     // `image`'s map reduced to W x H (reduce_environment): cached by the image's path, stamp and
     // the size, so scenes asking for the same resolution of one sky share one map.
     std::shared_ptr<const EnvironmentMap> reduced_environment(
@@ -65,11 +71,15 @@ public:
         size_t loaded = 0, reused = 0;
     };
     struct Stats {
-        Counts obj, mtl, environment_image, environment_reduced;
+        Counts obj, mtl, environment_image, environment_reduced, texture;
         size_t evicted = 0;  // entries dropped to stay within the budget
-        // Files: OBJ + MTL + environment images (reductions are derived, not read).
-        size_t files_loaded() const { return obj.loaded + mtl.loaded + environment_image.loaded; }
-        size_t files_reused() const { return obj.reused + mtl.reused + environment_image.reused; }
+        // Files: OBJ + MTL + environment images + textures (reductions are derived, not read).
+        size_t files_loaded() const {
+            return obj.loaded + mtl.loaded + environment_image.loaded + texture.loaded;
+        }
+        size_t files_reused() const {
+            return obj.reused + mtl.reused + environment_image.reused + texture.reused;
+        }
     };
     Stats stats() const;
 

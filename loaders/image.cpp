@@ -14,9 +14,10 @@ void ShadedImage::allocate(int w, int rows, bool aov) {
     if (aov) {
         for (auto* v : {&P, &N, &Ka, &Kd, &Ks}) v->assign(n * 3, 0.0f);
         Ns.assign(n, 0.0f);
+        uv.assign(n * 2, 0.0f);
         primid.assign(n, -1);
     } else {
-        for (auto* v : {&P, &N, &Ka, &Kd, &Ks, &Ns}) v->clear();
+        for (auto* v : {&P, &N, &Ka, &Kd, &Ks, &Ns, &uv}) v->clear();
         primid.clear();
     }
 }
@@ -38,6 +39,7 @@ void ShadedImage::paste(int y0, const ShadedImage& band) {
     copy(band.Kd, Kd, 3);
     copy(band.Ks, Ks, 3);
     copy(band.Ns, Ns, 1);
+    copy(band.uv, uv, 2);
     copy(band.primid, primid, 1);
 }
 

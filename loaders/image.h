@@ -12,8 +12,9 @@ struct ShadedImage {
     int width = 0, height = 0;
     std::vector<float> rgb;              // width·height·3, linear; background where uncovered
     std::vector<unsigned char> covered;  // 1 where a triangle covers the pixel centre
-    // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks) or 1 (Ns).
-    std::vector<float> P, N, Ka, Kd, Ks, Ns;
+    // AOVs (SPEC §4), filled only when asked: per pixel, 3 floats (P, N, Ka, Kd, Ks), 2 (uv:
+    // the texture coordinates, SPEC §3.6) or 1 (Ns).
+    std::vector<float> P, N, Ka, Kd, Ks, Ns, uv;
     std::vector<std::int32_t> primid;
     double shade_ms =
         0;  // the shading step: compaction, resolve + shade kernels, transfers, scatter

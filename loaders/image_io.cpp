@@ -46,9 +46,9 @@ void check_output_path(const std::string& path, bool aov) {
 
 namespace {
 
-const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y",   "N.Z",
-                                    "Ka.R", "Ka.G", "Ka.B", "Kd.R", "Kd.G",  "Kd.B",
-                                    "Ks.R", "Ks.G", "Ks.B", "Ns",   "primid"};
+const char* const kAovChannels[] = {"P.X",  "P.Y",  "P.Z",    "N.X",  "N.Y",  "N.Z",  "Ka.R",
+                                    "Ka.G", "Ka.B", "Kd.R",   "Kd.G", "Kd.B", "Ks.R", "Ks.G",
+                                    "Ks.B", "Ns",   "primid", "uv.U", "uv.V"};
 
 }  // namespace
 
@@ -161,6 +161,8 @@ void ImageFileWriter::write_band(int y0, const ShadedImage& band) {
                 }
                 d[19] = band.Ns[p];
                 d[20] = static_cast<float>(band.primid[p]);  // exact for indices below 2^24
+                d[21] = band.uv[p * 2 + 0];
+                d[22] = band.uv[p * 2 + 1];
             }
         }
         ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::FLOAT, data.data());

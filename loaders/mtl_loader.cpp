@@ -2,16 +2,16 @@
 //
 // Numbers are parsed here, strictly and with line numbers: tinyobjloader's LoadMtl (2.0.0rc10)
 // reads a malformed number as 0, starts every material at Kd 0 / illum 0 rather than the SPEC §3.1
-// defaults, and reports no line numbers. Texture statements go through tinyobjloader's own
-// ParseTextureNameAndOption, which knows the option syntax (-s, -o, -bm, -clamp, ...).
+// defaults, and reports no line numbers. Texture statements (SPEC §3.6) are read here too:
+// tinyobjloader's ParseTextureNameAndOption accepts every option silently, and clshade must say
+// which ones it does not apply (docs/textures.md).
 #include "loaders/mtl_loader.h"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <optional>
 #include <set>
-
-#include <tiny_obj_loader.h>
 
 #include "common/errors.h"
 #include "loaders/text_lines.h"
@@ -97,15 +97,94 @@ private:
         current_.reset();
     }
 
-    void texture(size_t line, const std::string& key, const std::string& text, std::string& out) {
-        std::string name;
-        tinyobj::texture_option_t opt;
+    // A map the material cannot use: a warning now, an error under --strict (scene loader).
+    void texture_problem(size_t line, const std::string& what) {
+        warn(line, what);
+        current_->texture_problems.push_back({path_, "line " + std::to_string(line), what});
+    }
+
+    // `map_Kd [-s u [v [w]]] [-o u [v [w]]] [-clamp on|off] [-bm f] file name`: the options
+    // clshade applies. Any other option (-blendu, -mm, -t, -texres, -imfchan, -type, -cc, ...)
+    // or a malformed one: the map is ignored, with a warning naming the line.
+    void texture(size_t line, const std::string& key, const std::string& text, TextureMap& out) {
         const std::string args = text::rest_after_keyword(text);
-        if (!tinyobj::ParseTextureNameAndOption(&name, &opt, args.c_str()) || name.empty()) {
+        TextureMap m;
+        size_t at = 0;
+        auto next_token = [&](size_t& begin) {
+            while (at < args.size() && text::is_blank(args[at])) ++at;
+            begin = at;
+            while (at < args.size() && !text::is_blank(args[at])) ++at;
+            return args.substr(begin, at - begin);
+        };
+        auto peek_number = [&](double& v) {
+            const size_t save = at;
+            size_t b;
+            const std::string tok = next_token(b);
+            if (!tok.empty() && text::parse_double(tok, v) && std::isfinite(v)) return true;
+            at = save;
+            return false;
+        };
+        std::string name;
+        for (;;) {
+            const size_t save = at;
+            size_t begin;
+            const std::string tok = next_token(begin);
+            if (tok.empty()) break;
+            if (tok[0] != '-' || tok.size() < 2 ||
+                std::isdigit(static_cast<unsigned char>(tok[1])) || tok[1] == '.') {
+                at = save;
+                while (at < args.size() && text::is_blank(args[at])) ++at;
+                name = args.substr(at);  // the rest of the line: names may hold spaces
+                break;
+            }
+            if (tok == "-s" || tok == "-o") {
+                double v[3] = {0, 0, 0};
+                int n = 0;
+                while (n < 3 && peek_number(v[n])) ++n;
+                if (n == 0) {
+                    texture_problem(line,
+                                    key + ": option " + tok + " needs 1 to 3 numbers; map ignored");
+                    return;
+                }
+                if (tok == "-s")
+                    m.scale = glm::vec2(static_cast<float>(v[0]),
+                                        n > 1 ? static_cast<float>(v[1]) : 1.0f);
+                else
+                    m.offset = glm::vec2(static_cast<float>(v[0]), static_cast<float>(v[1]));
+            } else if (tok == "-clamp") {
+                size_t b;
+                const std::string v = next_token(b);
+                if (v != "on" && v != "off") {
+                    texture_problem(line,
+                                    key + ": -clamp takes on or off, got '" + v + "'; map ignored");
+                    return;
+                }
+                m.clamp = v == "on";
+            } else if (tok == "-bm") {
+                double v = 0;
+                if (!peek_number(v)) {
+                    texture_problem(line, key + ": -bm needs a number; map ignored");
+                    return;
+                }
+                m.bm = static_cast<float>(v);
+            } else {
+                std::string shown = tok.size() > 32 ? tok.substr(0, 32) + "..." : tok;
+                texture_problem(
+                    line,
+                    key + ": option " + shown +
+                        " is not supported (clshade applies -s, -o, -clamp, -bm); map ignored");
+                return;
+            }
+        }
+        while (!name.empty() && text::is_blank(name.back())) name.pop_back();
+        if (name.empty()) {
             warn(line, key + " without a file name is ignored");
             return;
         }
-        out = resolve_against(folder_, name);
+        m.path = resolve_against(folder_, name);
+        m.line = line;
+        m.mtl = path_;
+        out = m;
     }
 
     void parse_line(const text::Line& line) {
@@ -189,18 +268,21 @@ private:
             if (need_material(n, key)) current_->illum = static_cast<int>(v);
             return;
         }
-        if (key == "map_Kd" || key == "map_Ks" || key == "map_Ns" || key == "map_d" ||
-            key == "map_bump" || key == "map_Bump" || key == "bump") {
+        if (key == "map_Ka" || key == "map_Kd" || key == "map_Ks" || key == "map_Ns" ||
+            key == "map_d" || key == "map_bump" || key == "map_Bump" || key == "bump" ||
+            key == "norm" || key == "map_norm") {
             if (!need_material(n, key)) return;
-            std::string& slot = key == "map_Kd"   ? current_->map_Kd
-                                : key == "map_Ks" ? current_->map_Ks
-                                : key == "map_Ns" ? current_->map_Ns
-                                : key == "map_d"  ? current_->map_d
-                                                  : current_->map_bump;
+            TextureMap& slot = key == "map_Ka"                      ? current_->map_Ka
+                               : key == "map_Kd"                    ? current_->map_Kd
+                               : key == "map_Ks"                    ? current_->map_Ks
+                               : key == "map_Ns"                    ? current_->map_Ns
+                               : key == "map_d"                     ? current_->map_d
+                               : key == "norm" || key == "map_norm" ? current_->map_norm
+                                                                    : current_->map_bump;
             texture(n, key, line.text, slot);
             return;
         }
-        // Anything else (map_Ka, disp, refl, PBR extensions, ...) is not used by clshade.
+        // Anything else (disp, decal, refl, PBR extensions, ...) is not used by clshade.
     }
 
     std::string path_;

@@ -71,8 +71,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;      // no `vn` at a corner
-constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;   // `v`s and `vn`s a file may have (32-bit refs)
+constexpr std::uint32_t kNoRef = 0xFFFFFFFFu;     // no `vn` (or `vt`) at a corner
+constexpr std::uint64_t kMaxCount = 0xFFFFFFFEu;  // `v`s, `vn`s, `vt`s a file may have (32-bit)
+// A corner's refs: its `v`, its `vn` and its `vt` (kNoRef: none), kRefs uint32 a corner.
+constexpr size_t kRefs = 3;
 constexpr size_t kChunkBytes = size_t(1) << 16;    // parse work items (64 KB)
 constexpr size_t kWindowChunks = 16;               // chunks read and parsed together
 constexpr size_t kMaxLineBytes = size_t(1) << 28;  // 256 MiB: no OBJ line is longer
@@ -154,6 +156,9 @@ private:
 struct D3 {
     double x, y, z;
 };
+struct D2 {
+    double u, v;
+};
 
 // Faces in order as runs of the same corner count (one run for an all-triangle mesh).
 struct Run {
@@ -170,7 +175,7 @@ void add_faces(std::vector<Run>& runs, std::uint32_t corners, std::uint64_t face
 // A relative index of a chunk parsed without knowing what came before: the global index is the
 // count before the chunk plus `local` (the chunk's own count plus the index, maybe negative).
 struct Fixup {
-    std::uint32_t slot;  // into Chunk::refs: even = a vertex, odd = a normal
+    std::uint32_t slot;  // into Chunk::refs: slot % kRefs 0 = a vertex, 1 = a normal, 2 = a `vt`
     std::int64_t local;
 };
 
@@ -192,20 +197,18 @@ struct Chunk {
     size_t lines = 0;     // physical lines
     std::vector<D3> positions, normals;
     std::vector<std::uint32_t> position_line, normal_line;  // 0-based in the chunk
-    std::uint64_t vt_count = 0;
-    std::vector<std::uint32_t> refs;  // per corner: v, vn (kNoRef: none)
+    std::vector<D2> texcoords;        // every `vt`: u, v (v = 0 where only u is given)
+    std::vector<std::uint32_t> refs;  // per corner: v, vn, vt (kNoRef: none)
     std::vector<Run> runs;
     std::uint64_t faces = 0;
     std::vector<Fixup> fixups;
-    std::int64_t min_vt_local =
-        0;  // the lowest relative `vt` (as `local`); >= 0: none reaches back
     std::int64_t max_v = -1, max_vn = -1, max_vt = -1;  // highest positive index, 0-based
     std::vector<Event> events;
     std::string pool;
     std::set<std::string, std::less<>> unknown;  // keywords already in events
     // Set by the merge: where the chunk's data goes in the file's arrays; whether its faces go
     // straight to the scene (then they are not kept).
-    std::uint64_t base_v = 0, base_vn = 0, base_refs = 0;
+    std::uint64_t base_v = 0, base_vn = 0, base_vt = 0, base_refs = 0;
     bool streamed = false;
 
     size_t size() const { return static_cast<size_t>(end - begin); }
@@ -216,12 +219,11 @@ struct Chunk {
         normals.clear();
         position_line.clear();
         normal_line.clear();
-        vt_count = 0;
+        texcoords.clear();
         refs.clear();
         runs.clear();
         faces = 0;
         fixups.clear();
-        min_vt_local = 0;
         max_v = max_vn = max_vt = -1;
         events.clear();
         pool.clear();
@@ -287,18 +289,21 @@ public:
         first_triangle_ = scene.triangles.size();
     }
 
-    void reserve(size_t triangles, size_t positions, size_t normals) {
+    void reserve(size_t triangles, size_t positions, size_t normals, size_t texcoords = 0) {
         reserve_more(scene_.triangles, triangles);
         reserve_more(scene_.positions, positions);
         reserve_more(scene_.normals, normals);
+        reserve_more(scene_.texcoords, texcoords);
     }
-    // The file's `v` and `vn` counts so far (the maps of the ones already placed grow with them).
-    void track(size_t positions, size_t normals) {
+    // The file's `v`, `vn` and `vt` counts so far (the maps of the ones already placed grow with
+    // them).
+    void track(size_t positions, size_t normals, size_t texcoords) {
         if (v_global_.size() < positions) v_global_.resize(positions, Triangle::kNoNormal);
         if (vn_global_.size() < normals) {
             vn_global_.resize(normals, Triangle::kNoNormal);
             vn_zero_.resize(normals, 0);
         }
+        if (vt_global_.size() < texcoords) vt_global_.resize(texcoords, Triangle::kNoTexcoord);
     }
 
     // One triangle; ot.material indexes the file's materials (or, for load_obj_into, is a
@@ -316,9 +321,16 @@ public:
             if (t.normal[c] == Triangle::kNoNormal) flat = true;
         }
         if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+        // Texture coordinates: all three corners' `vt`, or none (a face missing one at some
+        // corner is untextured: it shades with the material's constants).
+        bool textured = true;
+        for (int c = 0; c < 3; ++c) textured &= ot.vt[c] != ObjFile::kNone;
+        for (int c = 0; c < 3; ++c)
+            t.texcoord[c] = textured ? texcoord(obj, ot.vt[c]) : Triangle::kNoTexcoord;
         if (mirrored_) {
             std::swap(t.vertex[1], t.vertex[2]);
             std::swap(t.normal[1], t.normal[2]);
+            std::swap(t.texcoord[1], t.texcoord[2]);
         }
         scene_.triangles.push_back(t);
         ++added_;
@@ -395,13 +407,25 @@ private:
         return vn_global_[k];
     }
 
+    template <typename Obj>
+    std::uint32_t texcoord(const Obj& obj, size_t k) {
+        std::uint32_t& g = vt_global_[k];
+        if (g == Triangle::kNoTexcoord) {
+            if (scene_.texcoords.size() >= Triangle::kNoTexcoord)
+                throw InputError(path_, "", "too many texture coordinates in the scene");
+            g = static_cast<std::uint32_t>(scene_.texcoords.size());
+            scene_.texcoords.emplace_back(glm::vec2(obj.texcoord(k)));
+        }
+        return g;
+    }
+
     Scene& scene_;
     std::string path_;
     glm::dmat4 transform_;
     glm::dmat3 normal_matrix_;
     bool mirrored_ = false;
     size_t material_base_ = 0, first_triangle_ = 0, added_ = 0;
-    std::vector<std::uint32_t> v_global_, vn_global_;  // file index -> scene index
+    std::vector<std::uint32_t> v_global_, vn_global_, vt_global_;  // file index -> scene index
     std::vector<char> vn_zero_;
     std::string zero_normal_warning_;  // said once, after the file's own warnings
 };
@@ -425,6 +449,7 @@ public:
     std::vector<std::string>& dependencies() { return dependencies_; }
     size_t position_count() const { return positions_.size(); }
     size_t normal_count() const { return normals_.size(); }
+    size_t texcoord_count() const { return texcoords_.size(); }
     glm::dvec3 position(size_t i) const {
         const D3& p = positions_[i];
         return glm::dvec3(p.x, p.y, p.z);
@@ -432,6 +457,10 @@ public:
     glm::dvec3 normal(size_t i) const {
         const D3& p = normals_[i];
         return glm::dvec3(p.x, p.y, p.z);
+    }
+    glm::dvec2 texcoord(size_t i) const {
+        const D2& t = texcoords_[i];
+        return glm::dvec2(t.u, t.v);
     }
     size_t position_line(size_t i) const { return line_of(i, false); }
     size_t normal_line(size_t i) const { return line_of(i, true); }
@@ -488,6 +517,7 @@ private:
     std::exception_ptr pending_;  // the first error, held until no binary content follows it
     std::vector<ChunkInfo> chunks_;
     Paged<D3, 17> positions_, normals_;
+    Paged<D2, 17> texcoords_;
     Paged<std::uint32_t, 20> position_line_, normal_line_;  // in their chunk
     Paged<std::uint32_t, 20> refs_;
     std::vector<Run> runs_;
@@ -553,7 +583,7 @@ private:
     bool texcoord(const char* p, const char* e);
     bool face(const char* p, const char* e);
     bool corner(const char*& p, const char* e, std::int64_t& mv, std::int64_t& mvn,
-                std::int64_t& mvt, std::int64_t& min_vt);
+                std::int64_t& mvt);
     bool reference(long long i, std::uint64_t local_count, std::uint64_t base, std::int64_t& max,
                    size_t slot, std::uint32_t& out);
     void other(std::string_view key, const char* line, const char* e, std::uint32_t number);
@@ -614,14 +644,14 @@ bool ChunkParser::normal(const char* p, const char* e, std::uint32_t number) {
 }
 
 bool ChunkParser::texcoord(const char* p, const char* e) {
-    double x[1];
-    if (numbers(p, e, x, 0, 3) < 1) return false;
-    ++c_.vt_count;
+    double x[2] = {0.0, 0.0};  // u [v [w]]: v is 0 where only u is given; w is dropped
+    if (numbers(p, e, x, 2, 3) < 1) return false;
+    c_.texcoords.push_back({x[0], x[1]});
     return true;
 }
 
-// A `v` or `vn` index: positive ones are final (checked against the file's counts at the end),
-// relative ones are resolved now (exact) or fixed up at the merge (parallel).
+// A `v`, `vn` or `vt` index: positive ones are final (checked against the file's counts at the
+// end), relative ones are resolved now (exact) or fixed up at the merge (parallel).
 bool ChunkParser::reference(long long i, std::uint64_t local_count, std::uint64_t base,
                             std::int64_t& max, size_t slot, std::uint32_t& out) {
     if (i > 0) {
@@ -643,11 +673,11 @@ bool ChunkParser::reference(long long i, std::uint64_t local_count, std::uint64_
 
 // v | v/vt | v//vn | v/vt/vn: the token at p, which ends at a blank or e; p is left there.
 bool ChunkParser::corner(const char*& p, const char* e, std::int64_t& mv, std::int64_t& mvn,
-                         std::int64_t& mvt, std::int64_t& min_vt) {
+                         std::int64_t& mvt) {
     auto at_end = [&] { return p == e || text::is_blank(*p); };
     long long i;
     if (!text::parse_int_prefix(p, e, i) || i == 0) return false;
-    std::uint32_t v, vn = kNoRef;
+    std::uint32_t v, vn = kNoRef, vt = kNoRef;
     if (!reference(i, c_.positions.size(), base_v_, mv, c_.refs.size(), v)) return false;
     if (!at_end()) {
         if (*p != '/') return false;
@@ -655,13 +685,8 @@ bool ChunkParser::corner(const char*& p, const char* e, std::int64_t& mv, std::i
         if (at_end()) return false;  // "1/": an empty texture index
         if (*p != '/') {
             if (!text::parse_int_prefix(p, e, i) || i == 0) return false;
-            if (i > 0) {
-                mvt = std::max(mvt, static_cast<std::int64_t>(resolve_index(i, 0)));
-            } else {
-                const std::int64_t local = resolve_index(i, static_cast<long long>(c_.vt_count));
-                if (exact_ && static_cast<std::int64_t>(base_vt_) + local < 0) return false;
-                min_vt = std::min(min_vt, local);
-            }
+            if (!reference(i, c_.texcoords.size(), base_vt_, mvt, c_.refs.size() + 2, vt))
+                return false;
         }
         if (!at_end()) {
             if (*p != '/') return false;
@@ -673,18 +698,19 @@ bool ChunkParser::corner(const char*& p, const char* e, std::int64_t& mv, std::i
     }
     c_.refs.push_back(v);
     c_.refs.push_back(vn);
+    c_.refs.push_back(vt);
     return true;
 }
 
 bool ChunkParser::face(const char* p, const char* e) {
     const size_t mark = c_.refs.size(), fixups = c_.fixups.size();
-    std::int64_t mv = c_.max_v, mvn = c_.max_vn, mvt = c_.max_vt, min_vt = c_.min_vt_local;
+    std::int64_t mv = c_.max_v, mvn = c_.max_vn, mvt = c_.max_vt;
     std::uint32_t n = 0;
     bool ok = true;
     for (;;) {
         while (p < e && text::is_blank(*p)) ++p;
         if (p == e || *p == '#') break;  // a trailing comment
-        if (!corner(p, e, mv, mvn, mvt, min_vt)) {
+        if (!corner(p, e, mv, mvn, mvt)) {
             ok = false;
             break;
         }
@@ -698,7 +724,6 @@ bool ChunkParser::face(const char* p, const char* e) {
     c_.max_v = mv;
     c_.max_vn = mvn;
     c_.max_vt = mvt;
-    c_.min_vt_local = min_vt;
     add_faces(c_.runs, n, 1);
     ++c_.faces;
     return true;
@@ -798,7 +823,7 @@ void ChunkParser::slow_face(size_t line, const std::vector<std::string>& t) {
         if (parts.size() == 2 && parts[1].empty())
             exact_->fail(line, "face vertex '" + tok + "' has an empty texture index");
         if (parts.size() >= 2 && !parts[1].empty())
-            vt = slow_index(line, parts[1], base_vt_ + c_.vt_count, "texture");
+            vt = slow_index(line, parts[1], base_vt_ + c_.texcoords.size(), "texture");
         if (parts.size() == 3) {
             if (parts[2].empty())
                 exact_->fail(line, "face vertex '" + tok + "' has an empty normal index");
@@ -809,6 +834,7 @@ void ChunkParser::slow_face(size_t line, const std::vector<std::string>& t) {
         mvt = std::max<std::int64_t>(mvt, vt);
         c_.refs.push_back(store(v));
         c_.refs.push_back(vn < 0 ? kNoRef : store(vn));
+        c_.refs.push_back(vt < 0 ? kNoRef : store(vt));
         ++count;
     }
     if (count < 3) {
@@ -855,8 +881,12 @@ void ChunkParser::slow_line(const std::string& text, std::uint32_t number) {
         const size_t c = count_numbers();
         if (c < 1 || c > 3)
             exact_->fail(n, "vt: expected 1 to 3 numbers, got " + std::to_string(c));
-        for (size_t i = 0; i < c; ++i) slow_number(n, "vt", t[1 + i]);
-        ++c_.vt_count;
+        double d[2] = {0.0, 0.0};
+        for (size_t i = 0; i < c; ++i) {
+            const double x = slow_number(n, "vt", t[1 + i]);
+            if (i < 2) d[i] = x;
+        }
+        c_.texcoords.push_back({d[0], d[1]});
     } else if (key == "f" || key == "fo") {
         slow_face(n, t);
     }
@@ -1003,9 +1033,12 @@ void ObjReader::parse_window(std::vector<Chunk>& chunks, size_t count, int threa
 void ObjReader::merge(Chunk& c) {
     const size_t first_line = next_line_;
     if (!c.bailed) {  // relative indices that reach back before the chunk: are they in the file?
-        for (const Fixup& f : c.fixups)
-            if (static_cast<std::int64_t>((f.slot & 1) ? nvn_ : nv_) + f.local < 0) c.bailed = true;
-        if (static_cast<std::int64_t>(nvt_) + c.min_vt_local < 0) c.bailed = true;
+        for (const Fixup& f : c.fixups) {
+            const std::uint64_t before = f.slot % kRefs == 0   ? nv_
+                                         : f.slot % kRefs == 1 ? nvn_
+                                                               : nvt_;
+            if (static_cast<std::int64_t>(before) + f.local < 0) c.bailed = true;
+        }
     }
     if (c.bailed) {
         // Again, exactly: applies its events as it goes, throws its first error.
@@ -1028,16 +1061,21 @@ void ObjReader::commit(Chunk& c, size_t first_line) {
     if (nvn_ + c.normals.size() > kMaxCount)
         fail(first_line + c.normal_line[static_cast<size_t>(kMaxCount - nvn_)],
              "more than " + std::to_string(kMaxCount) + " normals (the limit of 32-bit indices)");
+    if (nvt_ + c.texcoords.size() > kMaxCount)
+        fail(first_line, "more than " + std::to_string(kMaxCount) +
+                             " texture coordinates (the limit of 32-bit indices)");
     chunks_.push_back({c.offset, c.size(), first_line, nv_, nvn_, c.max_v, c.max_vn, c.max_vt});
     c.base_v = nv_;
     c.base_vn = nvn_;
+    c.base_vt = nvt_;
     nv_ += c.positions.size();
     nvn_ += c.normals.size();
-    nvt_ += c.vt_count;
+    nvt_ += c.texcoords.size();
     faces_ += c.faces;
     // Its faces go straight to the scene if all they name is known once it is merged.
     c.streamed = streaming_ && c.max_v < static_cast<std::int64_t>(nv_) &&
-                 c.max_vn < static_cast<std::int64_t>(nvn_);
+                 c.max_vn < static_cast<std::int64_t>(nvn_) &&
+                 c.max_vt < static_cast<std::int64_t>(nvt_);
     streaming_ = c.streamed;
     if (!c.streamed) {
         c.base_refs = refs_count_;
@@ -1053,6 +1091,7 @@ void ObjReader::copy_window(std::vector<Chunk>& chunks, size_t count, int thread
     position_line_.grow(nv_);
     normals_.grow(nvn_);
     normal_line_.grow(nvn_);
+    texcoords_.grow(nvt_);
     refs_.grow(refs_count_);
     size_t bytes = 0;
     for (size_t k = 0; k < count; ++k) bytes += chunks[k].size();
@@ -1061,13 +1100,18 @@ void ObjReader::copy_window(std::vector<Chunk>& chunks, size_t count, int thread
     parallel_run(std::max(1, std::min(threads, static_cast<int>(count))), [&](int) {
         for (size_t k = next++; k < count; k = next++) {
             Chunk& c = chunks[k];
-            for (const Fixup& f : c.fixups)
-                c.refs[f.slot] = static_cast<std::uint32_t>(
-                    static_cast<std::int64_t>((f.slot & 1) ? c.base_vn : c.base_v) + f.local);
+            for (const Fixup& f : c.fixups) {
+                const std::uint64_t base = f.slot % kRefs == 0   ? c.base_v
+                                           : f.slot % kRefs == 1 ? c.base_vn
+                                                                 : c.base_vt;
+                c.refs[f.slot] =
+                    static_cast<std::uint32_t>(static_cast<std::int64_t>(base) + f.local);
+            }
             positions_.write(c.base_v, c.positions.data(), c.positions.size());
             position_line_.write(c.base_v, c.position_line.data(), c.position_line.size());
             normals_.write(c.base_vn, c.normals.data(), c.normals.size());
             normal_line_.write(c.base_vn, c.normal_line.data(), c.normal_line.size());
+            texcoords_.write(c.base_vt, c.texcoords.data(), c.texcoords.size());
             if (!c.streamed) refs_.write(c.base_refs, c.refs.data(), c.refs.size());
         }
     });
@@ -1090,12 +1134,12 @@ void ObjReader::stream_window(std::vector<Chunk>& chunks, size_t count) {
         }
         if (triangles > 0) {
             stream_->reserve(static_cast<size_t>(triangles + rate * double(file_size_ - end)) + 64,
-                             nv_, nvn_);
+                             nv_, nvn_, nvt_);
             reserved_ = true;
         }
     }
     try {
-        stream_->track(nv_, nvn_);
+        stream_->track(nv_, nvn_, nvt_);
         auto place = [&](const ObjFile::Tri& t) { stream_->triangle(*this, t); };
         for (size_t k = 0; k < count && chunks[k].streamed; ++k) {
             const Chunk& c = chunks[k];
@@ -1104,7 +1148,7 @@ void ObjReader::stream_window(std::vector<Chunk>& chunks, size_t count) {
                 for (std::uint64_t j = 0; j < r.faces; ++j) {
                     face(
                         r.corners, [&](size_t i) { return c.refs[ref + i]; }, false, place);
-                    ref += 2 * size_t(r.corners);
+                    ref += kRefs * size_t(r.corners);
                 }
             }
         }
@@ -1268,7 +1312,8 @@ size_t ObjReader::line_of(std::uint64_t i, bool normal) const {
     return it->first_line + (normal ? normal_line_[i] : position_line_[i]);
 }
 
-// One face (n corners, ref(2k) its k-th `v`, ref(2k + 1) its `vn` or kNoRef) as triangles.
+// One face (n corners, ref(3k) its k-th `v`, ref(3k + 1) its `vn`, ref(3k + 2) its `vt`, or
+// kNoRef) as triangles.
 // Ear clipping in object space: an affine map keeps which corners form ears, so the triangles
 // are the same wherever the mesh is placed.
 template <typename Ref, typename F>
@@ -1279,11 +1324,12 @@ void ObjReader::face(size_t n, Ref&& ref, bool resolved, F&& emit) {
     const size_t slot = static_cast<size_t>(walk_slot_);
     t.material = walk_slot_ < 0 ? ObjFile::kNone : resolved ? slot_material_[slot] : slot;
     t.flat = false;  // some corner of the face has no `vn`
-    for (size_t k = 0; k < n; ++k) t.flat |= ref(2 * k + 1) == kNoRef;
+    for (size_t k = 0; k < n; ++k) t.flat |= ref(kRefs * k + 1) == kNoRef;
     auto corner = [&](int c, size_t k) {
-        t.v[c] = ref(2 * k);
-        const std::uint32_t vn = ref(2 * k + 1);
+        t.v[c] = ref(kRefs * k);
+        const std::uint32_t vn = ref(kRefs * k + 1), vt = ref(kRefs * k + 2);
         t.vn[c] = vn == kNoRef ? ObjFile::kNone : vn;
+        t.vt[c] = vt == kNoRef ? ObjFile::kNone : vt;
     };
     if (n == 3) {
         corner(0, 0);
@@ -1292,7 +1338,7 @@ void ObjReader::face(size_t n, Ref&& ref, bool resolved, F&& emit) {
         emit(t);
     } else {
         polygon_.clear();
-        for (size_t k = 0; k < n; ++k) polygon_.push_back(position(ref(2 * k)));
+        for (size_t k = 0; k < n; ++k) polygon_.push_back(position(ref(kRefs * k)));
         for (const auto& tri : triangulate_polygon(polygon_)) {
             for (int c = 0; c < 3; ++c) corner(c, tri[static_cast<size_t>(c)]);
             emit(t);
@@ -1308,7 +1354,7 @@ void ObjReader::for_each_triangle(F&& emit, bool resolved) {
         for (std::uint64_t j = 0; j < run.faces; ++j) {
             face(
                 run.corners, [&](size_t i) { return refs_[ref + i]; }, resolved, emit);
-            ref += 2 * size_t(run.corners);
+            ref += kRefs * size_t(run.corners);
             refs_.release_below(ref);
         }
     }
@@ -1319,6 +1365,7 @@ struct ObjFileView {
     const ObjFile& obj;
     const glm::dvec3& position(size_t i) const { return obj.positions[i]; }
     const glm::dvec3& normal(size_t i) const { return obj.normals[i]; }
+    const glm::dvec2& texcoord(size_t i) const { return obj.texcoords[i]; }
     size_t position_line(size_t i) const { return obj.position_lines[i]; }
     size_t normal_line(size_t i) const { return obj.normal_lines[i]; }
 };
@@ -1329,6 +1376,7 @@ struct SceneMark {
         : materials(scene.materials.size()),
           positions(scene.positions.size()),
           normals(scene.normals.size()),
+          texcoords(scene.texcoords.size()),
           triangles(scene.triangles.size()),
           warnings(scene.warnings.size()),
           mesh_count(scene.mesh_count),
@@ -1337,12 +1385,13 @@ struct SceneMark {
         scene.materials.resize(materials);
         scene.positions.resize(positions);
         scene.normals.resize(normals);
+        scene.texcoords.resize(texcoords);
         scene.triangles.resize(triangles);
         scene.warnings.resize(warnings);
         scene.mesh_count = mesh_count;
         scene.bounds = bounds;
     }
-    size_t materials, positions, normals, triangles, warnings;
+    size_t materials, positions, normals, texcoords, triangles, warnings;
     int mesh_count;
     Bounds bounds;
 };
@@ -1366,6 +1415,8 @@ ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl) {
         obj.normals.push_back(r.normal(i));
         obj.normal_lines.push_back(r.normal_line(i));
     }
+    obj.texcoords.reserve(r.texcoord_count());
+    for (size_t i = 0; i < r.texcoord_count(); ++i) obj.texcoords.push_back(r.texcoord(i));
     obj.triangles.reserve(r.triangle_bound());
     r.for_each_triangle([&](const ObjFile::Tri& t) { obj.triangles.push_back(t); }, true);
     obj.materials = r.materials();
@@ -1378,8 +1429,9 @@ size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform)
     const SceneMark mark(scene);  // all or nothing
     try {
         Appender app(scene, obj.path, transform);
-        app.reserve(obj.triangles.size(), obj.positions.size(), obj.normals.size());
-        app.track(obj.positions.size(), obj.normals.size());
+        app.reserve(obj.triangles.size(), obj.positions.size(), obj.normals.size(),
+                    obj.texcoords.size());
+        app.track(obj.positions.size(), obj.normals.size(), obj.texcoords.size());
         const ObjFileView view{obj};
         for (const ObjFile::Tri& t : obj.triangles) app.triangle(view, t);
         return app.finish(obj.materials, obj.warnings, nullptr);
@@ -1403,7 +1455,7 @@ size_t load_obj_into(Scene& scene, const std::string& obj_path, const glm::dmat4
         r.read(app.get());
         if (!app) app = std::make_unique<Appender>(scene, obj_path, transform);  // throws: singular
         app->reserve(r.triangle_bound(), 0, 0);
-        app->track(r.position_count(), r.normal_count());
+        app->track(r.position_count(), r.normal_count(), r.texcoord_count());
         r.for_each_triangle([&](const ObjFile::Tri& t) { app->triangle(r, t); }, false);
         return app->finish(r.materials(), r.warnings(), &r.slot_material());
     } catch (...) {

@@ -28,8 +28,9 @@ struct ObjFile {
 
     // A triangle of the file, after ear clipping, in the order append_obj emits them.
     struct Tri {
-        size_t v[3];      // into positions
-        size_t vn[3];     // into normals; kNone where the face has no `vn` (then flat is set)
+        size_t v[3];   // into positions
+        size_t vn[3];  // into normals; kNone where the face has no `vn` (then flat is set)
+        size_t vt[3] = {kNone, kNone, kNone};  // into texcoords; kNone where a corner has no `vt`
         size_t material;  // into materials; kNone: the scene's default material 0
         bool flat;        // some corner of the face has no `vn`
     };
@@ -39,6 +40,7 @@ struct ObjFile {
     std::vector<size_t> position_lines;  // the line of each, for append_obj's errors
     std::vector<glm::dvec3> normals;     // every `vn`, as written (not normalised)
     std::vector<size_t> normal_lines;
+    std::vector<glm::dvec2> texcoords;  // every `vt`: u, v as written (v = 0 if absent; w dropped)
     std::vector<Tri> triangles;
     std::vector<Material> materials;        // what its MTL libraries define (first one wins)
     std::vector<std::string> warnings;      // OBJ and MTL warnings, in file order, each once

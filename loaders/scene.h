@@ -17,6 +17,26 @@
 
 namespace clshade {
 
+struct Texture;  // loaders/texture.h
+
+// One texture map of a material (SPEC §3.6): the file and its MTL options. Parsed by
+// loaders/mtl_loader.cpp; `texture` is set by the scene loader once the image is loaded.
+struct TextureMap {
+    std::string path;        // resolved against the MTL file's folder; empty: no map
+    glm::vec2 scale{1.0f};   // -s u v (w is dropped): (u, v) -> scale·(u, v) + offset
+    glm::vec2 offset{0.0f};  // -o u v
+    bool clamp = false;      // -clamp on: clamp to the edge texels instead of repeat
+    float bm = 1.0f;         // -bm (bump maps): the height scale
+    size_t line = 0;         // its MTL statement's line (messages name it)
+    std::string mtl;         // the MTL file that names it
+    int texture = -1;        // index into Scene::textures; -1: none (not loaded)
+    bool present() const { return texture >= 0; }
+};
+inline bool operator==(const TextureMap& a, const TextureMap& b) {
+    return a.path == b.path && a.scale == b.scale && a.offset == b.offset && a.clamp == b.clamp &&
+           a.bm == b.bm && a.line == b.line && a.mtl == b.mtl && a.texture == b.texture;
+}
+
 // A Wavefront MTL material (SPEC §3.1 defaults when a face has none).
 struct Material {
     std::string name = "(default)";
@@ -25,12 +45,21 @@ struct Material {
     glm::vec3 Ks{0.0f};
     glm::vec3 Ke{0.0f};
     float Ns = 1.0f;
-    float d = 1.0f;  // dissolve (1 = opaque); Tr = 1 - d. Parsed and kept; not yet used in shading.
+    float d = 1.0f;  // dissolve (1 = opaque); Tr = 1 - d. With map_d: the alpha cut-out's d.
     int illum = 2;
-    // Texture maps, resolved against the MTL file's folder (empty = none). Parsed and carried for
-    // the textured-materials work; not yet sampled.
-    std::string map_Kd, map_Ks, map_Ns, map_d, map_bump;
+    // Texture maps (SPEC §3.6): map_Ka, map_Kd, map_Ks multiply Ka, Kd, Ks; map_Ns multiplies Ns;
+    // map_d is the alpha cut-out; bump (map_Bump) a height map; norm a tangent-space normal map.
+    TextureMap map_Ka, map_Kd, map_Ks, map_Ns, map_d, map_bump, map_norm;
+    // Problems with this material's maps that a `--strict` load turns into errors (unsupported
+    // options): file, place ("line N") and what, in file order. (A plain load has already warned.)
+    struct Problem {
+        std::string file, place, what;
+    };
+    std::vector<Problem> texture_problems;
 };
+
+// How texture maps are filtered (SPEC §3.6, docs/textures.md).
+enum class TextureFilter : int { Trilinear = 0, Anisotropic = 1 };
 
 struct Camera {
     glm::vec3 position{0, 1, 4};
@@ -48,9 +77,13 @@ enum class SpecularModel : int { BlinnPhong = 0, Phong = 1 };
 // normal (SPEC §3.1).
 struct Triangle {
     static constexpr std::uint32_t kNoNormal = 0xFFFFFFFFu;
+    static constexpr std::uint32_t kNoTexcoord = 0xFFFFFFFFu;
     std::uint32_t vertex[3];
     std::uint32_t normal[3];
     std::uint32_t material;  // index into Scene::materials
+    // Into Scene::texcoords; all three kNoTexcoord for a face without `vt` at every corner.
+    std::uint32_t texcoord[3] = {kNoTexcoord, kNoTexcoord, kNoTexcoord};
+    bool textured() const { return texcoord[0] != kNoTexcoord; }
 };
 
 struct Bounds {
@@ -73,9 +106,14 @@ struct Scene {
     Camera camera;
     std::vector<glm::vec3> positions;  // world space
     std::vector<glm::vec3> normals;    // world space, normalised
+    std::vector<glm::vec2> texcoords;  // `vt` u, v as written (SPEC §3.6)
     std::vector<Triangle> triangles;
     std::vector<Material> materials;  // materials[0] is always the default material
     std::vector<Light> lights;
+    // The images the materials' maps name (TextureMap::texture), each loaded once with its MIP
+    // pyramid: shared data of the kernels and the reference.
+    std::vector<std::shared_ptr<const Texture>> textures;
+    TextureFilter texture_filter = TextureFilter::Trilinear;
     glm::vec3 ambient{0.0f};
     glm::vec3 background{0.0f};
     SpecularModel specular = SpecularModel::BlinnPhong;

@@ -42,6 +42,7 @@
 #include "loaders/json_reader.h"
 #include "loaders/obj_loader.h"
 #include "loaders/text_lines.h"
+#include "loaders/texture.h"
 
 namespace clshade {
 
@@ -354,6 +355,7 @@ Scene load_bare_obj(const std::string& path, const SceneLoadOptions& opts, Asset
     apply_size(path, sized, opts);  // before the OBJ: a bad --width fails fast
     add_mesh(s, path, glm::dmat4(1.0), cache);
     readable_material_names(s);
+    load_scene_textures(s, opts.strict, cache);
     s.camera = frame_bounds(s.bounds, sized.width, sized.height);
     warn_default_camera(s, "bare OBJ");
     add_default_rig(s);
@@ -365,7 +367,9 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
     const Reader r(path);
     if (!doc.is_object())
         r.fail("", std::string("a scene file holds a JSON object, got ") + type_name(doc));
-    r.only_keys(doc, "", {"camera", "meshes", "ambient", "background", "specular", "lights"});
+    r.only_keys(
+        doc, "",
+        {"camera", "meshes", "ambient", "background", "specular", "lights", "texture_filter"});
 
     Scene s;
     s.path = path;
@@ -395,6 +399,16 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
         else
             r.fail("specular", "expected \"blinn-phong\" or \"phong\", got \"" + m + "\"");
     }
+    if (const json* tf = Reader::optional(doc, "texture_filter")) {
+        const std::string m = r.string(*tf, "texture_filter");
+        if (m == "trilinear")
+            s.texture_filter = TextureFilter::Trilinear;
+        else if (m == "anisotropic")
+            s.texture_filter = TextureFilter::Anisotropic;
+        else
+            r.fail("texture_filter",
+                   "expected \"trilinear\" or \"anisotropic\", got \"" + m + "\"");
+    }
     if (const json* lights = Reader::optional(doc, "lights")) {
         if (!lights->is_array())
             r.fail("lights", std::string("expected an array of lights, got ") + type_name(*lights));
@@ -410,6 +424,7 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
 
     for (const MeshSpec& m : specs) add_mesh(s, m.obj, m.transform, cache);
     readable_material_names(s);
+    load_scene_textures(s, opts.strict, cache);
 
     if (!camera) {
         s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);

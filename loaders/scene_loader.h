@@ -15,6 +15,7 @@ class AssetCache;  // loaders/asset_cache.h
 // scene's own (1..16384, at most 64 Mpixels).
 struct SceneLoadOptions {
     int width = 0, height = 0;
+    bool strict = false;  // --strict: a missing texture or an unsupported map option is an error
 };
 
 // Loads a `.json` scene (SPEC §2) or a bare `.obj` (default camera framing its bounding box and a

@@ -19,6 +19,7 @@ struct SurfacePoint {
     glm::dvec3 Ka, Kd, Ks, Ke;
     double Ns = 1.0;
     int illum = 2;
+    glm::dvec2 uv{0.0};  // the texture coordinates (SPEC §3.6); 0 for a face without `vt`
 };
 
 // L at one surface point for the scene's lights, ambient and specular model (SPEC §3.2, §3.3).

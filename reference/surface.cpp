@@ -7,6 +7,7 @@
 
 #include "common/math.h"
 #include "reference/model.h"
+#include "reference/texture.h"
 
 namespace clshade::reference {
 
@@ -113,6 +114,20 @@ SurfacePoint surface_point(const Scene& scene, int x, int y, std::uint32_t prim)
     s.Ke = d3(m.Ke);
     s.Ns = m.Ns;
     s.illum = m.illum;
+
+    // Texture maps (SPEC §3.6): filtered over the pixel's exact footprint.
+    if (tri.textured()) {
+        const Footprint fp = pixel_footprint(scene, x, y, tri, b);
+        s.uv = fp.uv;
+        auto sample = [&](const TextureMap& map) {
+            return sample_texture(*scene.textures.at(static_cast<size_t>(map.texture)), map, fp,
+                                  scene.texture_filter);
+        };
+        if (m.map_Ka.present()) s.Ka *= glm::dvec3(sample(m.map_Ka));
+        if (m.map_Kd.present()) s.Kd *= glm::dvec3(sample(m.map_Kd));
+        if (m.map_Ks.present()) s.Ks *= glm::dvec3(sample(m.map_Ks));
+        if (m.map_Ns.present()) s.Ns *= sample(m.map_Ns).x;
+    }
     return s;
 }
 

@@ -118,7 +118,125 @@ def showroom():
     write_obj("showroom.obj", "showroom.mtl", groups)
 
 
+def write_png(name, width, height, pixel):
+    """An 8-bit RGB PNG; pixel(x, y) gives (r, g, b) in 0..255, row 0 at the top."""
+    import struct
+    import zlib
+
+    rows = b"".join(
+        b"\x00" + bytes(c for x in range(width) for c in pixel(x, y)) for y in range(height)
+    )
+
+    def chunk(kind, data):
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body) & 0xFFFFFFFF)
+
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(rows, 9)) + chunk(b"IEND", b"")
+    with open(os.path.join(OUT, name), "wb") as f:
+        f.write(png)
+
+
+def write_textured_obj(name, mtl, groups):
+    """groups: list of (group name, material, verts, normals, texcoords, faces); a face corner is
+    one index into all three lists."""
+    with open(os.path.join(OUT, name), "w") as f:
+        f.write("# clshade example model, written by scripts/make_example_models.py\n")
+        f.write(f"mtllib {mtl}\n")
+        base = 1
+        for gname, mat, verts, norms, uvs, faces in groups:
+            f.write(f"o {gname}\n")
+            for p in verts:
+                f.write("v %.6f %.6f %.6f\n" % p)
+            for q in norms:
+                f.write("vn %.6f %.6f %.6f\n" % q)
+            for t in uvs:
+                f.write("vt %.6f %.6f\n" % t)
+            f.write(f"usemtl {mat}\n")
+            for face in faces:
+                f.write("f " + " ".join(f"{base + k}/{base + k}/{base + k}" for k in face) + "\n")
+            base += len(verts)
+
+
+def textured():
+    """Issue 14's example: a checkerboard floor reaching the horizon (where anisotropic filtering
+    shows), a textured globe and a textured crate, with their generated textures (small PNGs)."""
+    # The floor: 400 × 400 units, one checker tile (8 × 8 squares) every 4 units.
+    half = 200.0
+    floor_v = [(-half, 0, -half), (half, 0, -half), (half, 0, half), (-half, 0, half)]
+    floor_uv = [(x / 4.0, -z / 4.0) for x, _, z in floor_v]
+    floor = ("floor", "checker", floor_v, [(0, 1, 0)] * 4, floor_uv, [(0, 3, 2, 1)])
+    # The globe: a UV sphere, u around (+X toward −Z), v from the south pole up.
+    stacks, slices = 32, 64
+    gv, gn, gt, gf = [], [], [], []
+    cx, cy, cz, r = -1.2, 1.0, 0.0, 1.0
+    for i in range(stacks + 1):
+        th = math.pi * i / stacks
+        for j in range(slices + 1):  # a seam column repeated with u = 1
+            ph = 2 * math.pi * j / slices
+            nx, ny, nz = math.sin(th) * math.cos(ph), math.cos(th), -math.sin(th) * math.sin(ph)
+            gv.append((cx + r * nx, cy + r * ny, cz + r * nz))
+            gn.append((nx, ny, nz))
+            gt.append((j / slices, 1.0 - i / stacks))
+    for i in range(stacks):
+        for j in range(slices):
+            a = i * (slices + 1) + j
+            b, c, d = a + 1, a + slices + 2, a + slices + 1
+            gf.append((a, d, c, b))
+    globe = ("globe", "globe", gv, gn, gt, gf)
+    # The crate: a cube, each face the whole texture.
+    bx, by, bz, h = 1.4, 0.6, 0.4, 0.6
+    cv, cn, ct, cf = [], [], [], []
+    axes = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+            ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+            ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
+    for n, u, w in axes:
+        k = len(cv)
+        for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            cv.append(tuple((bx, by, bz)[i] + h * (n[i] + su * u[i] + sw * w[i]) for i in range(3)))
+            cn.append(n)
+            ct.append(((su + 1) / 2, (sw + 1) / 2))
+        cf.append((k, k + 1, k + 2, k + 3))
+    crate = ("crate", "crate", cv, cn, ct, cf)
+    write_textured_obj("textured.obj", "textured.mtl", [floor, globe, crate])
+    with open(os.path.join(OUT, "textured.mtl"), "w") as f:
+        f.write("# clshade example materials (issue 14), written by scripts/make_example_models.py\n")
+        f.write("\nnewmtl checker\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.25 0.25 0.25\nNs 40\nillum 2\n"
+                "map_Ka textures/checker.png\nmap_Kd textures/checker.png\n")
+        f.write("\nnewmtl globe\nKa 0.3 0.3 0.3\nKd 1 1 1\nKs 0.6 0.6 0.6\nNs 80\nillum 2\n"
+                "map_Kd textures/globe.png\nmap_Ks textures/globe_spec.png\n")
+        f.write("\nnewmtl crate\nKa 0.2 0.2 0.2\nKd 1 1 1\nKs 0.2 0.2 0.2\nNs 16\nillum 2\n"
+                "map_Kd textures/crate.png\nmap_Ns -s 2 2 textures/crate_ns.png\n")
+    os.makedirs(os.path.join(OUT, "textures"), exist_ok=True)
+    write_png("textures/checker.png", 256, 256,
+              lambda x, y: (235, 235, 225) if ((x // 32) + (y // 32)) % 2 == 0 else (40, 45, 60))
+
+    def globe_px(x, y):  # 256 × 128: latitude bands, meridians every 30°, a red prime meridian
+        lat = (y + 0.5) / 128
+        band = int(lat * 6) % 2
+        base = (40, 90, 170) if band else (60, 140, 90)
+        if x % (256 // 12) == 0 or y % (128 // 6) == 0:
+            base = (230, 230, 210)
+        if x < 3:
+            base = (220, 40, 30)
+        return base
+
+    write_png("textures/globe.png", 256, 128, globe_px)
+    write_png("textures/globe_spec.png", 64, 32, lambda x, y: (255,) * 3 if (y // 8) % 2 else (30,) * 3)
+
+    def crate_px(x, y):  # 128 × 128: planks with a frame
+        edge = x < 10 or y < 10 or x >= 118 or y >= 118 or abs(x - y) < 7
+        grain = 20 * math.sin(y * 0.45 + 3 * math.sin(x * 0.07))
+        if edge:
+            return (110, 70, 35)
+        return tuple(max(0, min(255, int(c + grain))) for c in (185, 135, 80))
+
+    write_png("textures/crate.png", 128, 128, crate_px)
+    write_png("textures/crate_ns.png", 32, 32, lambda x, y: (255,) * 3 if (x + y) % 8 < 4 else (64,) * 3)
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     lecture_spheres()
     showroom()
+    textured()

@@ -63,7 +63,7 @@ constexpr long long kNone = -1;
 struct FaceRef {
     long long v;   // 0-based, or a positive index still to check against the final count
     long long vn;  // 0-based, or kNone
-    long long vt;  // 0-based, or kNone (checked, not used)
+    long long vt;  // 0-based, or kNone
 };
 
 struct Face {
@@ -253,7 +253,12 @@ void ObjParser::parse_line(const text::Line& line) {
     } else if (key == "vt") {
         const size_t c = count_numbers();
         if (c < 1 || c > 3) fail(n, "vt: expected 1 to 3 numbers, got " + std::to_string(c));
-        for (size_t i = 0; i < c; ++i) number(n, "vt", t[1 + i]);
+        glm::dvec2 uv(0.0);  // u [v [w]]: v = 0 where only u is given (issue 14)
+        for (size_t i = 0; i < c; ++i) {
+            const double x = number(n, "vt", t[1 + i]);
+            if (i < 2) uv[static_cast<int>(i)] = x;
+        }
+        obj_.texcoords.push_back(uv);
         ++vt_count_;
     } else if (key == "f" || key == "fo") {
         parse_face(n, t);
@@ -318,6 +323,7 @@ void ObjParser::triangulate(const std::vector<size_t>& slot_material) {
                 const FaceRef& r = refs_[f.first_ref + tri[static_cast<size_t>(c)]];
                 t.v[c] = static_cast<size_t>(r.v);
                 t.vn[c] = r.vn == kNone ? ObjFile::kNone : static_cast<size_t>(r.vn);
+                t.vt[c] = r.vt == kNone ? ObjFile::kNone : static_cast<size_t>(r.vt);
             }
             obj_.triangles.push_back(t);
         }
@@ -419,6 +425,15 @@ size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
         return vn_global[k];
     };
 
+    std::vector<std::uint32_t> vt_global(obj.texcoords.size(), Triangle::kNoTexcoord);
+    auto texcoord = [&](size_t k) {
+        if (vt_global[k] == Triangle::kNoTexcoord) {
+            vt_global[k] = static_cast<std::uint32_t>(scene.texcoords.size());
+            scene.texcoords.emplace_back(glm::vec2(obj.texcoords[k]));
+        }
+        return vt_global[k];
+    };
+
     size_t added = 0;
     for (const ObjFile::Tri& ot : obj.triangles) {
         Triangle t;
@@ -432,9 +447,14 @@ size_t append(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
             if (t.normal[c] == Triangle::kNoNormal) flat = true;
         }
         if (flat) t.normal[0] = t.normal[1] = t.normal[2] = Triangle::kNoNormal;
+        const bool textured =
+            ot.vt[0] != ObjFile::kNone && ot.vt[1] != ObjFile::kNone && ot.vt[2] != ObjFile::kNone;
+        for (int c = 0; c < 3; ++c)
+            t.texcoord[c] = textured ? texcoord(ot.vt[c]) : Triangle::kNoTexcoord;
         if (mirrored) {
             std::swap(t.vertex[1], t.vertex[2]);
             std::swap(t.normal[1], t.normal[2]);
+            std::swap(t.texcoord[1], t.texcoord[2]);
         }
         scene.triangles.push_back(t);
         ++added;
@@ -454,8 +474,8 @@ ObjFile parse_obj(const std::string& obj_path, const MtlReader& read_mtl = {}) {
 size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform) {
     // All or nothing: a failure leaves the scene as it was.
     const size_t materials = scene.materials.size(), positions = scene.positions.size(),
-                 normals = scene.normals.size(), triangles = scene.triangles.size(),
-                 warnings = scene.warnings.size();
+                 normals = scene.normals.size(), texcoords = scene.texcoords.size(),
+                 triangles = scene.triangles.size(), warnings = scene.warnings.size();
     const Bounds bounds = scene.bounds;
     try {
         return append(scene, obj, transform);
@@ -463,6 +483,7 @@ size_t append_obj(Scene& scene, const ObjFile& obj, const glm::dmat4& transform)
         scene.materials.resize(materials);
         scene.positions.resize(positions);
         scene.normals.resize(normals);
+        scene.texcoords.resize(texcoords);
         scene.triangles.resize(triangles);
         scene.warnings.resize(warnings);
         scene.bounds = bounds;
@@ -545,7 +566,7 @@ bool same_material(const Material& a, const Material& b) {
            same_bits(a.Ks, b.Ks) && same_bits(a.Ke, b.Ke) && same_bits(a.Ns, b.Ns) &&
            same_bits(a.d, b.d) && a.illum == b.illum && a.map_Kd == b.map_Kd &&
            a.map_Ks == b.map_Ks && a.map_Ns == b.map_Ns && a.map_d == b.map_d &&
-           a.map_bump == b.map_bump;
+           a.map_bump == b.map_bump && a.map_Ka == b.map_Ka && a.map_norm == b.map_norm;
 }
 
 // "" when the two parses are the same bit for bit, else the first difference.
@@ -561,13 +582,16 @@ std::string difference(const ObjFile& a, const ObjFile& b) {
     for (size_t i = 0; i < a.normals.size(); ++i)
         if (!same_bits(a.normals[i], b.normals[i])) return "normal " + std::to_string(i);
     if (a.normal_lines != b.normal_lines) return "normal lines";
+    if (a.texcoords.size() != b.texcoords.size()) return "texcoord count";
+    for (size_t i = 0; i < a.texcoords.size(); ++i)
+        if (!same_bits(a.texcoords[i], b.texcoords[i])) return "texcoord " + std::to_string(i);
     if (a.triangles.size() != b.triangles.size())
         return "triangles: " + std::to_string(a.triangles.size()) + " vs " +
                std::to_string(b.triangles.size());
     for (size_t i = 0; i < a.triangles.size(); ++i) {
         const ObjFile::Tri &x = a.triangles[i], &y = b.triangles[i];
         for (int c = 0; c < 3; ++c)
-            if (x.v[c] != y.v[c] || x.vn[c] != y.vn[c])
+            if (x.v[c] != y.v[c] || x.vn[c] != y.vn[c] || x.vt[c] != y.vt[c])
                 return "triangle " + std::to_string(i) + " corners";
         if (x.material != y.material || x.flat != y.flat)
             return "triangle " + std::to_string(i) + " material/flat";
@@ -593,6 +617,10 @@ std::string difference(const Scene& a, const Scene& b) {
     if (a.normals.size() != b.normals.size() ||
         !std::equal(a.normals.begin(), a.normals.end(), b.normals.begin(), same_bits<glm::vec3>))
         return "normals";
+    if (a.texcoords.size() != b.texcoords.size() ||
+        !std::equal(a.texcoords.begin(), a.texcoords.end(), b.texcoords.begin(),
+                    same_bits<glm::vec2>))
+        return "texcoords";
     if (a.triangles.size() != b.triangles.size() ||
         !std::equal(a.triangles.begin(), a.triangles.end(), b.triangles.begin(),
                     same_bits<Triangle>))

@@ -337,15 +337,15 @@ TEST(ObjLoader, MtlFieldsAndTexturePathsResolvedAgainstTheMtlFolder) {
     EXPECT_EQ(m.illum, 1);
     EXPECT_EQ(m.d, 0.25f);
     const std::filesystem::path mats = std::filesystem::path(dir.path("mats"));
-    EXPECT_EQ(m.map_Kd, (mats / "tex/diffuse.png").string());
-    EXPECT_EQ(m.map_Ks, (mats / "spec.png").string());
-    EXPECT_EQ(m.map_Ns, (mats / "ns.png").string());
-    EXPECT_EQ(m.map_d, dir.path("alpha.png"));
-    EXPECT_EQ(m.map_bump, (mats / "bump.png").string());
+    EXPECT_EQ(m.map_Kd.path, (mats / "tex/diffuse.png").string());
+    EXPECT_EQ(m.map_Ks.path, (mats / "spec.png").string());
+    EXPECT_EQ(m.map_Ns.path, (mats / "ns.png").string());
+    EXPECT_EQ(m.map_d.path, dir.path("alpha.png"));
+    EXPECT_EQ(m.map_bump.path, (mats / "bump.png").string());
 
     EXPECT_EQ(s.materials[2].d, 0.75f);             // Tr = 1 - d
     EXPECT_EQ(s.materials[2].Kd, glm::vec3(0.5f));  // one number is grey
-    EXPECT_EQ(s.materials[2].map_bump, (mats / "nrm.png").string());
+    EXPECT_EQ(s.materials[2].map_bump.path, (mats / "nrm.png").string());
     EXPECT_EQ(s.materials[3].d, 0.9f);  // d wins over Tr
     // Omitted fields keep the SPEC 3.1 defaults.
     const Material& bare = s.materials[4];
@@ -354,7 +354,7 @@ TEST(ObjLoader, MtlFieldsAndTexturePathsResolvedAgainstTheMtlFolder) {
     EXPECT_EQ(bare.Ks, glm::vec3(0.0f));
     EXPECT_EQ(bare.Ns, 1.0f);
     EXPECT_EQ(bare.illum, 2);
-    EXPECT_TRUE(bare.map_Kd.empty());
+    EXPECT_TRUE(bare.map_Kd.path.empty());
     // illum 7 and 5 are kept, with one warning per material.
     EXPECT_EQ(s.materials[5].illum, 7);
     EXPECT_EQ(s.materials[6].illum, 5);

@@ -27,6 +27,7 @@ Scene load(const std::string& path, const CommonOptions& o, std::ostream& err) {
     SceneLoadOptions lo;
     lo.width = o.width;
     lo.height = o.height;
+    lo.strict = o.strict;
     Scene scene = load_scene(path, lo);
     print_warnings(scene, err);
     return scene;
@@ -89,8 +90,11 @@ int cmd_render(const RenderOptions& o, std::ostream& out, std::ostream& err) {
     return 0;
 }
 
-int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream& err) {
-    Scene scene = load_scene(path);
+int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream& err,
+             bool strict) {
+    SceneLoadOptions lo;
+    lo.strict = strict;
+    Scene scene = load_scene(path, lo);
     nlohmann::json lights = nlohmann::json::array();
     std::map<std::string, int> by_type;
     for (const Light& l : scene.lights) {
@@ -117,6 +121,9 @@ int cmd_info(const std::string& path, bool json, std::ostream& out, std::ostream
           {"width", scene.camera.width},
           {"height", scene.camera.height}}},
         {"specular", scene.specular == SpecularModel::Phong ? "phong" : "blinn-phong"},
+        {"textures", scene.textures.size()},
+        {"texture_filter",
+         scene.texture_filter == TextureFilter::Anisotropic ? "anisotropic" : "trilinear"},
         {"warnings", scene.warnings}};
     if (json) {
         out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";

@@ -10,6 +10,7 @@ namespace clshade {
 struct CommonOptions {
     int width = 0, height = 0;  // 0: the scene's own
     int device = -1;            // -1: PoCL's CPU device (the first CPU device)
+    bool strict = false;        // --strict: missing textures, unsupported map options: exit 2
 };
 
 struct RenderOptions : CommonOptions {
@@ -27,7 +28,8 @@ struct ValidateOptions : CommonOptions {
 
 int cmd_devices(std::ostream& out, bool json);
 int cmd_render(const RenderOptions& o, std::ostream& out, std::ostream& err);
-int cmd_info(const std::string& scene, bool json, std::ostream& out, std::ostream& err);
+int cmd_info(const std::string& scene, bool json, std::ostream& out, std::ostream& err,
+             bool strict = false);
 int cmd_validate(const ValidateOptions& o, std::ostream& out, std::ostream& err);
 
 }  // namespace clshade

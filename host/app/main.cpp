@@ -22,6 +22,8 @@ void add_common(CLI::App* cmd, clshade::CommonOptions& o) {
         ->check(CLI::Range(1, 16384));
     cmd->add_option("--device", o.device, "OpenCL device index (see `clshade devices`)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--strict", o.strict,
+                  "A missing texture file or an unsupported MTL map option is an error (exit 2)");
 }
 
 }  // namespace
@@ -50,6 +52,9 @@ int main(int argc, char** argv) {
     CLI::App* info = app.add_subcommand("info", "Report what a scene holds");
     info->add_option("scene", info_scene, "Scene file (.json) or a bare .obj")->required();
     info->add_flag("--json", info_json, "Print JSON");
+    bool info_strict = false;
+    info->add_flag("--strict", info_strict,
+                   "A missing texture file or an unsupported MTL map option is an error (exit 2)");
 
     clshade::ValidateOptions validate;
     CLI::App* validate_cmd =
@@ -124,7 +129,8 @@ int main(int argc, char** argv) {
             clshade::throw_if_interrupted();  // a signal after the last band: the file is whole
             return status;
         }
-        if (*info) return clshade::cmd_info(info_scene, info_json, std::cout, std::cerr);
+        if (*info)
+            return clshade::cmd_info(info_scene, info_json, std::cout, std::cerr, info_strict);
         if (*validate_cmd) return clshade::cmd_validate(validate, std::cout, std::cerr);
         if (*batch_cmd) {
             batch.terminal = ::isatty(::fileno(stdout)) == 1;

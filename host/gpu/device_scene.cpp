@@ -2,6 +2,7 @@
 
 #include "common/timer.h"
 #include "loaders/camera.h"
+#include "loaders/texture.h"
 
 namespace clshade {
 
@@ -50,8 +51,45 @@ std::vector<cl_uint> pack_triangles(const Scene& scene) {
             rec[CLS_TRI_N0 + c] = no_normal ? CLS_TRI_NO_NORMAL : tr.normal[c];
         }
         rec[CLS_TRI_MATERIAL] = tr.material;
+        for (int c = 0; c < 3; ++c)
+            rec[CLS_TRI_T0 + c] = tr.textured() ? tr.texcoord[c] : CLS_TRI_NO_TEXCOORD;
     }
     return tris;
+}
+
+PackedTextures pack_textures(const Scene& scene) {
+    PackedTextures p;
+    p.maps.assign(scene.materials.size() * CLS_MAP_SLOTS * CLS_MAP_FLOATS, 0.0f);
+    for (size_t m = 0; m < scene.materials.size(); ++m) {
+        const Material& mat = scene.materials[m];
+        const TextureMap* slots[CLS_MAP_SLOTS] = {&mat.map_Ka,  &mat.map_Kd, &mat.map_Ks,
+                                                  &mat.map_Ns,  &mat.map_d,  &mat.map_bump,
+                                                  &mat.map_norm};
+        for (int k = 0; k < CLS_MAP_SLOTS; ++k) {
+            const TextureMap& t = *slots[k];
+            float* r = &p.maps[(m * CLS_MAP_SLOTS + k) * CLS_MAP_FLOATS];
+            r[CLS_MAP_TEXTURE] = t.present() ? static_cast<float>(t.texture) : -1.0f;
+            r[CLS_MAP_SU] = t.scale.x;
+            r[CLS_MAP_SV] = t.scale.y;
+            r[CLS_MAP_OU] = t.offset.x;
+            r[CLS_MAP_OV] = t.offset.y;
+            r[CLS_MAP_CLAMP] = t.clamp ? 1.0f : 0.0f;
+            r[CLS_MAP_BM] = t.bm;
+        }
+    }
+    for (const auto& tex : scene.textures) {
+        p.textures.push_back(static_cast<cl_uint>(p.levels.size() / CLS_LEVEL_UINTS));
+        p.textures.push_back(static_cast<cl_uint>(tex->levels.size()));
+        for (const TextureLevel& l : tex->levels) {
+            const cl_uint rec[CLS_LEVEL_UINTS] = {static_cast<cl_uint>(p.texels.size()),
+                                                  static_cast<cl_uint>(l.width),
+                                                  static_cast<cl_uint>(l.height), 0};
+            p.levels.insert(p.levels.end(), rec, rec + CLS_LEVEL_UINTS);
+            for (size_t i = 0; i + 3 < l.rgba.size(); i += 4)
+                p.texels.push_back(f4(l.rgba[i], l.rgba[i + 1], l.rgba[i + 2], l.rgba[i + 3]));
+        }
+    }
+    return p;
 }
 
 std::vector<ClsMaterial> pack_materials(const Scene& scene) {
@@ -91,10 +129,21 @@ DeviceScene::DeviceScene(ClRuntime& rt, const Scene& scene) {
         normals = upload(rt, nrm, bytes);
         triangles = upload(rt, pack_triangles(scene), bytes);
         materials = upload(rt, pack_materials(scene), bytes);
+        std::vector<float> uv(scene.texcoords.size() * 2);
+        for (size_t i = 0; i < scene.texcoords.size(); ++i)
+            for (int c = 0; c < 2; ++c) uv[i * 2 + c] = scene.texcoords[i][c];
+        texcoords = upload(rt, uv, bytes);
+        const PackedTextures packed = pack_textures(scene);
+        maps = upload(rt, packed.maps, bytes);
+        textures = upload(rt, packed.textures, bytes);
+        levels = upload(rt, packed.levels, bytes);
+        texels = upload(rt, packed.texels, bytes);
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (scene upload)", e.err());
     }
     constants.ambient = f4(scene.ambient.x, scene.ambient.y, scene.ambient.z, 0);
+    texture_filter = scene.texture_filter == TextureFilter::Anisotropic ? CLS_FILTER_ANISOTROPIC
+                                                                        : CLS_FILTER_TRILINEAR;
     lights = upload_lights(rt, pack_lights(scene));
     bytes += lights.bytes;
     upload_ms = clock.ms();

@@ -27,6 +27,16 @@ DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights);
 // CLS_TRI_UINTS uints a triangle, in scene order.
 std::vector<cl_uint> pack_triangles(const Scene& scene);
 std::vector<ClsMaterial> pack_materials(const Scene& scene);
+
+// The scene's texture maps as kernels/texture.cl reads them (CLS_MAP_*, CLS_TEX_*, CLS_LEVEL_*):
+// CLS_MAP_SLOTS map records a material, one texture record each, one level record a level, and
+// every level's texels (RGBA) one after the other.
+struct PackedTextures {
+    std::vector<float> maps;
+    std::vector<cl_uint> textures, levels;
+    std::vector<cl_float4> texels;
+};
+PackedTextures pack_textures(const Scene& scene);
 // The SPEC §1 camera for a width × height frame, with its double-precision residuals.
 ClsCamera pack_camera(const Camera& camera, int width, int height);
 
@@ -35,6 +45,9 @@ public:
     DeviceScene(ClRuntime& rt, const Scene& scene);
 
     cl::Buffer positions, normals, triangles, materials;
+    // Texture coordinates (2 floats each) and the packed maps (PackedTextures).
+    cl::Buffer texcoords, maps, textures, levels, texels;
+    cl_uint texture_filter = CLS_FILTER_TRILINEAR;
     ClsSceneConstants constants{};
     DeviceLights lights;
     size_t bytes = 0;      // uploaded, lights included

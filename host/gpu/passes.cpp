@@ -22,7 +22,9 @@ private:
 }  // namespace
 
 ResolvePass::ResolvePass(cl::Program& program)
-    : geometry_(program, "resolve"), material_(program, "resolve_material") {}
+    : geometry_(program, "resolve"),
+      material_(program, "resolve_material"),
+      texture_(program, "resolve_texture") {}
 
 void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
                       const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
@@ -40,6 +42,16 @@ void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& 
         material(prims)(static_cast<cl_uint>(count))(scene.triangles)(scene.materials)(
             scene.constants)(gbuf)(static_cast<cl_uint>(stride));
         rt.queue().enqueueNDRangeKernel(material_, cl::NullRange, cl::NDRange(stride),
+                                        cl::NullRange);
+        // kernels/texture.cl, resolve_texture(pixels, prims, count, positions, texcoords,
+        // triangles, materials, maps, textures, levels, texels, camera, constants, filter, gbuf,
+        // stride): after resolve_material, whose planes it multiplies.
+        Args texture(texture_);
+        texture(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.texcoords)(
+            scene.triangles)(scene.materials)(scene.maps)(scene.textures)(scene.levels)(
+            scene.texels)(camera)(scene.constants)(scene.texture_filter)(
+            gbuf)(static_cast<cl_uint>(stride));
+        rt.queue().enqueueNDRangeKernel(texture_, cl::NullRange, cl::NDRange(stride),
                                         cl::NullRange);
         rt.queue().finish();
     } catch (const cl::Error& e) {

@@ -3,7 +3,8 @@
 // runtime's queue; the caller owns the buffers.
 //
 //   ResolvePass   visibility buffer points -> G-buffer planes (kernels/resolve.cl: `resolve`
-//                 for P, N, V and their residuals, `resolve_material` for the material planes)
+//                 for P, N, V and their residuals, `resolve_material` for the material planes;
+//                 kernels/texture.cl: `resolve_texture` for U, V and the textured materials)
 //   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl)
 #pragma once
 
@@ -22,7 +23,7 @@ public:
              size_t stride);
 
 private:
-    cl::Kernel geometry_, material_;
+    cl::Kernel geometry_, material_, texture_;
 };
 
 class ShadePass {

@@ -17,6 +17,7 @@ constexpr size_t kDefaultBandPixels = size_t(1) << 18;
 std::vector<std::string> program_files() {
     std::vector<std::string> files = common_kernel_files();
     files.push_back("resolve.cl");
+    files.push_back("texture.cl");
     files.push_back("shade.cl");
     files.push_back("probe.cl");
     return files;
@@ -190,6 +191,8 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                     band.Ks[px * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
                 }
                 band.Ns[px] = g.at(CLS_PLANE_NS, i);
+                band.uv[px * 2 + 0] = g.at(CLS_PLANE_U, i);
+                band.uv[px * 2 + 1] = g.at(CLS_PLANE_V, i);
                 band.primid[px] = static_cast<std::int32_t>(prims[i]);
             }
         }
