@@ -87,7 +87,9 @@ target_compile_options(clshade_reference PRIVATE ${CLSHADE_WARNINGS})
 file(GLOB CLSHADE_RASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/raster/*.cpp)
 add_library(clshade_raster STATIC ${CLSHADE_RASTER_SOURCES})
 target_include_directories(clshade_raster PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(clshade_raster PUBLIC clshade_loaders glm::glm embree Threads::Threads)
+# clshade_reference: the alpha cut-out (coverage.cpp) filters map_d with the reference's lookup.
+target_link_libraries(clshade_raster PUBLIC clshade_loaders clshade_reference glm::glm embree
+                      Threads::Threads)
 target_compile_options(clshade_raster PRIVATE ${CLSHADE_WARNINGS})
 
 # --- host/validate: SPEC §6 metrics, approximation errors, heatmap, HTML report (no OpenCL) -----

@@ -198,7 +198,10 @@ def textured():
             ct.append(((su + 1) / 2, (sw + 1) / 2))
         cf.append((k, k + 1, k + 2, k + 3))
     crate = ("crate", "crate", cv, cn, ct, cf)
-    write_textured_obj("textured.obj", "textured.mtl", [floor, globe, crate])
+    # A fence behind them: one quad whose map_d cuts out the gaps between the slats.
+    fv = [(-3.5, 0, -2.5), (3.5, 0, -2.5), (3.5, 1.6, -2.5), (-3.5, 1.6, -2.5)]
+    fence = ("fence", "fence", fv, [(0, 0, 1)] * 4, [(0, 0), (7, 0), (7, 1), (0, 1)], [(0, 1, 2, 3)])
+    write_textured_obj("textured.obj", "textured.mtl", [floor, globe, crate, fence])
     with open(os.path.join(OUT, "textured.mtl"), "w") as f:
         f.write("# clshade example materials (issue 14), written by scripts/make_example_models.py\n")
         f.write("\nnewmtl checker\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.25 0.25 0.25\nNs 40\nillum 2\n"
@@ -207,6 +210,8 @@ def textured():
                 "map_Kd textures/globe.png\nmap_Ks textures/globe_spec.png\n")
         f.write("\nnewmtl crate\nKa 0.2 0.2 0.2\nKd 1 1 1\nKs 0.2 0.2 0.2\nNs 16\nillum 2\n"
                 "map_Kd textures/crate.png\nmap_Ns -s 2 2 textures/crate_ns.png\n")
+        f.write("\nnewmtl fence\nKa 0.3 0.3 0.3\nKd 0.75 0.7 0.6\nKs 0.1 0.1 0.1\nNs 10\nillum 2\n"
+                "map_Kd textures/crate.png\nmap_d textures/fence_d.png\n")
     os.makedirs(os.path.join(OUT, "textures"), exist_ok=True)
     write_png("textures/checker.png", 256, 256,
               lambda x, y: (235, 235, 225) if ((x // 32) + (y // 32)) % 2 == 0 else (40, 45, 60))
@@ -232,6 +237,9 @@ def textured():
         return tuple(max(0, min(255, int(c + grain))) for c in (185, 135, 80))
 
     write_png("textures/crate.png", 128, 128, crate_px)
+    # The fence's cut-out: slats (white, kept) with gaps (black, cut), and a rail across.
+    write_png("textures/fence_d.png", 64, 64,
+              lambda x, y: (255,) * 3 if (x % 32 < 22 or 20 <= y < 30) and y >= 4 else (0,) * 3)
     write_png("textures/crate_ns.png", 32, 32, lambda x, y: (255,) * 3 if (x + y) % 8 < 4 else (64,) * 3)
 
 

@@ -144,7 +144,7 @@ TEST(KernelTexture, AnisotropicKeepsContrastWhereTrilinearBlurs) {
         // Rows just below the horizon (y ≈ 0.34 of the height): the floor at a grazing angle.
         double lo = 1e9, hi = 0;
         for (int y = 64; y < 72; ++y)
-            for (int x = 0; x < 80; ++x) {
+            for (int x = 0; x < 56; ++x) {
                 const size_t i = size_t(y) * 320 + x;
                 if (vis.prim[i] == VisibilityBuffer::kMiss) continue;
                 lo = std::min(lo, double(k.Kd[i * 3]));

@@ -11,6 +11,7 @@
 
 #include "common/parallel.h"
 #include "common/timer.h"
+#include "host/raster/coverage.h"
 
 #include <algorithm>
 #include <atomic>
@@ -383,7 +384,9 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
 // depth-test against (zbuf, ids): nearer (larger 1/w) wins, an exact tie goes to the lower index.
 template <bool kCount>
 inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, int tile_x1,
-                                 int tile_y1, double* zbuf, std::uint32_t* ids) {
+                                 int tile_y1, double* zbuf, std::uint32_t* ids,
+                                 const CoverageTest* cov) {
+    if (cov && !cov->tested(t.prim)) cov = nullptr;  // every fragment of it is kept
     int x0 = std::max<int>(t.xmin, tile_x0), x1 = std::min<int>(t.xmax, tile_x1);
     int y0 = std::max<int>(t.ymin, tile_y0), y1 = std::min<int>(t.ymax, tile_y1);
     if (x0 > x1 || y0 > y1) return;
@@ -401,7 +404,8 @@ inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, in
                     ids[i] += 1;
                 } else {
                     double z = std::clamp(zrow + t.z.a * (x - x0), t.z.lo, t.z.hi);
-                    if (z > zbuf[i] || (z == zbuf[i] && t.prim < ids[i])) {
+                    if ((z > zbuf[i] || (z == zbuf[i] && t.prim < ids[i])) &&
+                        (!cov || cov->keeps(t.prim, x, y))) {
                         zbuf[i] = z;
                         ids[i] = t.prim;
                     }
@@ -436,7 +440,9 @@ Workspace& workspace() {
 // The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
 template <bool kCount>
 std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f,
-                                        int requested_threads, RasterStats* stats) {
+                                        int requested_threads, RasterStats* stats,
+                                        const CoverageTest* cov = nullptr) {
+    if (cov && !cov->any()) cov = nullptr;
     const int W = f.width, H = f.height;
     if (W <= 0 || H <= 0) return {};
     const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift,
@@ -657,14 +663,17 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                 for (const Fragment& fr : tb.fragments) {
                     if constexpr (kCount) {
                         ids[fr.pixel] += 1;
-                    } else if (fr.z > zbuf[fr.pixel] ||
-                               (fr.z == zbuf[fr.pixel] && fr.prim < ids[fr.pixel])) {
+                    } else if ((fr.z > zbuf[fr.pixel] ||
+                                (fr.z == zbuf[fr.pixel] && fr.prim < ids[fr.pixel])) &&
+                               (!cov || !cov->tested(fr.prim) ||
+                                cov->keeps(fr.prim, x0 + int(fr.pixel & (kRasterTileSize - 1)),
+                                           y0 + int(fr.pixel >> kTileShift)))) {
                         zbuf[fr.pixel] = fr.z;
                         ids[fr.pixel] = fr.prim;
                     }
                 }
                 for (const TriSetup& t : tb.triangles) {
-                    raster_tile_triangle<kCount>(t, x0, y0, x1, y1, zbuf, ids);
+                    raster_tile_triangle<kCount>(t, x0, y0, x1, y1, zbuf, ids, cov);
                 }
             }
             for (int y = y0; y <= y1; ++y) {
@@ -685,7 +694,12 @@ VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
     VisibilityBuffer vb;
     vb.width = std::max(frame.width, 0);
     vb.height = std::max(frame.height, 0);
-    vb.prim = run_pipeline<false>(scene, frame, options.threads, stats);
+    if (options.coverage) {
+        vb.prim = run_pipeline<false>(scene, frame, options.threads, stats, options.coverage);
+    } else {
+        const AlphaCutout cutout(scene, frame);  // tests nothing when the scene has no map_d
+        vb.prim = run_pipeline<false>(scene, frame, options.threads, stats, &cutout);
+    }
     return vb;
 }
 

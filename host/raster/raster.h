@@ -43,8 +43,13 @@ struct RasterStats {
     std::size_t tile_triangles = 0;  // (triangle, tile) pairs rasterized by the tile loop
 };
 
+class CoverageTest;  // host/raster/coverage.h
+
 struct RasterOptions {
     int threads = 0;  // 0 = all hardware threads
+    // Per-fragment coverage (alpha cut-outs); null: rasterize() uses an AlphaCutout for its frame
+    // when the scene has a map_d (host/raster/coverage.h).
+    const CoverageTest* coverage = nullptr;
 };
 
 // Software rasterizer (host/raster.cpp): perspective-correct, depth-tested, near-plane clipped,

@@ -1,0 +1,120 @@
+// map_d (SPEC §3.6): the alpha cut-out is decided in the rasterizer, so the visibility buffer
+// holds what shows through the holes, for the camera's frame and for any other frame (a
+// shadow-map view) alike.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "host/raster/coverage.h"
+#include "host/raster/raster.h"
+#include "loaders/texture.h"
+
+namespace clshade {
+namespace {
+
+// Two quads facing the camera: the front one (triangles 0, 1) at z = 0 with a map_d whose left
+// half is 0 and right half 1; the back one (triangles 2, 3) at z = −1, larger, untextured.
+Scene two_quads(float d) {
+    Scene s;
+    s.camera.position = {0, 0, 4};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.fov_y_deg = 40;
+    s.camera.width = 64;
+    s.camera.height = 48;
+    s.positions = {{-1, -1, 0},  {1, -1, 0},  {1, 1, 0},  {-1, 1, 0},
+                   {-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}};
+    s.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    auto tex = std::make_shared<Texture>();
+    tex->kind = TextureKind::Alpha;
+    TextureLevel l;
+    l.width = 64;
+    l.height = 1;
+    for (int x = 0; x < 64; ++x) {
+        const float a = x < 32 ? 0.0f : 1.0f;
+        l.rgba.insert(l.rgba.end(), {a, a, a, 1.0f});
+    }
+    tex->levels.push_back(l);
+    while (tex->levels.back().width > 1) tex->levels.push_back(next_mip_level(tex->levels.back()));
+    s.textures.push_back(tex);
+    Material plain, cut;
+    cut.name = "cut";
+    cut.d = d;
+    cut.map_d.path = "alpha";
+    cut.map_d.texture = 0;
+    s.materials = {plain, cut};
+    auto quad = [&](std::uint32_t a, std::uint32_t material, bool textured) {
+        for (const auto& c : {std::array<std::uint32_t, 3>{0, 1, 2}, {0, 2, 3}}) {
+            Triangle t{};
+            for (int k = 0; k < 3; ++k) {
+                t.vertex[k] = a + c[k];
+                t.normal[k] = Triangle::kNoNormal;
+                t.texcoord[k] = textured ? c[k] : Triangle::kNoTexcoord;
+            }
+            t.material = material;
+            s.triangles.push_back(t);
+        }
+    };
+    quad(0, 1, true);
+    quad(4, 0, false);
+    return s;
+}
+
+// Counts, over the rows through the middle, the pixels of the front quad's left and right halves
+// that show the front quad.
+void count_front(const VisibilityBuffer& vb, int& left, int& right, int& back) {
+    left = right = back = 0;
+    for (int y = 20; y < 28; ++y)
+        for (int x = 0; x < vb.width; ++x) {
+            const std::uint32_t p = vb.prim[size_t(y) * vb.width + x];
+            if (p <= 1) (x < vb.width / 2 ? left : right) += 1;
+            if (p == 2 || p == 3) ++back;
+        }
+}
+
+TEST(RasterCutout, PixelsWhereDTimesAlphaIsBelowOneHalfShowWhatIsBehind) {
+    const Scene s = two_quads(1.0f);
+    const VisibilityBuffer vb = rasterize(s);
+    int left, right, back;
+    count_front(vb, left, right, back);
+    EXPECT_EQ(left, 0) << "the transparent half is cut out";
+    EXPECT_GT(right, 8 * 10);
+    EXPECT_GT(back, 8 * 30) << "the back quad shows through the hole";
+    // d = 0.4: d × 1 < 0.5 everywhere, so the whole quad is cut out.
+    count_front(rasterize(two_quads(0.4f)), left, right, back);
+    EXPECT_EQ(left + right, 0);
+    // Without the map the quad is whole.
+    Scene whole = two_quads(1.0f);
+    whole.materials[1].map_d.texture = -1;
+    count_front(rasterize(whole), left, right, back);
+    EXPECT_GT(left, 8 * 10);
+}
+
+// The same holes from another frame (as a shadow-map pass rasterizes): the default builds the
+// cut-out for the frame it is given, and an explicit AlphaCutout for that frame agrees.
+TEST(RasterCutout, AnyFrameGetsTheSameHoles) {
+    const Scene s = two_quads(1.0f);
+    Camera side = s.camera;
+    side.position = {1.5f, 0.5f, 3.5f};
+    const CameraFrame f = make_camera_frame(side);
+    const VisibilityBuffer a = rasterize(s, f);
+    RasterOptions o;
+    const AlphaCutout cut(s, f);
+    o.coverage = &cut;
+    const VisibilityBuffer b = rasterize(s, f, o);
+    EXPECT_EQ(a.prim, b.prim);
+    // Every pixel showing the front quad sees its opaque half: world x > 0.
+    size_t front = 0;
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            const std::uint32_t p = a.prim[size_t(y) * f.width + x];
+            if (p > 1) continue;
+            ++front;
+            const glm::dvec3 d = f.ray_direction(x + 0.5, y + 0.5);
+            const double t = -f.eye.z / d.z;  // the plane z = 0
+            EXPECT_GT(f.eye.x + t * d.x, -1e-9) << x << ", " << y;
+        }
+    EXPECT_GT(front, 100u);
+}
+
+}  // namespace
+}  // namespace clshade
