@@ -86,7 +86,8 @@ inline real4 bilinear(__global const uint* level, __global const float4* texels,
     real4 b = convert_real4(texel_at(texels, offset, w, h, i + 1, j, clamp_edges));
     real4 c = convert_real4(texel_at(texels, offset, w, h, i, j + 1, clamp_edges));
     real4 d = convert_real4(texel_at(texels, offset, w, h, i + 1, j + 1, clamp_edges));
-    return (1.0 - fy) * ((1.0 - fx) * a + fx * b) + fy * ((1.0 - fx) * c + fx * d);
+    return ((real)1.0 - fy) * (((real)1.0 - fx) * a + fx * b) +
+           fy * (((real)1.0 - fx) * c + fx * d);
 }
 
 /* Trilinear at (s, t) for a footprint of `rho` level-0 texels: λ = log2 ρ clamped to
@@ -104,7 +105,7 @@ inline real4 trilinear(__global const uint* tex, __global const uint* levels,
     real4 v = bilinear(first + CLS_LEVEL_UINTS * k, texels, s, t, clamp_edges);
     if (f > 0.0) {
         real4 v1 = bilinear(first + CLS_LEVEL_UINTS * (k + 1), texels, s, t, clamp_edges);
-        v = (1.0 - f) * v + f * v1;
+        v = ((real)1.0 - f) * v + f * v1;
     }
     return v;
 }
@@ -175,7 +176,7 @@ __kernel void resolve_texture(__global const uint* pixels, __global const uint* 
     real2 t0 = convert_real2(vload2(tri[CLS_TRI_T0], texcoords));
     real2 t1 = convert_real2(vload2(tri[CLS_TRI_T0 + 1], texcoords));
     real2 t2 = convert_real2(vload2(tri[CLS_TRI_T0 + 2], texcoords));
-    real2 uv = (1.0 - b1 - b2) * t0 + b1 * t1 + b2 * t2;
+    real2 uv = ((real)1.0 - b1 - b2) * t0 + b1 * t1 + b2 * t2;
     g[CLS_PLANE_U * stride] = (float)uv.x;
     g[CLS_PLANE_V * stride] = (float)uv.y;
 

@@ -161,8 +161,9 @@ void ImageFileWriter::write_band(int y0, const ShadedImage& band) {
                 }
                 d[19] = band.Ns[p];
                 d[20] = static_cast<float>(band.primid[p]);  // exact for indices below 2^24
-                d[21] = band.uv[p * 2 + 0];
-                d[22] = band.uv[p * 2 + 1];
+                // uv (SPEC §3.6): 0 where a band was made without it (images built by hand)
+                d[21] = band.uv.empty() ? 0.0f : band.uv[p * 2 + 0];
+                d[22] = band.uv.empty() ? 0.0f : band.uv[p * 2 + 1];
             }
         }
         ok = m.out->write_scanlines(y0, y0 + band.height, 0, TypeDesc::FLOAT, data.data());

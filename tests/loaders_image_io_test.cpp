@@ -300,11 +300,13 @@ TEST(ImageIoExr, EveryChannelReadsBackBitExact) {
     fill(img.Kd, n * 3);
     fill(img.Ks, n * 3);
     fill(img.Ns, n);
+    fill(img.uv, n * 2);
     img.primid = {0, -1, 7, 16777215, -1, 12345};
 
-    const std::vector<std::string> names = {
-        "R",    "G",    "B",    "A",    "P.X",  "P.Y",  "P.Z",  "N.X",  "N.Y", "N.Z",   "Ka.R",
-        "Ka.G", "Ka.B", "Kd.R", "Kd.G", "Kd.B", "Ks.R", "Ks.G", "Ks.B", "Ns",  "primid"};
+    const std::vector<std::string> names = {"R",    "G",    "B",      "A",    "P.X",  "P.Y",
+                                            "P.Z",  "N.X",  "N.Y",    "N.Z",  "Ka.R", "Ka.G",
+                                            "Ka.B", "Kd.R", "Kd.G",   "Kd.B", "Ks.R", "Ks.G",
+                                            "Ks.B", "Ns",   "primid", "uv.U", "uv.V"};
     auto expected = [&](size_t p, const std::string& ch) -> float {
         auto c3 = [&](const std::vector<float>& v, char axis) {
             const int c = axis == 'X' || axis == 'R' ? 0 : axis == 'Y' || axis == 'G' ? 1 : 2;
@@ -315,6 +317,7 @@ TEST(ImageIoExr, EveryChannelReadsBackBitExact) {
         if (ch == "A") return img.covered[p] ? 1.0f : 0.0f;
         if (ch == "Ns") return img.Ns[p];
         if (ch == "primid") return static_cast<float>(img.primid[p]);
+        if (ch == "uv.U" || ch == "uv.V") return img.uv[p * 2 + (ch == "uv.U" ? 0 : 1)];
         const std::string group = ch.substr(0, ch.find('.'));
         const char axis = ch.back();
         if (group == "P") return c3(img.P, axis);
