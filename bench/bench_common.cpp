@@ -1,5 +1,7 @@
 #include "bench/bench_common.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,34 +28,11 @@ KernelShader& shader() {
     return sh;
 }
 
-namespace {
-
-size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
-
-glm::vec3 random_unit(std::mt19937& rng) {
-    std::normal_distribution<float> g(0.0f, 1.0f);
-    for (;;) {
-        glm::vec3 v(g(rng), g(rng), g(rng));
-        float len = glm::length(v);
-        if (len > 1e-3f) return v / len;
-    }
-}
-
-reference::SurfacePoint surface_point(const ShadeCase& c, size_t i) {
-    reference::SurfacePoint s;
-    auto v3 = [&](int p) {
-        return glm::dvec3(c.plane(p, i), c.plane(p + 1, i), c.plane(p + 2, i));
-    };
-    s.P = v3(CLS_PLANE_PX);
-    s.N = v3(CLS_PLANE_NX);
-    s.V = v3(CLS_PLANE_VX);
-    s.Kd = v3(CLS_PLANE_KDR);
-    s.Ks = v3(CLS_PLANE_KSR);
-    s.Ka = v3(CLS_PLANE_BASER);  // the scene's ambient is 1, so Ka∘Ia + Ke = base
-    s.Ke = glm::dvec3(0.0);
-    s.Ns = c.plane(CLS_PLANE_NS, i);
-    s.illum = 2;
-    return s;
+KernelShader& unfused_shader() {
+    ShaderLayout layout;
+    layout.fused = false;
+    static KernelShader sh(runtime(), layout);
+    return sh;
 }
 
 PeerLights peer_lights(const Scene& scene) {
@@ -92,6 +71,43 @@ PeerLights peer_lights(const Scene& scene) {
     }
     L.phong = scene.specular == SpecularModel::Phong;
     return L;
+}
+
+namespace {
+
+size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
+
+double process_cpu_ms() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return 1e3 * (double(u.ru_utime.tv_sec) + double(u.ru_stime.tv_sec)) +
+           1e-3 * (double(u.ru_utime.tv_usec) + double(u.ru_stime.tv_usec));
+}
+
+glm::vec3 random_unit(std::mt19937& rng) {
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    for (;;) {
+        glm::vec3 v(g(rng), g(rng), g(rng));
+        float len = glm::length(v);
+        if (len > 1e-3f) return v / len;
+    }
+}
+
+reference::SurfacePoint surface_point(const ShadeCase& c, size_t i) {
+    reference::SurfacePoint s;
+    auto v3 = [&](int p) {
+        return glm::dvec3(c.plane(p, i), c.plane(p + 1, i), c.plane(p + 2, i));
+    };
+    s.P = v3(CLS_PLANE_PX);
+    s.N = v3(CLS_PLANE_NX);
+    s.V = v3(CLS_PLANE_VX);
+    s.Kd = v3(CLS_PLANE_KDR);
+    s.Ks = v3(CLS_PLANE_KSR);
+    s.Ka = v3(CLS_PLANE_BASER);  // the scene's ambient is 1, so Ka∘Ia + Ke = base
+    s.Ke = glm::dvec3(0.0);
+    s.Ns = c.plane(CLS_PLANE_NS, i);
+    s.illum = 2;
+    return s;
 }
 
 // One "<case>/<impl>" at a time is alive: the benchmark being run. Dropping the previous one
@@ -270,7 +286,12 @@ void register_checked(const std::string& case_name, const std::string& impl,
             return;
         }
         CheckedImpl& impl_ref = *slot.impl;
+        const double cpu0 = process_cpu_ms();
         for (auto _ : st) impl_ref.run();
+        // CPU time of the whole process (every PoCL and OpenMP thread) a run: on a machine
+        // shared with other work, wall time grows with the load and this does not.
+        st.counters["cpu_ms"] =
+            (process_cpu_ms() - cpu0) / double(std::max<int64_t>(st.iterations(), 1));
         st.SetItemsProcessed(static_cast<int64_t>(double(st.iterations()) * impl_ref.items));
         for (const auto& [name, value] : impl_ref.counters) st.counters[name] = value;
     });

@@ -18,6 +18,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/peer_omp.h"
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/shader.h"
 #include "loaders/scene.h"
@@ -27,6 +28,12 @@ namespace clshade::bench {
 // The process-wide OpenCL runtime (PoCL's CPU device) and shader, created on first use.
 ClRuntime& runtime();
 KernelShader& shader();
+// The same device with the G-buffer path (ShaderLayout::fused = false): resolve, then shade.
+KernelShader& unfused_shader();
+
+// The scene's point, spot and directional lights (environment lights' records too) as the peers
+// read them, converted by the host's own packing (cosines, 1/band, ranges).
+PeerLights peer_lights(const Scene& scene);
 
 // A G-buffer-like set of shading points in the kernels' plane layout (kernels/clshade_types.h:
 // plane p of point i at gbuf[p * stride + i]) plus the lights that shade them.

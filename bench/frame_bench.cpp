@@ -1,10 +1,19 @@
 // clshade-bench — frame/<example>: the whole path of `clshade render` for each examples/*.json at
-// 1920×1080, rasterizer + resolve + shade (items = pixels), checked against the reference on
-// every 8th row of the frame.
+// 1920×1080, rasterizer + resolve + shade (items = pixels; the scene uploaded once, as render and
+// batch do), checked against the reference on every 8th row of the frame. Impls:
+//   kernel           the frame kernel (resolve and shade fused, no G-buffer in memory)
+//   kernel_unfused   the G-buffer path (resolve kernels, then shade), the same bits
+//   peer_omp         the same rasterizer, then resolve + shade in OpenMP C++ (bench/peer_omp.h,
+//                    peer_omp_frame); scenes with point, spot and directional lights only
+//   reference        reference::shade alone, one thread, every 8th row
+// kernel and kernel_unfused report where the frame's time went (counters, ms a frame, averaged
+// over the timed runs): raster_ms, resolve_ms, shade_ms, transfer_ms, host_ms.
 #include <algorithm>
 #include <filesystem>
 
 #include "bench/bench_common.h"
+#include "common/timer.h"
+#include "host/gpu/device_scene.h"
 #include "host/raster/raster.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
@@ -34,33 +43,126 @@ std::shared_ptr<Scene> load(const std::string& path) {
     return std::make_shared<Scene>(load_scene(path, opts));
 }
 
+std::string check_kernel(const Scene& scene, KernelShader& sh) {
+    VisibilityBuffer vis = every_kth_row(rasterize(scene), kRowStep);
+    ShadedImage k = sh.shade(scene, vis);
+    ValidationMetrics m = compare_images(k, reference::shade(scene, vis), 1e-3);
+    return m.pass ? std::string()
+                  : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err) +
+                        " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
+                        "], " + std::to_string(m.failing_pixels) + " failing pixels";
+}
+
+// kernel or kernel_unfused: the scene uploaded once; each run rasterizes and shades the frame.
+std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, double pixels,
+                                              KernelShader& sh) {
+    auto scene = load(path);
+    auto device = std::make_shared<DeviceScene>(runtime(), *scene);
+    auto impl = std::make_shared<CheckedImpl>();
+    auto sums = std::make_shared<std::vector<double>>(6, 0.0);  // 5 stages and the run count
+    CheckedImpl* self = impl.get();
+    impl->run = [scene, device, sums, self, &sh] {
+        Stopwatch clock;
+        VisibilityBuffer vis = rasterize(*scene);
+        const double raster_ms = clock.ms();
+        ImageAccumulator acc(vis.width, vis.height, false);
+        const FrameStats st = sh.shade_frame(*scene, *device, device->lights, vis, false, acc);
+        benchmark::DoNotOptimize(acc.image.rgb.data());
+        std::vector<double>& s = *sums;
+        s[0] += raster_ms, s[1] += st.resolve_ms, s[2] += st.shade_ms, s[3] += st.transfer_ms;
+        s[4] += st.host_ms, s[5] += 1;
+        const double n = s[5];
+        self->counters = {{"triangles", double(scene->triangles.size())},
+                          {"lights", double(scene->lights.size())},
+                          {"raster_ms", s[0] / n},
+                          {"resolve_ms", s[1] / n},
+                          {"shade_ms", s[2] / n},
+                          {"transfer_ms", s[3] / n},
+                          {"host_ms", s[4] / n}};
+    };
+    // As `clshade validate` does: the reference evaluates the same approximation (median cut's
+    // lights are data), so the kernel is checked against it as the scene stands.
+    impl->check = [scene, &sh] { return check_kernel(*scene, sh); };
+    impl->items = pixels;
+    impl->counters = {{"triangles", double(scene->triangles.size())},
+                      {"lights", double(scene->lights.size())}};
+    return impl;
+}
+
+// The frame peer's view of a scene: doubles for the geometry, the materials as shading uses them.
+PeerFrameScene peer_frame_scene(const Scene& scene) {
+    PeerFrameScene f;
+    const CameraFrame cf = make_camera_frame(scene.camera);
+    f.width = cf.width, f.height = cf.height;
+    for (int c = 0; c < 3; ++c) {
+        f.eye[c] = cf.eye[c], f.forward[c] = cf.forward[c], f.right[c] = cf.right[c];
+        f.up[c] = cf.up[c], f.background[c] = scene.background[c];
+    }
+    f.tan_half_x = cf.tan_half_x, f.tan_half_y = cf.tan_half_y;
+    for (const glm::vec3& p : scene.positions)
+        for (int c = 0; c < 3; ++c) f.positions.push_back(p[c]);
+    for (const glm::vec3& n : scene.normals)
+        for (int c = 0; c < 3; ++c) f.normals.push_back(n[c]);
+    for (const Triangle& t : scene.triangles) {
+        for (int k = 0; k < 3; ++k) f.tris.push_back(t.vertex[k]);
+        for (int k = 0; k < 3; ++k) f.tris.push_back(t.normal[k]);
+        f.tris.push_back(t.material);
+    }
+    for (const Material& m : scene.materials) {
+        const int illum = m.illum == 0 || m.illum == 1 ? m.illum : 2;
+        for (int c = 0; c < 3; ++c) {
+            f.kd.push_back(m.Kd[c]);
+            f.ks.push_back(illum == 1 ? 0.0f : m.Ks[c]);
+            f.base.push_back(m.Ka[c] * scene.ambient[c] + m.Ke[c]);
+        }
+        f.ns.push_back(m.Ns);
+        f.unlit.push_back(illum == 0 ? 1.0f : 0.0f);
+    }
+    f.lights = peer_lights(scene);
+    return f;
+}
+
+bool peer_handles(const Scene& scene) {
+    for (const Light& l : scene.lights)
+        if (l.is<EnvironmentLight>()) return false;  // no visible environment in the peer
+    return true;
+}
+
 void register_frame(const std::string& name, const std::string& path) {
     const double pixels = double(kWidth) * kHeight;
-    register_checked(name, "kernel", [path, pixels] {
-        auto scene = load(path);
-        auto impl = std::make_shared<CheckedImpl>();
-        impl->run = [scene] {
-            VisibilityBuffer vis = rasterize(*scene);
-            ShadedImage img = shader().shade(*scene, vis);
-            benchmark::DoNotOptimize(img.rgb.data());
-        };
-        // As `clshade validate` does: the reference evaluates the same approximation (median
-        // cut's lights are data), so the kernel is checked against it as the scene stands.
-        impl->check = [scene] {
-            VisibilityBuffer vis = every_kth_row(rasterize(*scene), kRowStep);
-            ShadedImage k = shader().shade(*scene, vis);
-            ValidationMetrics m = compare_images(k, reference::shade(*scene, vis), 1e-3);
-            return m.pass ? std::string()
-                          : "disagrees with the reference: max rel " +
-                                std::to_string(m.max_rel_err) + " at [" +
-                                std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
-                                "], " + std::to_string(m.failing_pixels) + " failing pixels";
-        };
-        impl->items = pixels;
-        impl->counters = {{"triangles", double(scene->triangles.size())},
-                          {"lights", double(scene->lights.size())}};
-        return impl;
-    });
+    register_checked(name, "kernel",
+                     [path, pixels] { return make_kernel_impl(path, pixels, shader()); });
+    register_checked(name, "kernel_unfused",
+                     [path, pixels] { return make_kernel_impl(path, pixels, unfused_shader()); });
+    if (peer_handles(*load(path)))
+        register_checked(name, "peer_omp", [path, pixels] {
+            auto scene = load(path);
+            auto peer = std::make_shared<PeerFrameScene>(peer_frame_scene(*scene));
+            auto impl = std::make_shared<CheckedImpl>();
+            impl->run = [scene, peer] {
+                VisibilityBuffer vis = rasterize(*scene);
+                std::vector<float> rgb(size_t(vis.width) * vis.height * 3);
+                peer_omp_frame(*peer, vis.prim.data(), rgb.data());
+                benchmark::DoNotOptimize(rgb.data());
+            };
+            // The peer decides N·vL's sign in float (no double pass near terminators): a pixel
+            // within rounding of a terminator may take the other side. Allowed: 1 pixel in 10^4.
+            impl->check = [scene, peer] {
+                VisibilityBuffer vis = every_kth_row(rasterize(*scene), kRowStep);
+                ShadedImage img;
+                img.allocate(vis.width, vis.height, false);
+                peer_omp_frame(*peer, vis.prim.data(), img.rgb.data());
+                for (size_t p = 0; p < vis.prim.size(); ++p)
+                    img.covered[p] = vis.prim[p] != VisibilityBuffer::kMiss;
+                ValidationMetrics m = compare_images(img, reference::shade(*scene, vis), 1e-3);
+                if (double(m.failing_pixels) <= 1e-4 * double(m.covered)) return std::string();
+                return "disagrees with the reference: " + std::to_string(m.failing_pixels) +
+                       " failing pixels of " + std::to_string(m.covered) + ", max rel " +
+                       std::to_string(m.max_rel_err);
+            };
+            impl->items = pixels;
+            return impl;
+        });
     // reference: reference::shade alone (the raster is done before), one thread, every
     // kRowStep-th row; items = the pixels of those rows.
     register_checked(name, "reference", [path, pixels] {

@@ -10,6 +10,8 @@
 
 #include <math.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -164,7 +166,140 @@ void shade_block(Block& b, int n, const PeerLights& L) {
     }
 }
 
+constexpr std::uint32_t kMiss = 0xFFFFFFFFu, kNoNormal = 0xFFFFFFFFu;
+
+// One chunk's resolved points (the frame peer's block: planes as arrays of kBlock).
+struct FrameBlock {
+    float Px[kBlock], Py[kBlock], Pz[kBlock], Nx[kBlock], Ny[kBlock], Nz[kBlock];
+    float Vx[kBlock], Vy[kBlock], Vz[kBlock], Ns[kBlock];
+    std::uint32_t pixel[kBlock], material[kBlock];
+};
+
+// SPEC §3.1 for pixel `pixel` on triangle `t`, in double.
+inline void resolve_point(const PeerFrameScene& s, std::uint32_t pixel, std::uint32_t t,
+                          FrameBlock& fb, int i) {
+    const double px = double(pixel % std::uint32_t(s.width)) + 0.5;
+    const double py = double(pixel / std::uint32_t(s.width)) + 0.5;
+    const double sx = (px / s.width * 2.0 - 1.0) * s.tan_half_x;
+    const double sy = (1.0 - py / s.height * 2.0) * s.tan_half_y;
+    double d[3];
+    for (int c = 0; c < 3; ++c) d[c] = s.forward[c] + sx * s.right[c] + sy * s.up[c];
+    const double inv_len = 1.0 / std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (double& c : d) c *= inv_len;
+    const std::uint32_t* tri = &s.tris[size_t(t) * 7];
+    const double* p0 = &s.positions[size_t(tri[0]) * 3];
+    const double* p1 = &s.positions[size_t(tri[1]) * 3];
+    const double* p2 = &s.positions[size_t(tri[2]) * 3];
+    double e1[3], e2[3], tv[3];
+    for (int c = 0; c < 3; ++c) {
+        e1[c] = p1[c] - p0[c];
+        e2[c] = p2[c] - p0[c];
+        tv[c] = s.eye[c] - p0[c];
+    }
+    auto cross = [](const double* a, const double* b, double* r) {
+        r[0] = a[1] * b[2] - a[2] * b[1];
+        r[1] = a[2] * b[0] - a[0] * b[2];
+        r[2] = a[0] * b[1] - a[1] * b[0];
+    };
+    auto dot = [](const double* a, const double* b) {
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    };
+    double pv[3], qv[3], ng[3];
+    cross(d, e2, pv);
+    cross(tv, e1, qv);
+    cross(e1, e2, ng);
+    const double det = dot(e1, pv), inv_det = 1.0 / det;
+    double b1 = dot(tv, pv) * inv_det, b2 = dot(d, qv) * inv_det;
+    const double tt = dot(e2, qv) * inv_det;
+    if (!(std::fabs(det) > 1e-6 * std::sqrt(dot(ng, ng))) || !(tt > 0.0) || !std::isfinite(b1) ||
+        !std::isfinite(b2))
+        b1 = b2 = 1.0 / 3.0;
+    const double b0 = 1.0 - b1 - b2;
+    double P[3], N[3], V[3];
+    for (int c = 0; c < 3; ++c) P[c] = b0 * p0[c] + b1 * p1[c] + b2 * p2[c];
+    if (tri[3] == kNoNormal) {
+        for (int c = 0; c < 3; ++c) N[c] = ng[c];
+    } else {
+        const double *n0 = &s.normals[size_t(tri[3]) * 3], *n1 = &s.normals[size_t(tri[4]) * 3],
+                     *n2 = &s.normals[size_t(tri[5]) * 3];
+        for (int c = 0; c < 3; ++c) N[c] = b0 * n0[c] + b1 * n1[c] + b2 * n2[c];
+    }
+    const double inv_n = 1.0 / std::sqrt(dot(N, N));
+    for (int c = 0; c < 3; ++c) {
+        N[c] *= inv_n;
+        V[c] = s.eye[c] - P[c];
+    }
+    const double inv_v = 1.0 / std::sqrt(dot(V, V));
+    for (double& c : V) c *= inv_v;
+    const double flip = dot(N, V) < 0.0 ? -1.0 : 1.0;
+    fb.Px[i] = float(P[0]), fb.Py[i] = float(P[1]), fb.Pz[i] = float(P[2]);
+    fb.Nx[i] = float(flip * N[0]), fb.Ny[i] = float(flip * N[1]), fb.Nz[i] = float(flip * N[2]);
+    fb.Vx[i] = float(V[0]), fb.Vy[i] = float(V[1]), fb.Vz[i] = float(V[2]);
+    fb.material[i] = tri[6];
+    fb.Ns[i] = s.ns[tri[6]];
+}
+
 }  // namespace
+
+void peer_omp_frame(const PeerFrameScene& s, const std::uint32_t* prim, float* rgb, int threads,
+                    bool poly_pow) {
+    const size_t pixels = size_t(s.width) * size_t(s.height);
+    const long chunks = static_cast<long>((pixels + kBlock - 1) / kBlock);
+    if (threads <= 0) threads = omp_get_num_procs();
+#pragma omp parallel num_threads(threads)
+    {
+        const unsigned saved_csr = _mm_getcsr();
+        _mm_setcsr(saved_csr | 0x8040);  // FTZ | DAZ, as peer_omp_shade
+        FrameBlock fb;
+        Block b;
+        b.Px = fb.Px, b.Py = fb.Py, b.Pz = fb.Pz, b.Nx = fb.Nx, b.Ny = fb.Ny, b.Nz = fb.Nz;
+        b.Vx = fb.Vx, b.Vy = fb.Vy, b.Vz = fb.Vz, b.Ns = fb.Ns;
+#pragma omp for schedule(dynamic, 16)
+        for (long chunk = 0; chunk < chunks; ++chunk) {
+            const size_t first = size_t(chunk) * kBlock;
+            const size_t last = std::min(pixels, first + kBlock);
+            int n = 0;
+            for (size_t p = first; p < last; ++p) {
+                float* o = rgb + p * 3;
+                if (prim[p] == kMiss) {
+                    o[0] = s.background[0], o[1] = s.background[1], o[2] = s.background[2];
+                    continue;
+                }
+                fb.pixel[n] = std::uint32_t(p);
+                resolve_point(s, std::uint32_t(p), prim[p], fb, n);
+                ++n;
+            }
+            if (n == 0) continue;
+#pragma omp simd
+            for (int i = 0; i < n; ++i) {
+                b.NoV[i] = fb.Nx[i] * fb.Vx[i] + fb.Ny[i] * fb.Vy[i] + fb.Nz[i] * fb.Vz[i];
+                b.dr[i] = b.dg[i] = b.db[i] = b.sr[i] = b.sg[i] = b.sb[i] = 0.0f;
+            }
+            if (s.lights.phong) {
+                if (poly_pow)
+                    shade_block<true, true>(b, n, s.lights);
+                else
+                    shade_block<true, false>(b, n, s.lights);
+            } else {
+                if (poly_pow)
+                    shade_block<false, true>(b, n, s.lights);
+                else
+                    shade_block<false, false>(b, n, s.lights);
+            }
+            for (int i = 0; i < n; ++i) {
+                const std::uint32_t m = fb.material[i];
+                float* o = rgb + size_t(fb.pixel[i]) * 3;
+                const float sums_d[3] = {b.dr[i], b.dg[i], b.db[i]};
+                const float sums_s[3] = {b.sr[i], b.sg[i], b.sb[i]};
+                for (int c = 0; c < 3; ++c)
+                    o[c] = s.unlit[m] != 0.0f ? s.kd[m * 3 + c]
+                                              : s.base[m * 3 + c] + s.kd[m * 3 + c] * sums_d[c] +
+                                                    s.ks[m * 3 + c] * sums_s[c];
+            }
+        }
+        _mm_setcsr(saved_csr);
+    }
+}
 
 void peer_omp_shade(const float* g, size_t stride, size_t count, const PeerLights& lights,
                     float* out, int threads, bool poly_pow) {

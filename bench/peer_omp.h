@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace clshade::bench {
@@ -27,5 +28,27 @@ struct PeerLights {
 // peer_omp_fastpow) instead of the library's expf/logf (peer_omp).
 void peer_omp_shade(const float* gbuf, size_t stride, size_t count, const PeerLights& lights,
                     float* out, int threads = 0, bool poly_pow = false);
+
+// The frame peer (frame/<example>/peer_omp): what `clshade render` does after rasterizing — resolve
+// (SPEC §3.1) and shade every covered pixel of a visibility buffer — as an OpenMP C++ renderer
+// would: threads over chunks of kBlock consecutive pixels, each chunk's covered pixels resolved
+// (Möller–Trumbore in double, the kernel's fallback for grazing rays) into a structure-of-arrays
+// block that stays in L1, shaded there by the same loops as peer_omp_shade, written to the image.
+// It has no double-precision sign pass near terminators (the kernel's extra cost; bench check:
+// bench/frame_bench.cpp).
+struct PeerFrameScene {
+    int width = 0, height = 0;
+    double eye[3], forward[3], right[3], up[3], tan_half_x = 0, tan_half_y = 0;
+    std::vector<double> positions, normals;  // xyz per vertex / normal (world)
+    std::vector<std::uint32_t> tris;         // 7 a triangle: v0 v1 v2 n0 n1 n2 material
+    // per material: Kd, Ks as used (0 for illum 1), Ka∘Ia + Ke, Ns, unlit (illum 0)
+    std::vector<float> kd, ks, base, ns, unlit;  // 3 floats a material for the colours
+    float background[3] = {0, 0, 0};
+    PeerLights lights;
+};
+
+// rgb: width × height × 3 floats, row-major RGB; misses take the background.
+void peer_omp_frame(const PeerFrameScene& scene, const std::uint32_t* prim, float* rgb,
+                    int threads = 0, bool poly_pow = true);
 
 }  // namespace clshade::bench

@@ -79,6 +79,7 @@ typedef struct {
 #define CLS_PLANE_KAR 20   /* Ka, for the AOVs */
 #define CLS_PLANE_KAG 21
 #define CLS_PLANE_KAB 22
+#define CLS_PLANE_AOV_COUNT 23 /* the AOVs' planes: the first ones, PX … KAB */
 /* The double-precision residuals of P and N (value − its float), written where the device has
  * doubles, else 0. The shade kernel reads them only to decide the sign of N·vL in the rare lanes
  * where the float product is within rounding of 0 (kernels/shade.cl, lit_toward_*). */

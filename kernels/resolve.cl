@@ -33,26 +33,22 @@ inline void store_split(__global float* g, uint stride, int hi_plane, int lo_pla
     g[lo_plane * stride] = (float)(v - (real)hi);
 }
 
-/* Two kernels share the work so that neither writes more than 15 planes: a work-item storing
- * to all 29 planes keeps 29 write streams open, and on PoCL's CPU device that ran 5× slower
- * (210 ms against 40 + 30 ms for a 1920×1080 frame). */
+/* What resolve computes for one shading point: the geometry (in `real`) and the material values.
+ * The resolve kernels store them to the G-buffer; the fused frame kernel (shade.cl, shade_frame)
+ * keeps them in private memory for the W lanes it shades. */
+typedef struct {
+    real3 P, N, V;
+} Geometry;
 
-/* The geometry planes: P, N, V and the residuals of P and N. */
-__kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x) per point */
-                      __global const uint* prims,      /* triangle index per point */
-                      uint count,                      /* points to resolve; [count, stride) pad */
-                      __global const float* positions, /* xyz per vertex */
-                      __global const float* normals,   /* xyz per normal */
-                      __global const uint* triangles,  /* CLS_TRI_UINTS a triangle */
-                      ClsCamera camera, __global float* gbuf, uint stride) {
-    uint i = get_global_id(0);
-    if (i >= stride) return;
-    if (i >= count) { /* padding: zeros, which shade to harmless zeros */
-        for (int p = CLS_PLANE_PX; p <= CLS_PLANE_VZ; ++p) gbuf[p * stride + i] = 0.0f;
-        for (int p = CLS_PLANE_PX_LO; p <= CLS_PLANE_NZ_LO; ++p) gbuf[p * stride + i] = 0.0f;
-        return;
-    }
-    uint pixel = pixels[i];
+typedef struct {
+    float3 Kd, Ks, Ka, base; /* Ks as used (0 for illum 1); base = Ka∘Ia + Ke */
+    float Ns, unlit;         /* unlit: 1 for illum 0 (L = Kd), else 0 */
+} MaterialValues;
+
+/* P, N (flipped toward the eye) and V of the pixel `pixel`'s centre on triangle `prim`. */
+inline Geometry resolve_geometry(uint pixel, uint prim, __global const float* positions,
+                                 __global const float* normals, __global const uint* triangles,
+                                 ClsCamera camera) {
     uint width = (uint)camera.eye.w;
     real px = (real)(pixel % width) + 0.5;
     real py = (real)(pixel / width) + 0.5;
@@ -63,7 +59,7 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
                           sx * real3_of(camera.right, camera.right_lo) +
                           sy * real3_of(camera.up, camera.up_lo));
 
-    __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
+    __global const uint* tri = triangles + CLS_TRI_UINTS * prim;
     real3 p0 = load3(positions, tri[CLS_TRI_V0]);
     real3 p1 = load3(positions, tri[CLS_TRI_V0 + 1]);
     real3 p2 = load3(positions, tri[CLS_TRI_V0 + 2]);
@@ -87,7 +83,8 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
         b1 = b2 = 1.0 / 3.0;
     }
     real b0 = 1.0 - b1 - b2;
-    real3 P = b0 * p0 + b1 * p1 + b2 * p2;
+    Geometry g;
+    g.P = b0 * p0 + b1 * p1 + b2 * p2;
 
     real3 N;
     if (tri[CLS_TRI_N0] == CLS_TRI_NO_NORMAL) {
@@ -97,19 +94,60 @@ __kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x)
             b2 * load3(normals, tri[CLS_TRI_N0 + 2]);
     }
     N = normalize(N);
-    real3 V = normalize(eye - P);
-    if (dot(N, V) < 0.0) N = -N; /* two-sided shading */
+    g.V = normalize(eye - g.P);
+    if (dot(N, g.V) < 0.0) N = -N; /* two-sided shading */
+    g.N = N;
+    return g;
+}
 
+/* Triangle `prim`'s material as shading uses it. */
+inline MaterialValues resolve_material_values(uint prim, __global const uint* triangles,
+                                              __global const ClsMaterial* materials,
+                                              ClsSceneConstants constants) {
+    __global const uint* tri = triangles + CLS_TRI_UINTS * prim;
+    ClsMaterial m = materials[tri[CLS_TRI_MATERIAL]];
+    float illum = m.Kd.w;
+    MaterialValues v;
+    v.Kd = m.Kd.xyz;
+    v.Ks = illum == 1.0f ? (float3)(0.0f) : m.Ks.xyz; /* illum 1: no specular */
+    v.Ka = m.Ka.xyz;
+    v.base = m.Ka.xyz * constants.ambient.xyz + m.Ke.xyz;
+    v.Ns = m.Ka.w;
+    v.unlit = illum == 0.0f ? 1.0f : 0.0f;
+    return v;
+}
+
+/* Two kernels share the work so that neither writes more than 15 planes: a work-item storing
+ * to all 29 planes keeps 29 write streams open, and on PoCL's CPU device that ran 5× slower
+ * (210 ms against 40 + 30 ms for a 1920×1080 frame). The frame path (shade.cl, shade_frame)
+ * writes no G-buffer at all; these kernels serve the G-buffer path (tests, benchmarks). */
+
+/* The geometry planes: P, N, V and the residuals of P and N. */
+__kernel void resolve(__global const uint* pixels,     /* pixel index (y·W + x) per point */
+                      __global const uint* prims,      /* triangle index per point */
+                      uint count,                      /* points to resolve; [count, stride) pad */
+                      __global const float* positions, /* xyz per vertex */
+                      __global const float* normals,   /* xyz per normal */
+                      __global const uint* triangles,  /* CLS_TRI_UINTS a triangle */
+                      ClsCamera camera, __global float* gbuf, uint stride) {
+    uint i = get_global_id(0);
+    if (i >= stride) return;
+    if (i >= count) { /* padding: zeros, which shade to harmless zeros */
+        for (int p = CLS_PLANE_PX; p <= CLS_PLANE_VZ; ++p) gbuf[p * stride + i] = 0.0f;
+        for (int p = CLS_PLANE_PX_LO; p <= CLS_PLANE_NZ_LO; ++p) gbuf[p * stride + i] = 0.0f;
+        return;
+    }
+    Geometry geo = resolve_geometry(pixels[i], prims[i], positions, normals, triangles, camera);
     __global float* g = gbuf + i;
-    store_split(g, stride, CLS_PLANE_PX, CLS_PLANE_PX_LO, P.x);
-    store_split(g, stride, CLS_PLANE_PY, CLS_PLANE_PY_LO, P.y);
-    store_split(g, stride, CLS_PLANE_PZ, CLS_PLANE_PZ_LO, P.z);
-    store_split(g, stride, CLS_PLANE_NX, CLS_PLANE_NX_LO, N.x);
-    store_split(g, stride, CLS_PLANE_NY, CLS_PLANE_NY_LO, N.y);
-    store_split(g, stride, CLS_PLANE_NZ, CLS_PLANE_NZ_LO, N.z);
-    g[CLS_PLANE_VX * stride] = (float)V.x;
-    g[CLS_PLANE_VY * stride] = (float)V.y;
-    g[CLS_PLANE_VZ * stride] = (float)V.z;
+    store_split(g, stride, CLS_PLANE_PX, CLS_PLANE_PX_LO, geo.P.x);
+    store_split(g, stride, CLS_PLANE_PY, CLS_PLANE_PY_LO, geo.P.y);
+    store_split(g, stride, CLS_PLANE_PZ, CLS_PLANE_PZ_LO, geo.P.z);
+    store_split(g, stride, CLS_PLANE_NX, CLS_PLANE_NX_LO, geo.N.x);
+    store_split(g, stride, CLS_PLANE_NY, CLS_PLANE_NY_LO, geo.N.y);
+    store_split(g, stride, CLS_PLANE_NZ, CLS_PLANE_NZ_LO, geo.N.z);
+    g[CLS_PLANE_VX * stride] = (float)geo.V.x;
+    g[CLS_PLANE_VY * stride] = (float)geo.V.y;
+    g[CLS_PLANE_VZ * stride] = (float)geo.V.z;
 }
 
 /* The material planes: Kd, Ks as used, Ns, Ka∘Ia + Ke, the unlit flag and Ka. */
@@ -124,24 +162,19 @@ __kernel void resolve_material(__global const uint* prims, /* triangle index per
         for (int p = CLS_PLANE_KDR; p <= CLS_PLANE_KAB; ++p) gbuf[p * stride + i] = 0.0f;
         return;
     }
-    __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
-    ClsMaterial m = materials[tri[CLS_TRI_MATERIAL]];
-    float illum = m.Kd.w;
-    float3 Ks = illum == 1.0f ? (float3)(0.0f) : m.Ks.xyz; /* illum 1: no specular */
-    float3 base = m.Ka.xyz * constants.ambient.xyz + m.Ke.xyz;
-
+    MaterialValues m = resolve_material_values(prims[i], triangles, materials, constants);
     __global float* g = gbuf + i;
     g[CLS_PLANE_KDR * stride] = m.Kd.x;
     g[CLS_PLANE_KDG * stride] = m.Kd.y;
     g[CLS_PLANE_KDB * stride] = m.Kd.z;
-    g[CLS_PLANE_KSR * stride] = Ks.x;
-    g[CLS_PLANE_KSG * stride] = Ks.y;
-    g[CLS_PLANE_KSB * stride] = Ks.z;
-    g[CLS_PLANE_NS * stride] = m.Ka.w;
-    g[CLS_PLANE_BASER * stride] = base.x;
-    g[CLS_PLANE_BASEG * stride] = base.y;
-    g[CLS_PLANE_BASEB * stride] = base.z;
-    g[CLS_PLANE_UNLIT * stride] = illum == 0.0f ? 1.0f : 0.0f;
+    g[CLS_PLANE_KSR * stride] = m.Ks.x;
+    g[CLS_PLANE_KSG * stride] = m.Ks.y;
+    g[CLS_PLANE_KSB * stride] = m.Ks.z;
+    g[CLS_PLANE_NS * stride] = m.Ns;
+    g[CLS_PLANE_BASER * stride] = m.base.x;
+    g[CLS_PLANE_BASEG * stride] = m.base.y;
+    g[CLS_PLANE_BASEB * stride] = m.base.z;
+    g[CLS_PLANE_UNLIT * stride] = m.unlit;
     g[CLS_PLANE_KAR * stride] = m.Ka.x;
     g[CLS_PLANE_KAG * stride] = m.Ka.y;
     g[CLS_PLANE_KAB * stride] = m.Ka.z;

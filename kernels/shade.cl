@@ -1,7 +1,11 @@
-/* clshade — shade: G-buffer × lights -> linear RGB (SPEC §3.2).
+/* clshade — shade: shading points × lights -> linear RGB (SPEC §3.2).
  *
- * Each work-item shades CLS_W consecutive G-buffer points held in vectors; every light is
- * uniform across the lanes and is read once per work-item. L = Ka∘Ia + Ke + Σ E∘(Kd·max(0,N·vL)
+ * Each work-item shades CLS_W consecutive shading points held in vectors; every light is
+ * uniform across the lanes and is read once per work-item. Two kernels share one body
+ * (shade_points): shade_frame resolves its W points itself (resolve.cl's functions) into private
+ * memory and shades them there, so a frame's G-buffer never goes through memory (AOV planes are
+ * written only when asked); shade reads a G-buffer that resolve wrote (tests, benchmarks). L =
+ * Ka∘Ia + Ke + Σ E∘(Kd·max(0,N·vL)
  * + Ks·S), or Kd for illum 0, computed as base + Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. The point count
  * is padded by the host to a multiple of CLS_W.
  */
@@ -68,52 +72,272 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 
 /* The same type's correction loop (CLS_FP64): where the double sign of N·vL differs from the
  * float one, that light's E·S moves in or out of the sum. */
-#define CLS_LIGHT_CORRECTION_LOOP(name, Record)                                           \
-    for (uint l = 0; l < name##_count; ++l) {                                             \
-        Record light = name##_lights[l];                                                  \
-        Incident in = name##_incident(light, P);                                          \
-        floatW NoL = dot3W(N, in.vL);                                                     \
-        intW near = fabs(NoL) < CLS_SIGN_BAND;                                            \
-        if (anyW(near))                                                                   \
-            correct_sign(&sum, in, NoL, near, name##_lit_precise(light, gbuf, stride, g), \
-                         name##_colour(light), V, NoV, Ns);                               \
+#define CLS_LIGHT_CORRECTION_LOOP(name, Record)                               \
+    for (uint l = 0; l < name##_count; ++l) {                                 \
+        Record light = name##_lights[l];                                      \
+        Incident in = name##_incident(light, P);                              \
+        floatW NoL = dot3W(N, in.vL);                                         \
+        intW near = fabs(NoL) < CLS_SIGN_BAND;                                \
+        if (anyW(near))                                                       \
+            correct_sign(&sum, in, NoL, near, name##_lit_precise(light, pts), \
+                         name##_colour(light), V, NoV, Ns);                   \
     }
 
+/* Arguments that pass each type's records and count on to the shading steps. */
+#define CLS_LIGHT_PASS(name, Record) name##_lights, name##_count,
+
+/* The W points being shaded, between the light loops and the final sum. */
+typedef struct {
+    float3W P, N, V;
+    floatW Ns, NoV;
+    LightSums sum;
+    intW near_any; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
+} ShadeState;
+
+#define PLANE(p) vloadW(0, pts + (p)*CLS_W)
+
+/* Every light's E·max(0,N·vL) and E·S of the W points in `pts` (private: plane p of lane k at
+ * pts[p·CLS_W + k]), with the float sign of N·vL. */
+inline void shade_lights(const float* pts, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS) ShadeState* st) {
+    float3W P = {PLANE(CLS_PLANE_PX), PLANE(CLS_PLANE_PY), PLANE(CLS_PLANE_PZ)};
+    float3W N = {PLANE(CLS_PLANE_NX), PLANE(CLS_PLANE_NY), PLANE(CLS_PLANE_NZ)};
+    float3W V = {PLANE(CLS_PLANE_VX), PLANE(CLS_PLANE_VY), PLANE(CLS_PLANE_VZ)};
+    floatW Ns = PLANE(CLS_PLANE_NS);
+    floatW NoV = dot3W(N, V);
+    LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
+                     {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
+    intW near_any = (intW)0;
+    CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)
+    st->P = P, st->N = N, st->V = V, st->Ns = Ns, st->NoV = NoV;
+    st->sum = sum;
+    st->near_any = near_any;
+}
+
+/* The rare second pass (CLS_FP64; a work-item whose lanes came within rounding of a
+ * terminator): the lights again, the sign decisions fixed from pts' double residuals. Kept out
+ * of the main loops, where a branch would cost 2×. Then L, R G B. */
+inline void shade_finish(const float* pts, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS) ShadeState* st,
+                         floatW* out_r, floatW* out_g, floatW* out_b) {
+    float3W P = st->P, N = st->N, V = st->V;
+    floatW Ns = st->Ns, NoV = st->NoV;
+    LightSums sum = st->sum;
+#ifdef CLS_FP64
+    if (anyW(st->near_any)) {
+        CLS_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
+    }
+#endif
+    /* illum 0: L = Kd, no lighting; otherwise the light-independent base plus
+     * Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. */
+    float3W Kd = {PLANE(CLS_PLANE_KDR), PLANE(CLS_PLANE_KDG), PLANE(CLS_PLANE_KDB)};
+    float3W Ks = {PLANE(CLS_PLANE_KSR), PLANE(CLS_PLANE_KSG), PLANE(CLS_PLANE_KSB)};
+    intW unlit = PLANE(CLS_PLANE_UNLIT) != 0.0f;
+    floatW r = PLANE(CLS_PLANE_BASER) + Kd.x * sum.diffuse.x + Ks.x * sum.specular.x;
+    floatW gr = PLANE(CLS_PLANE_BASEG) + Kd.y * sum.diffuse.y + Ks.y * sum.specular.y;
+    floatW b = PLANE(CLS_PLANE_BASEB) + Kd.z * sum.diffuse.z + Ks.z * sum.specular.z;
+    *out_r = select(r, Kd.x, unlit);
+    *out_g = select(gr, Kd.y, unlit);
+    *out_b = select(b, Kd.z, unlit);
+}
+
+/* The G-buffer path: points g·W … g·W+W−1 of a G-buffer that resolve wrote. */
 __kernel void shade(__global const float* gbuf, uint stride,
                     CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
                         __global float* out /* 3 planes of `stride` floats: R, G, B */) {
     uint g = get_global_id(0); /* points g·W … g·W+W−1 */
     if (g * CLS_W >= stride) return;
-#define PLANE(p) vloadW(g, gbuf + (p)*stride)
-    float3W P = {PLANE(CLS_PLANE_PX), PLANE(CLS_PLANE_PY), PLANE(CLS_PLANE_PZ)};
-    float3W N = {PLANE(CLS_PLANE_NX), PLANE(CLS_PLANE_NY), PLANE(CLS_PLANE_NZ)};
-    float3W V = {PLANE(CLS_PLANE_VX), PLANE(CLS_PLANE_VY), PLANE(CLS_PLANE_VZ)};
-    float3W Kd = {PLANE(CLS_PLANE_KDR), PLANE(CLS_PLANE_KDG), PLANE(CLS_PLANE_KDB)};
-    float3W Ks = {PLANE(CLS_PLANE_KSR), PLANE(CLS_PLANE_KSG), PLANE(CLS_PLANE_KSB)};
-    floatW Ns = PLANE(CLS_PLANE_NS);
-    floatW NoV = dot3W(N, V);
-    LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
-                     {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
+    float pts[CLS_PLANE_COUNT * CLS_W];
+    for (int p = 0; p < CLS_PLANE_COUNT; ++p)
+        vstoreW(vloadW(g, gbuf + p * stride), 0, pts + p * CLS_W);
+    ShadeState st;
+    shade_lights(pts, CLS_LIGHT_TYPES(CLS_LIGHT_PASS) & st);
+    floatW r, gr, b;
+    shade_finish(pts, CLS_LIGHT_TYPES(CLS_LIGHT_PASS) & st, &r, &gr, &b);
+    vstoreW(r, g, out);
+    vstoreW(gr, g, out + stride);
+    vstoreW(b, g, out + 2 * stride);
+}
 
-    intW near_any = (intW)0; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
-    CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)
+/* Resolve's lanes: double where the device has it (as resolve_geometry), else float. A
+ * comparison of two realW gives the mask type `?:` takes with realW operands. */
 #ifdef CLS_FP64
-    /* Rare (a work-item whose lanes came within rounding of a terminator): go over the lights
-     * again and fix the sign decisions. Kept out of the main loops, where a branch would cost 2×.
-     */
-    if (anyW(near_any)) {
-        CLS_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
-    }
+typedef doubleW realW;
+#define convert_realW(x) convert_doubleW(x)
+#else
+typedef floatW realW;
+#define convert_realW(x) (x)
 #endif
 
-    /* illum 0: L = Kd, no lighting; otherwise the light-independent base plus
-     * Kd∘Σ E·max(0,N·vL) + Ks∘Σ E·S. */
-    intW unlit = PLANE(CLS_PLANE_UNLIT) != 0.0f;
-    floatW r = PLANE(CLS_PLANE_BASER) + Kd.x * sum.diffuse.x + Ks.x * sum.specular.x;
-    floatW gr = PLANE(CLS_PLANE_BASEG) + Kd.y * sum.diffuse.y + Ks.y * sum.specular.y;
-    floatW b = PLANE(CLS_PLANE_BASEB) + Kd.z * sum.diffuse.z + Ks.z * sum.specular.z;
-    vstoreW(select(r, Kd.x, unlit), g, out);
-    vstoreW(select(gr, Kd.y, unlit), g, out + stride);
-    vstoreW(select(b, Kd.z, unlit), g, out + 2 * stride);
-#undef PLANE
+typedef struct {
+    realW x, y, z;
+} real3W;
+
+inline realW dot3R(real3W a, real3W b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+inline real3W cross3R(real3W a, real3W b) {
+    real3W r = {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+    return r;
 }
+
+/* a / ‖a‖ per lane. */
+inline real3W normalize3R(real3W a) {
+    realW inv = (real)1 / sqrt(dot3R(a, a));
+    real3W r = {a.x * inv, a.y * inv, a.z * inv};
+    return r;
+}
+
+/* Lanes of plane `hi` take v's float, of plane `lo` its residual (value − that float). */
+inline void put_split_lanes(float* pts, int hi, int lo, realW v) {
+#ifdef CLS_FP64
+    floatW f = convert_floatW(v);
+    vstoreW(f, 0, pts + hi * CLS_W);
+    vstoreW(convert_floatW(v - convert_doubleW(f)), 0, pts + lo * CLS_W);
+#else
+    vstoreW(v, 0, pts + hi * CLS_W);
+    vstoreW((floatW)0.0f, 0, pts + lo * CLS_W);
+#endif
+}
+
+/* The frame path: resolve (SPEC §3.1) and shade points g·W … g·W+W−1 of a band's compacted
+ * point list, the planes held in private memory. Resolve runs W lanes wide: each lane's pixel
+ * centre and triangle are gathered, then the camera ray, Möller–Trumbore, the interpolated normal
+ * and the two-sided flip run as vectors, in double where the device has it — resolve_geometry's
+ * algebra, so the G-buffer path's values to rounding, residual planes included. Padding lanes
+ * repeat the last point (count ≥ 1); their results are ignored. The first `stored_planes` planes
+ * are stored to `aov` in the G-buffer layout: 0, the AOVs' CLS_PLANE_AOV_COUNT for --aov, or all
+ * CLS_PLANE_COUNT (tests read the residuals). */
+__kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W + x) per point */
+                          __global const uint* prims,      /* triangle index per point */
+                          uint count,                      /* points (≥ 1); [count, stride) pad */
+                          __global const float* positions, /* xyz per vertex */
+                          __global const float* normals,   /* xyz per normal */
+                          __global const uint* triangles,  /* CLS_TRI_UINTS a triangle */
+                          __global const ClsMaterial* materials, ClsCamera camera,
+                          ClsSceneConstants constants,
+                          CLS_LIGHT_TYPES(CLS_LIGHT_ARGS)
+                              __global float* out, /* 3 planes of `stride` floats: R, G, B */
+                          __global float* aov, uint stored_planes, uint stride) {
+    uint g = get_global_id(0);
+    if (g * CLS_W >= stride) return;
+    float pts[CLS_PLANE_COUNT * CLS_W];
+    /* Gathered per lane: the pixel centre, the triangle's vertices and normals. */
+    float cx[CLS_W], cy[CLS_W], v[9][CLS_W], n[9][CLS_W], has_normals[CLS_W];
+    uint width = (uint)camera.eye.w;
+    float inv_width = 1.0f / camera.eye.w;
+    for (int k = 0; k < CLS_W; ++k) {
+        uint i = min(g * CLS_W + k, count - 1);
+        /* pixel = y·width + x without an integer divide (tens of cycles a lane): y from the
+         * float quotient, then one step either way (it is off by at most one: a pixel index
+         * ≥ 2^24, where float rounds it, comes with width ≥ 1024 by SPEC §2's 64 Mpixel limit). */
+        int pixel = (int)pixels[i];
+        int y = (int)((float)pixel * inv_width);
+        int x = pixel - y * (int)width;
+        if (x < 0) --y, x += (int)width;
+        if (x >= (int)width) ++y, x -= (int)width;
+        cx[k] = (float)x + 0.5f;
+        cy[k] = (float)y + 0.5f;
+        __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
+        for (int c = 0; c < 3; ++c) {
+            uint vi = tri[CLS_TRI_V0 + c];
+            v[3 * c][k] = positions[3 * vi];
+            v[3 * c + 1][k] = positions[3 * vi + 1];
+            v[3 * c + 2][k] = positions[3 * vi + 2];
+        }
+        uint n0 = tri[CLS_TRI_N0];
+        bool smooth = n0 != CLS_TRI_NO_NORMAL;
+        has_normals[k] = smooth ? 1.0f : 0.0f;
+        for (int c = 0; c < 3; ++c) {
+            uint ni = smooth ? tri[CLS_TRI_N0 + c] : 0;
+            n[3 * c][k] = smooth ? normals[3 * ni] : 0.0f;
+            n[3 * c + 1][k] = smooth ? normals[3 * ni + 1] : 0.0f;
+            n[3 * c + 2][k] = smooth ? normals[3 * ni + 2] : 0.0f;
+        }
+        MaterialValues m = resolve_material_values(prims[i], triangles, materials, constants);
+        pts[CLS_PLANE_KDR * CLS_W + k] = m.Kd.x;
+        pts[CLS_PLANE_KDG * CLS_W + k] = m.Kd.y;
+        pts[CLS_PLANE_KDB * CLS_W + k] = m.Kd.z;
+        pts[CLS_PLANE_KSR * CLS_W + k] = m.Ks.x;
+        pts[CLS_PLANE_KSG * CLS_W + k] = m.Ks.y;
+        pts[CLS_PLANE_KSB * CLS_W + k] = m.Ks.z;
+        pts[CLS_PLANE_NS * CLS_W + k] = m.Ns;
+        pts[CLS_PLANE_BASER * CLS_W + k] = m.base.x;
+        pts[CLS_PLANE_BASEG * CLS_W + k] = m.base.y;
+        pts[CLS_PLANE_BASEB * CLS_W + k] = m.base.z;
+        pts[CLS_PLANE_UNLIT * CLS_W + k] = m.unlit;
+        pts[CLS_PLANE_KAR * CLS_W + k] = m.Ka.x;
+        pts[CLS_PLANE_KAG * CLS_W + k] = m.Ka.y;
+        pts[CLS_PLANE_KAB * CLS_W + k] = m.Ka.z;
+    }
+#define LANES(a) convert_realW(vloadW(0, a))
+    /* The camera ray through each pixel centre (SPEC §1). */
+    real3 eye = real3_of(camera.eye, camera.eye_lo);
+    real3 fwd = real3_of(camera.forward, camera.forward_lo);
+    real3 right = real3_of(camera.right, camera.right_lo);
+    real3 up = real3_of(camera.up, camera.up_lo);
+    real tan_x = REAL(camera.right.w, camera.right_lo.w);
+    real tan_y = REAL(camera.up.w, camera.up_lo.w);
+    realW sx = (LANES(cx) / (real)camera.eye.w * (real)2 - (real)1) * tan_x;
+    realW sy = ((real)1 - LANES(cy) / (real)camera.forward.w * (real)2) * tan_y;
+    real3W dir = {fwd.x + sx * right.x + sy * up.x, fwd.y + sx * right.y + sy * up.y,
+                  fwd.z + sx * right.z + sy * up.z};
+    dir = normalize3R(dir);
+    /* Möller–Trumbore: P = eye + t·dir = (1−b1−b2)·p0 + b1·p1 + b2·p2 */
+    real3W p0 = {LANES(v[0]), LANES(v[1]), LANES(v[2])};
+    real3W p1 = {LANES(v[3]), LANES(v[4]), LANES(v[5])};
+    real3W p2 = {LANES(v[6]), LANES(v[7]), LANES(v[8])};
+    real3W e1 = {p1.x - p0.x, p1.y - p0.y, p1.z - p0.z};
+    real3W e2 = {p2.x - p0.x, p2.y - p0.y, p2.z - p0.z};
+    real3W pvec = cross3R(dir, e2);
+    realW det = dot3R(e1, pvec);
+    real3W tvec = {eye.x - p0.x, eye.y - p0.y, eye.z - p0.z};
+    real3W qvec = cross3R(tvec, e1);
+    realW inv_det = (real)1 / det;
+    realW b1 = dot3R(tvec, pvec) * inv_det;
+    realW b2 = dot3R(dir, qvec) * inv_det;
+    realW t = dot3R(e2, qvec) * inv_det;
+    /* resolve_geometry's fallback: the centroid for a ray parallel to the plane (|cos| < 1e-6),
+     * a hit behind the eye, a degenerate face. */
+    real3W ng = cross3R(e1, e2);
+    realW area2 = sqrt(dot3R(ng, ng));
+    realW third = (realW)((real)1 / (real)3);
+    real threshold = (real)1e-6;
+    realW hit = fabs(det) > threshold * area2 && t > (real)0 && isfinite(b1) && isfinite(b2)
+                    ? (realW)1
+                    : (realW)0;
+    b1 = hit != (real)0 ? b1 : third;
+    b2 = hit != (real)0 ? b2 : third;
+    realW b0 = (real)1 - b1 - b2;
+    real3W P = {b0 * p0.x + b1 * p1.x + b2 * p2.x, b0 * p0.y + b1 * p1.y + b2 * p2.y,
+                b0 * p0.z + b1 * p1.z + b2 * p2.z};
+    realW smooth = LANES(has_normals);
+    real3W N = {smooth != (real)0 ? b0 * LANES(n[0]) + b1 * LANES(n[3]) + b2 * LANES(n[6]) : ng.x,
+                smooth != (real)0 ? b0 * LANES(n[1]) + b1 * LANES(n[4]) + b2 * LANES(n[7]) : ng.y,
+                smooth != (real)0 ? b0 * LANES(n[2]) + b1 * LANES(n[5]) + b2 * LANES(n[8]) : ng.z};
+    N = normalize3R(N);
+    real3W V = {eye.x - P.x, eye.y - P.y, eye.z - P.z};
+    V = normalize3R(V);
+    realW facing = dot3R(N, V);
+    N.x = facing < (real)0 ? -N.x : N.x; /* two-sided shading */
+    N.y = facing < (real)0 ? -N.y : N.y;
+    N.z = facing < (real)0 ? -N.z : N.z;
+#undef LANES
+    put_split_lanes(pts, CLS_PLANE_PX, CLS_PLANE_PX_LO, P.x);
+    put_split_lanes(pts, CLS_PLANE_PY, CLS_PLANE_PY_LO, P.y);
+    put_split_lanes(pts, CLS_PLANE_PZ, CLS_PLANE_PZ_LO, P.z);
+    put_split_lanes(pts, CLS_PLANE_NX, CLS_PLANE_NX_LO, N.x);
+    put_split_lanes(pts, CLS_PLANE_NY, CLS_PLANE_NY_LO, N.y);
+    put_split_lanes(pts, CLS_PLANE_NZ, CLS_PLANE_NZ_LO, N.z);
+    vstoreW(convert_floatW(V.x), 0, pts + CLS_PLANE_VX * CLS_W);
+    vstoreW(convert_floatW(V.y), 0, pts + CLS_PLANE_VY * CLS_W);
+    vstoreW(convert_floatW(V.z), 0, pts + CLS_PLANE_VZ * CLS_W);
+
+    ShadeState st;
+    shade_lights(pts, CLS_LIGHT_TYPES(CLS_LIGHT_PASS) & st);
+    floatW r, gr, b;
+    shade_finish(pts, CLS_LIGHT_TYPES(CLS_LIGHT_PASS) & st, &r, &gr, &b);
+    for (uint p = 0; p < stored_planes; ++p) /* uniform */
+        vstoreW(vloadW(0, pts + p * CLS_W), g, aov + p * stride);
+    vstoreW(r, g, out);
+    vstoreW(gr, g, out + stride);
+    vstoreW(b, g, out + 2 * stride);
+}
+#undef PLANE

@@ -35,8 +35,9 @@ struct GBufferWriter {
 };
 
 // The planes the AOVs come from, contiguous from plane 0: one read-back covers them.
-constexpr int kAovPlaneCount = CLS_PLANE_KAB + 1;
-static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_NS < kAovPlaneCount && CLS_PLANE_KSB < kAovPlaneCount,
+constexpr int kAovPlaneCount = CLS_PLANE_AOV_COUNT;
+static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_NS < kAovPlaneCount &&
+                  CLS_PLANE_KSB < kAovPlaneCount && CLS_PLANE_KAB + 1 == kAovPlaneCount,
               "the AOV planes must be the first ones");
 
 }  // namespace clshade

@@ -69,4 +69,32 @@ void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
     }
 }
 
+FramePass::FramePass(cl::Program& program, int lanes, size_t local)
+    : kernel_(program, "shade_frame"), lanes_(lanes), local_(local) {}
+
+void FramePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+                    const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+                    const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+                    int planes) {
+    try {
+        // kernels/shade.cl, shade_frame(pixels, prims, count, positions, normals, triangles,
+        // materials, camera, constants, <records, count> per CLS_LIGHT_TYPES, out, aov,
+        // stored_planes, stride)
+        Args args(kernel_);
+        args(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
+            scene.triangles)(scene.materials)(camera)(scene.constants);
+#define CLS_LIGHT_ARG(name, Record) args(lights.name)(lights.name##_count);
+        CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
+#undef CLS_LIGHT_ARG
+        // Without AOVs the kernel never touches `aov`; `out` stands in for the argument.
+        args(out)(aov ? *aov : out)(cl_uint(aov ? planes : 0))(static_cast<cl_uint>(stride));
+        const size_t groups = stride / static_cast<size_t>(lanes_);
+        rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),
+                                        cl::NDRange(local_));
+        rt.queue().finish();
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (frame kernel)", e.err());
+    }
+}
+
 }  // namespace clshade

@@ -4,11 +4,14 @@
 //
 //   ResolvePass   visibility buffer points -> G-buffer planes (kernels/resolve.cl: `resolve`
 //                 for P, N, V and their residuals, `resolve_material` for the material planes)
-//   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl)
+//   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl: `shade`)
+//   FramePass     visibility buffer points × lights -> linear RGB, resolve and shade in one
+//                 kernel with no G-buffer in memory; AOV planes when asked (`shade_frame`)
 #pragma once
 
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/device_scene.h"
+#include "host/gpu/gbuffer.h"
 
 namespace clshade {
 
@@ -31,6 +34,24 @@ public:
     // `stride` points (a multiple of lanes × local) of `gbuf` into `out`: 3 planes of `stride`.
     void run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride, const DeviceLights& lights,
              cl::Buffer& out);
+
+private:
+    cl::Kernel kernel_;
+    int lanes_;
+    size_t local_;
+};
+
+class FramePass {
+public:
+    FramePass(cl::Program& program, int lanes, size_t local);
+    // Points [0, count) of `pixels`/`prims`, padded to `stride` (a multiple of lanes × local),
+    // resolved and shaded into `out` (3 planes of `stride`); with `aov` non-null, the first
+    // `planes` G-buffer planes into it (planes of `stride`): kAovPlaneCount for the AOVs, or
+    // CLS_PLANE_COUNT to see the residuals too.
+    void run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+             const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+             const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+             int planes = kAovPlaneCount);
 
 private:
     cl::Kernel kernel_;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/interrupt.h"
+#include "common/parallel.h"
 #include "common/timer.h"
 #include "host/gpu/environment.h"
 #include "host/gpu/gbuffer.h"
@@ -44,6 +45,7 @@ KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtim
     const std::string ext = rt_.device().device.getInfo<CL_DEVICE_EXTENSIONS>();
     fp64_ = layout.fp64 && ext.find("cl_khr_fp64") != std::string::npos;
     band_pixels_ = layout.band_pixels ? layout.band_pixels : kDefaultBandPixels;
+    fused_ = layout.fused;
 }
 
 std::string KernelShader::build_options(SpecularModel model, bool flush_denormals) const {
@@ -69,6 +71,7 @@ KernelShader::Passes& KernelShader::passes(SpecularModel model) {
             cl::Program& prog = program(model);
             p.resolve = std::make_unique<ResolvePass>(prog);
             p.shade = std::make_unique<ShadePass>(prog, lanes_, local_);
+            p.frame = std::make_unique<FramePass>(prog, lanes_, local_);
         } catch (const cl::Error& e) {
             throw ClError(std::string(e.what()) + " (creating the kernels)", e.err());
         }
@@ -116,84 +119,138 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     Passes& pass = passes(scene.specular);
     const ClsCamera camera = pack_camera(scene.camera, W, H);
 
-    std::vector<cl_uint> pixel_ids, prims;
-    std::vector<float> colours, aov_planes;
-    pixel_ids.reserve(band_capacity);
-    prims.reserve(band_capacity);
+    // The host's share of a band (compaction, background, scatter) runs on every core: while it
+    // runs the device's threads are idle. Each thread takes a slice of rows; the covered points
+    // of slice j start where those of slices < j end.
+    const int threads = resolve_threads(0);
+    std::vector<size_t> slice_start(size_t(threads) + 1);
+    cl::CommandQueue& q = rt_.queue();
     ShadedImage band;
     for (int y0 = 0; y0 < H; y0 += rows) {
         throw_if_interrupted();  // SIGINT/SIGTERM: stop between bands (common/interrupt.h)
         Stopwatch clock;
         const int band_rows = std::min(rows, H - y0);
-        const size_t first = size_t(y0) * W, pixels = size_t(band_rows) * W;
+        const size_t first = size_t(y0) * W;
         band.allocate(W, band_rows, want_aov);
-        // Compact the covered pixels: the kernels see only shading points.
-        pixel_ids.clear();
-        prims.clear();
-        for (size_t p = 0; p < pixels; ++p)
-            if (vis.prim[first + p] != VisibilityBuffer::kMiss) {
-                pixel_ids.push_back(static_cast<cl_uint>(first + p));
-                prims.push_back(vis.prim[first + p]);
-                band.covered[p] = 1;
-            }
-        const size_t count = pixel_ids.size();
+        auto slice = [&](int t) {  // pixels [begin, end) of the band, whole rows
+            const size_t r0 = size_t(band_rows) * size_t(t) / size_t(threads);
+            const size_t r1 = size_t(band_rows) * size_t(t + 1) / size_t(threads);
+            return std::pair<size_t, size_t>(r0 * W, r1 * W);
+        };
+        parallel_run(threads, [&](int t) {
+            size_t n = 0;
+            const auto [begin, end] = slice(t);
+            for (size_t p = begin; p < end; ++p)
+                n += vis.prim[first + p] != VisibilityBuffer::kMiss;
+            slice_start[size_t(t) + 1] = n;
+        });
+        for (int t = 0; t < threads; ++t) slice_start[size_t(t) + 1] += slice_start[size_t(t)];
+        const size_t count = slice_start[size_t(threads)];
         const size_t stride = std::max(round_up(count, padding()), padding());
         st.host_ms += clock.ms();
 
         if (count > 0) {
             try {
+                // Compact the covered pixels straight into the device's point lists (mapped:
+                // on a CPU device the buffers' own memory, no copy).
                 clock.restart();
-                rt_.queue().enqueueWriteBuffer(pixels_, CL_FALSE, 0, count * sizeof(cl_uint),
-                                               pixel_ids.data());
-                rt_.queue().enqueueWriteBuffer(prims_, CL_TRUE, 0, count * sizeof(cl_uint),
-                                               prims.data());
+                auto* pixel_ids = static_cast<cl_uint*>(q.enqueueMapBuffer(
+                    pixels_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, count * sizeof(cl_uint)));
+                auto* prims = static_cast<cl_uint*>(q.enqueueMapBuffer(
+                    prims_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, count * sizeof(cl_uint)));
                 st.transfer_ms += clock.ms();
                 clock.restart();
-                pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
-                st.resolve_ms += clock.ms();
+                parallel_run(threads, [&](int t) {
+                    size_t i = slice_start[size_t(t)];
+                    const auto [begin, end] = slice(t);
+                    for (size_t p = begin; p < end; ++p)
+                        if (const std::uint32_t prim = vis.prim[first + p];
+                            prim != VisibilityBuffer::kMiss) {
+                            pixel_ids[i] = static_cast<cl_uint>(first + p);
+                            prims[i++] = prim;
+                            band.covered[p] = 1;
+                        }
+                });
+                st.host_ms += clock.ms();
                 clock.restart();
-                pass.shade->run(rt_, gbuf_, stride, lights, out_);
-                st.shade_ms += clock.ms();
-                clock.restart();
-                colours.resize(3 * stride);
-                rt_.queue().enqueueReadBuffer(out_, CL_TRUE, 0, colours.size() * sizeof(float),
-                                              colours.data());
-                if (want_aov) {  // the AOV planes are the first kAovPlaneCount: one read
-                    aov_planes.resize(size_t(kAovPlaneCount) * stride);
-                    rt_.queue().enqueueReadBuffer(
-                        gbuf_, CL_TRUE, 0, aov_planes.size() * sizeof(float), aov_planes.data());
+                q.enqueueUnmapMemObject(pixels_, pixel_ids);
+                q.enqueueUnmapMemObject(prims_, prims);
+                st.transfer_ms += clock.ms();
+                if (fused_) {
+                    clock.restart();
+                    pass.frame->run(rt_, device, camera, pixels_, prims_, count, lights, stride,
+                                    out_, want_aov ? &gbuf_ : nullptr);
+                    st.shade_ms += clock.ms();
+                } else {
+                    clock.restart();
+                    pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
+                    st.resolve_ms += clock.ms();
+                    clock.restart();
+                    pass.shade->run(rt_, gbuf_, stride, lights, out_);
+                    st.shade_ms += clock.ms();
                 }
-                st.transfer_ms += clock.ms();
             } catch (const cl::Error& e) {
                 throw ClError(std::string(e.what()) + " (frame band)", e.err());
             }
         }
 
-        clock.restart();
-        // Background where nothing is hit, then what the camera sees of visible environments.
-        for (size_t p = 0; p < pixels; ++p)
-            for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
-        fill_environment_background(scene, band, y0);
-        for (size_t i = 0; i < count; ++i) {
-            const size_t px = pixel_ids[i] - first;
-            for (int c = 0; c < 3; ++c) band.rgb[px * 3 + c] = colours[c * stride + i];
-        }
-        if (want_aov) {
-            const GBufferView g{aov_planes.data(), stride};
-            for (size_t i = 0; i < count; ++i) {
-                const size_t px = pixel_ids[i] - first;
-                for (int c = 0; c < 3; ++c) {
-                    band.P[px * 3 + c] = g.at(CLS_PLANE_PX + c, i);
-                    band.N[px * 3 + c] = g.at(CLS_PLANE_NX + c, i);
-                    band.Ka[px * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
-                    band.Kd[px * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
-                    band.Ks[px * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
-                }
-                band.Ns[px] = g.at(CLS_PLANE_NS, i);
-                band.primid[px] = static_cast<std::int32_t>(prims[i]);
+        // Read the colours (and AOV planes) where they are, then background where nothing is
+        // hit, the visible environments, and the covered pixels' values.
+        const float* colours = nullptr;
+        const float* aov_planes = nullptr;
+        try {
+            clock.restart();
+            if (count > 0) {
+                colours = static_cast<const float*>(
+                    q.enqueueMapBuffer(out_, CL_TRUE, CL_MAP_READ, 0, 3 * stride * sizeof(float)));
+                if (want_aov)  // the AOV planes are the first kAovPlaneCount
+                    aov_planes = static_cast<const float*>(
+                        q.enqueueMapBuffer(gbuf_, CL_TRUE, CL_MAP_READ, 0,
+                                           size_t(kAovPlaneCount) * stride * sizeof(float)));
             }
+            st.transfer_ms += clock.ms();
+        } catch (const cl::Error& e) {
+            throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
         }
+        clock.restart();
+        parallel_run(threads, [&](int t) {
+            const auto [begin, end] = slice(t);
+            for (size_t p = begin; p < end; ++p)
+                for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
+        });
+        fill_environment_background(scene, band, y0);
+        if (count > 0)
+            parallel_run(threads, [&](int t) {
+                size_t i = slice_start[size_t(t)];
+                const auto [begin, end] = slice(t);
+                const GBufferView g{aov_planes, stride};
+                for (size_t p = begin; p < end; ++p) {
+                    if (!band.covered[p]) continue;
+                    for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = colours[c * stride + i];
+                    if (want_aov) {
+                        for (int c = 0; c < 3; ++c) {
+                            band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
+                            band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
+                            band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
+                            band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
+                            band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+                        }
+                        band.Ns[p] = g.at(CLS_PLANE_NS, i);
+                        band.primid[p] = static_cast<std::int32_t>(vis.prim[first + p]);
+                    }
+                    ++i;
+                }
+            });
         st.host_ms += clock.ms();
+        try {
+            clock.restart();
+            if (colours) q.enqueueUnmapMemObject(out_, const_cast<float*>(colours));
+            if (aov_planes) q.enqueueUnmapMemObject(gbuf_, const_cast<float*>(aov_planes));
+            if (colours) q.finish();
+            st.transfer_ms += clock.ms();
+        } catch (const cl::Error& e) {
+            throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
+        }
         clock.restart();
         sink.write_band(y0, band);
         st.sink_ms += clock.ms();

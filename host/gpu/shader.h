@@ -38,13 +38,16 @@ struct ShaderLayout {
     size_t local = 0;  // work-group size of the shade kernel
     bool fp64 = true;  // use doubles for the discontinuous decisions where the device has them
     size_t band_pixels = 0;  // pixels a band holds at most (whole rows; at least one row); 0: 2^18
+    // true: resolve and shade in one kernel (FramePass), no G-buffer in memory; false: the
+    // G-buffer path (ResolvePass then ShadePass), the same bits, kept to measure the difference.
+    bool fused = true;
 };
 
 // Where a frame's time went, each number what its name says (wall-clock milliseconds).
 struct FrameStats {
-    double resolve_ms = 0;   // resolve kernels, enqueue to finish
-    double shade_ms = 0;     // shade kernel, enqueue to finish
-    double transfer_ms = 0;  // point lists up, colours (and AOV planes) down
+    double resolve_ms = 0;   // resolve kernels, enqueue to finish (0 when fused: in shade_ms)
+    double shade_ms = 0;     // shade kernel (fused: the frame kernel), enqueue to finish
+    double transfer_ms = 0;  // mapping the point lists, colours and AOV planes (no copies)
     double host_ms = 0;      // compaction, scatter, background
     double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
     double total_ms = 0;     // all of the above
@@ -71,6 +74,7 @@ public:
     bool uses_fp64() const { return fp64_; }
     size_t local_size() const { return local_; }
     size_t band_pixels() const { return band_pixels_; }
+    bool fused() const { return fused_; }
     // Points are padded to a multiple of this (lanes × work-group size).
     size_t padding() const { return static_cast<size_t>(lanes_) * local_; }
 
@@ -92,6 +96,7 @@ private:
     struct Passes {
         std::unique_ptr<ResolvePass> resolve;
         std::unique_ptr<ShadePass> shade;
+        std::unique_ptr<FramePass> frame;
     };
     Passes& passes(SpecularModel model);
     void ensure_capacity(size_t points);
@@ -101,6 +106,7 @@ private:
     size_t local_;
     bool fp64_ = false;
     size_t band_pixels_;
+    bool fused_ = true;
     std::map<SpecularModel, Passes> passes_;
     // One band's device buffers, grown on demand and reused by every band and frame.
     size_t capacity_ = 0;

@@ -27,9 +27,8 @@ inline Incident directional_incident(ClsDirectionalLight light, float3W P) {
 inline float4 directional_colour(ClsDirectionalLight light) { return light.radiance; }
 #ifdef CLS_FP64
 /* The double-precision sign of N·vL, vL = to_light + to_light_lo. */
-inline intW directional_lit_precise(ClsDirectionalLight light, __global const float* gbuf,
-                                    uint stride, uint g) {
-    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
+inline intW directional_lit_precise(ClsDirectionalLight light, const float* pts) {
+    double3W N = load_precise(pts, CLS_PLANE_NX, CLS_PLANE_NX_LO);
     return positiveW(N.x * ((double)light.to_light.x + (double)light.to_light_lo.x) +
                      N.y * ((double)light.to_light.y + (double)light.to_light_lo.y) +
                      N.z * ((double)light.to_light.z + (double)light.to_light_lo.z));

@@ -4,8 +4,9 @@
  *
  *   Incident <type>_incident(Rec light, float3W P)   vL and the per-lane attenuation at P
  *   float4   <type>_colour(Rec light)                 the RGB that attenuation scales: E = a·colour
- *   intW     <type>_lit_precise(Rec light, gbuf, stride, g)   (CLS_FP64 only) the double-
- *            precision sign of N·vL, for the rare lanes the float product cannot decide
+ *   intW     <type>_lit_precise(Rec light, pts)   (CLS_FP64 only) the double-precision sign
+ *            of N·vL, for the rare lanes the float product cannot decide; `pts` holds the W
+ *            points' planes in private memory (plane p of lane k at pts[p·CLS_W + k])
  *
  * and kernels/shade.cl's light loops are generated from CLS_LIGHT_TYPES (kernels/lights/lights.h)
  * over these names. Where shadows come in (SPEC §3.5), a visibility factor multiplies
@@ -45,23 +46,22 @@ typedef struct {
     doubleW x, y, z;
 } double3W;
 
-/* hi + lo of a 3-vector held in G-buffer planes (hi, hi+1, hi+2) and (lo, lo+1, lo+2). */
-inline double3W load_precise(__global const float* gbuf, uint stride, uint g, int hi, int lo) {
+/* hi + lo of a 3-vector held in planes (hi, hi+1, hi+2) and (lo, lo+1, lo+2) of `pts`. */
+inline double3W load_precise(const float* pts, int hi, int lo) {
     double3W v;
-    v.x = convert_doubleW(vloadW(g, gbuf + hi * stride)) +
-          convert_doubleW(vloadW(g, gbuf + lo * stride));
-    v.y = convert_doubleW(vloadW(g, gbuf + (hi + 1) * stride)) +
-          convert_doubleW(vloadW(g, gbuf + (lo + 1) * stride));
-    v.z = convert_doubleW(vloadW(g, gbuf + (hi + 2) * stride)) +
-          convert_doubleW(vloadW(g, gbuf + (lo + 2) * stride));
+    v.x =
+        convert_doubleW(vloadW(0, pts + hi * CLS_W)) + convert_doubleW(vloadW(0, pts + lo * CLS_W));
+    v.y = convert_doubleW(vloadW(0, pts + (hi + 1) * CLS_W)) +
+          convert_doubleW(vloadW(0, pts + (lo + 1) * CLS_W));
+    v.z = convert_doubleW(vloadW(0, pts + (hi + 2) * CLS_W)) +
+          convert_doubleW(vloadW(0, pts + (lo + 2) * CLS_W));
     return v;
 }
 
 /* The double-precision sign of N·(P_L − P), per lane. */
-inline intW lit_toward_position(float4 light_position, __global const float* gbuf, uint stride,
-                                uint g) {
-    double3W N = load_precise(gbuf, stride, g, CLS_PLANE_NX, CLS_PLANE_NX_LO);
-    double3W P = load_precise(gbuf, stride, g, CLS_PLANE_PX, CLS_PLANE_PX_LO);
+inline intW lit_toward_position(float4 light_position, const float* pts) {
+    double3W N = load_precise(pts, CLS_PLANE_NX, CLS_PLANE_NX_LO);
+    double3W P = load_precise(pts, CLS_PLANE_PX, CLS_PLANE_PX_LO);
     return positiveW(N.x * ((double)light_position.x - P.x) +
                      N.y * ((double)light_position.y - P.y) +
                      N.z * ((double)light_position.z - P.z));

@@ -19,9 +19,8 @@ inline Incident point_incident(ClsPointLight light, float3W P) {
 }
 inline float4 point_colour(ClsPointLight light) { return light.intensity; }
 #ifdef CLS_FP64
-inline intW point_lit_precise(ClsPointLight light, __global const float* gbuf, uint stride,
-                              uint g) {
-    return lit_toward_position(light.position_inv_range, gbuf, stride, g);
+inline intW point_lit_precise(ClsPointLight light, const float* pts) {
+    return lit_toward_position(light.position_inv_range, pts);
 }
 #endif
 #endif

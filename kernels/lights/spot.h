@@ -32,8 +32,8 @@ inline Incident spot_incident(ClsSpotLight light, float3W P) {
 }
 inline float4 spot_colour(ClsSpotLight light) { return light.intensity; }
 #ifdef CLS_FP64
-inline intW spot_lit_precise(ClsSpotLight light, __global const float* gbuf, uint stride, uint g) {
-    return lit_toward_position(light.position_inv_range, gbuf, stride, g);
+inline intW spot_lit_precise(ClsSpotLight light, const float* pts) {
+    return lit_toward_position(light.position_inv_range, pts);
 }
 #endif
 #endif
