@@ -243,7 +243,7 @@ TEST(KernelSignDecision, OneLaneLayoutDecidesInDoubleToo) {
 // front of the eye (the rasterizer's snapping at grazing angles; docs/design.md, "Surface
 // point"): P is then the triangle's centroid, in the kernel as in the reference. Here the
 // triangle lies behind the camera, so every pixel takes the fallback.
-// Kills: degenerate-fallback-vertex.
+// Kills: degenerate-fallback-vertex, frame-fallback-removed.
 TEST(KernelResolve, RayThatMissesThePlaneTakesTheCentroid) {
     Scene s;
     meshes::ensure_default_material(s);
@@ -262,14 +262,22 @@ TEST(KernelResolve, RayThatMissesThePlaneTakesTheCentroid) {
     vis.width = 4;
     vis.height = 3;
     vis.prim.assign(12, 0);
-    const ShadedImage k = testing::test_shader().shade(s, vis, true);
-    for (size_t p = 0; p < vis.prim.size(); ++p) {
-        EXPECT_NEAR(k.P[p * 3 + 0], 1.0f / 3.0f, 1e-6f) << "pixel " << p;
-        EXPECT_NEAR(k.P[p * 3 + 1], 1.0f / 3.0f, 1e-6f) << "pixel " << p;
-        EXPECT_NEAR(k.P[p * 3 + 2], 2.0f, 1e-6f) << "pixel " << p;
+    // Both frame paths: the frame kernel (fused) and the G-buffer path's resolve kernels.
+    ShaderLayout gbuffer_layout;
+    gbuffer_layout.fused = false;
+    KernelShader gbuffer(testing::test_runtime(), gbuffer_layout);
+    for (KernelShader* sh : {&testing::test_shader(), &gbuffer}) {
+        const ShadedImage k = sh->shade(s, vis, true);
+        for (size_t p = 0; p < vis.prim.size(); ++p) {
+            EXPECT_NEAR(k.P[p * 3 + 0], 1.0f / 3.0f, 1e-6f)
+                << "pixel " << p << ", fused " << sh->fused();
+            EXPECT_NEAR(k.P[p * 3 + 1], 1.0f / 3.0f, 1e-6f)
+                << "pixel " << p << ", fused " << sh->fused();
+            EXPECT_NEAR(k.P[p * 3 + 2], 2.0f, 1e-6f) << "pixel " << p << ", fused " << sh->fused();
+        }
+        const ValidationMetrics m = compare_images(k, reference::shade(s, vis), 1e-3);
+        EXPECT_TRUE(m.pass) << "max rel " << m.max_rel_err << ", fused " << sh->fused();
     }
-    const ValidationMetrics m = compare_images(k, reference::shade(s, vis), 1e-3);
-    EXPECT_TRUE(m.pass) << "max rel " << m.max_rel_err;
 }
 
 // Runs the resolve kernels alone on a rasterized sphere away from the origin (so P's float
