@@ -1,0 +1,354 @@
+// clshade — fits linearly transformed cosines (Heitz, Dupuy, Hill, Neubelt, SIGGRAPH 2016) to
+// this project's own specular lobes (SPEC §3.2), and writes kernels/ltc_table.h, the table that
+// the kernels and the reference both read for area lights' method "ltc" (SPEC §3.4).
+//
+//   build/ltc_fit kernels/ltc_table.h docs/ltc_fit_quality.csv
+//
+// Built by CMake, not run by the tests (it takes about a minute). docs/area_lights.md explains
+// the fit; what follows is the exact procedure.
+//
+// The lobe. In the shading frame (N = +z, V = (sin θv, 0, cos θv)) the specular integrand of an
+// area light is f(ω) = S(ω) for ω.z > 0 and 0 below (SPEC §3.4: ∫ L_e Ks S(ω) dω — S is not
+// cosine-weighted), with S the Blinn-Phong max(0, N·H)^Ns or the Phong max(0, R·V)^Ns of §3.2.
+// Its integral over the hemisphere is the cell's `norm`.
+//
+// The LTC. D(ω) = D_o(ω_o) |det M⁻¹| / ‖M⁻¹ω‖³, ω_o = M⁻¹ω/‖M⁻¹ω‖, with the base
+// D_o = w · max(0, ω_o.z)/π + (1 − w) · [ω_o.z > 0]/(2π) (a clamped cosine and the uniform
+// hemisphere: both have closed-form polygon integrals, and the uniform part fits the flat
+// Blinn-Phong lobes of small Ns that a cosine cannot; w = 1 is Heitz's LTC), and
+//   M⁻¹ = [[a, 0, b], [0, c, 0], [0, 0, 1]],   a, c > 0,
+// so that z is preserved: the LTC's horizon is N's horizon, and clipping a polygon to z > 0 in
+// either space is the same clip. f ≈ norm · D.
+//
+// The fit. For each cell, minimise the L1 distance ∫ |f/norm − D| dω (twice the total-variation
+// distance: every polygon's integral of f/norm and of D differ by at most half of it) over
+// (ln a, b/a, ln c) by Nelder-Mead, warm-started from the neighbouring cell (the previous θv,
+// its peak turned by the change of θv; the first column from the previous Ns). The integral is a
+// midpoint rule on a 64 × 128 grid uniform in (1 − z_o, φ_o) of a reference LTC's original space
+// mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o), so the samples follow the lobe at any Ns;
+// the reference LTC is the previous round's fit (two rounds). `norm` and the reported error use a
+// 256 × 512 grid of the final fit.
+//
+// The table. Rows: x = log2(1 + Ns) uniform in [0, log2(1 + 10000)] (kNs rows, Ns = 0 … 10000);
+// columns: u = sqrt(1 − cos θv) uniform in [0, 1] (kNv columns). Entry: (a, b, c, norm, w).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+constexpr int kNs = 32, kNv = 32;
+constexpr double kNsMax = 10000.0;
+constexpr double kPi = 3.14159265358979323846;
+
+struct V3 {
+    double x, y, z;
+};
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double len(V3 a) { return std::sqrt(dot(a, a)); }
+
+// S(ω) for ω.z > 0 (the caller masks the lower hemisphere); 0^Ns is 0, Ns = 0 included.
+double lobe(bool phong, double Ns, V3 w, V3 V) {
+    double base;
+    if (phong) {
+        base = 2.0 * w.z * V.z - dot(w, V);  // R·V, R = 2(N·ω)N − ω
+    } else {
+        const V3 H = w + V;
+        const double l = len(H);
+        base = l > 0 ? H.z / l : 0.0;
+    }
+    return base > 0 ? std::pow(base, Ns) : 0.0;
+}
+
+struct Ltc {
+    double a = 1, b = 0, c = 1;  // M⁻¹ = [[a,0,b],[0,c,0],[0,0,1]]
+    double w = 1;                // the clamped cosine's weight; 1 − w: the uniform hemisphere's
+    // D(ω) for unit ω with ω.z > 0: ω_o = M⁻¹ω, l = ‖ω_o‖, |det M⁻¹| = a·c, and
+    // D = w · ω.z·a·c / (π l⁴) + (1 − w) · a·c / (2π l³).
+    double eval(V3 v) const {
+        const V3 o{a * v.x + b * v.z, c * v.y, v.z};
+        const double l2 = dot(o, o), l = std::sqrt(l2);
+        return w * v.z * a * c / (kPi * l2 * l2) + (1 - w) * a * c / (2 * kPi * l2 * l);
+    }
+    // ω = M ω_o / ‖M ω_o‖ and the Jacobian dω/dω_o = |det M| / ‖M ω_o‖³, det M = 1/(a c).
+    V3 map(V3 o, double& jac) const {
+        const V3 m{(o.x - b * o.z) / a, o.y / c, o.z};
+        const double l = len(m);
+        jac = 1.0 / (a * c * l * l * l);
+        return {m.x / l, m.y / l, m.z / l};
+    }
+};
+
+constexpr int kParams = 4;  // ln a, b/a, ln c, w
+using Params = std::array<double, kParams>;
+
+struct Samples {
+    std::vector<V3> w;
+    std::vector<double> weight;  // dω of each sample
+};
+
+// The midpoint grid of the hemisphere in the original space of `ref`, mapped through its M.
+Samples make_samples(const Ltc& ref, int nz, int nphi) {
+    Samples s;
+    s.w.reserve(size_t(nz) * nphi);
+    s.weight.reserve(size_t(nz) * nphi);
+    const double dw0 = 2.0 * kPi / (double(nz) * nphi);  // uniform in solid angle
+    for (int i = 0; i < nz; ++i) {
+        const double z = 1.0 - (i + 0.5) / nz;
+        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+        for (int j = 0; j < nphi; ++j) {
+            const double phi = 2.0 * kPi * (j + 0.5) / nphi;
+            double jac;
+            const V3 w = ref.map({r * std::cos(phi), r * std::sin(phi), z}, jac);
+            s.w.push_back(w);
+            s.weight.push_back(dw0 * jac);
+        }
+    }
+    return s;
+}
+
+struct Cell {
+    Ltc ltc;
+    double norm = 0, l1 = 0;
+};
+
+struct Target {
+    std::vector<double> f;  // f at the samples
+    double norm = 0;
+};
+
+Target target(const Samples& s, bool phong, double Ns, V3 V) {
+    Target t;
+    t.f.resize(s.w.size());
+    for (size_t k = 0; k < s.w.size(); ++k) {
+        t.f[k] = lobe(phong, Ns, s.w[k], V);
+        t.norm += t.f[k] * s.weight[k];
+    }
+    return t;
+}
+
+double l1_error(const Ltc& l, const Samples& s, const Target& t) {
+    double e = 0;
+    const double inv = t.norm > 0 ? 1.0 / t.norm : 0.0;
+    for (size_t k = 0; k < s.w.size(); ++k)
+        e += std::abs(t.f[k] * inv - l.eval(s.w[k])) * s.weight[k];
+    return e;
+}
+
+Ltc from_params(const Params& p) {
+    Ltc l;
+    l.a = std::exp(p[0]);
+    l.b = p[1] * l.a;
+    l.c = std::exp(p[2]);
+    l.w = p[3];
+    return l;
+}
+Params to_params(const Ltc& l) { return {std::log(l.a), l.b / l.a, std::log(l.c), l.w}; }
+
+// Nelder-Mead (reflection 1, expansion 2, contraction ½, shrink ½).
+Params nelder_mead(const std::function<double(const Params&)>& fn, Params start, double step,
+                   int iterations) {
+    constexpr int n = kParams;
+    std::array<Params, n + 1> x;
+    std::array<double, n + 1> fx;
+    for (int i = 0; i <= n; ++i) {
+        x[i] = start;
+        if (i > 0) x[i][i - 1] += i == 4 ? -step : step;  // w starts at its upper bound 1
+        fx[i] = fn(x[i]);
+    }
+    for (int it = 0; it < iterations; ++it) {
+        std::array<int, n + 1> order;
+        for (int i = 0; i <= n; ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](int p, int q) { return fx[p] < fx[q]; });
+        auto xs = x;
+        auto fs = fx;
+        for (int i = 0; i <= n; ++i) {
+            x[i] = xs[order[i]];
+            fx[i] = fs[order[i]];
+        }
+        Params centroid{};
+        for (int i = 0; i < n; ++i)
+            for (int d = 0; d < n; ++d) centroid[d] += x[i][d] / n;
+        auto along = [&](double t) {
+            Params r;
+            for (int d = 0; d < n; ++d) r[d] = centroid[d] + t * (x[n][d] - centroid[d]);
+            return r;
+        };
+        const auto xr = along(-1.0);
+        const double fr = fn(xr);
+        if (fr < fx[0]) {
+            const auto xe = along(-2.0);
+            const double fe = fn(xe);
+            if (fe < fr) {
+                x[n] = xe;
+                fx[n] = fe;
+            } else {
+                x[n] = xr;
+                fx[n] = fr;
+            }
+        } else if (fr < fx[n - 1]) {
+            x[n] = xr;
+            fx[n] = fr;
+        } else {
+            const auto xc = fr < fx[n] ? along(-0.5) : along(0.5);
+            const double fc = fn(xc);
+            if (fc < std::min(fr, fx[n])) {
+                x[n] = xc;
+                fx[n] = fc;
+            } else {
+                for (int i = 1; i <= n; ++i) {
+                    for (int d = 0; d < n; ++d) x[i][d] = x[0][d] + 0.5 * (x[i][d] - x[0][d]);
+                    fx[i] = fn(x[i]);
+                }
+            }
+        }
+    }
+    int best = 0;
+    for (int i = 1; i <= n; ++i)
+        if (fx[i] < fx[best]) best = i;
+    return x[best];
+}
+
+double row_ns(int i) { return std::exp2(double(i) / (kNs - 1) * std::log2(1.0 + kNsMax)) - 1.0; }
+double col_cos(int j) {
+    const double u = double(j) / (kNv - 1);
+    return std::max(1.0 - u * u, 0.02);  // the last column: V 1.1° above the horizon
+}
+
+Cell evaluate_cell(bool phong, double Ns, double cos_v, const Ltc& ltc) {
+    const V3 V{std::sqrt(std::max(0.0, 1.0 - cos_v * cos_v)), 0.0, cos_v};
+    Cell c;
+    c.ltc = ltc;
+    const Samples s = make_samples(ltc, 256, 512);
+    const Target t = target(s, phong, Ns, V);
+    c.norm = t.norm;
+    c.l1 = l1_error(ltc, s, t);
+    return c;
+}
+
+Cell fit_cell(bool phong, double Ns, double cos_v, const Ltc& start) {
+    const V3 V{std::sqrt(std::max(0.0, 1.0 - cos_v * cos_v)), 0.0, cos_v};
+    Ltc ref = start;
+    for (int round = 0; round < 2; ++round) {
+        const Samples s = make_samples(ref, 64, 128);
+        const Target t = target(s, phong, Ns, V);
+        // Bounded: a, c in [1e-3, 1e4], |b/a| ≤ 1e3 (outside, or where the error is not a
+        // number, the objective is 1e9), and a round that does not improve keeps its start.
+        auto fn = [&](const Params& p) {
+            if (!(std::abs(p[0]) < 9.2 && std::abs(p[2]) < 9.2 && std::abs(p[1]) < 1e3 &&
+                  p[3] >= 0 && p[3] <= 1))
+                return 1e9;
+            const double e = l1_error(from_params(p), s, t);
+            return std::isfinite(e) ? e : 1e9;
+        };
+        const Params best = nelder_mead(fn, to_params(ref), round == 0 ? 0.2 : 0.05, 120);
+        if (fn(best) < fn(to_params(ref))) ref = from_params(best);
+    }
+    return evaluate_cell(phong, Ns, cos_v, ref);
+}
+
+std::vector<Cell> fit_table(bool phong) {
+    std::vector<Cell> cells(kNs * kNv);
+    // The first column, row by row (each warm-starts the next), then every row along θv on its
+    // own thread.
+    Ltc start;
+    for (int i = 0; i < kNs; ++i) {
+        cells[i * kNv] = fit_cell(phong, row_ns(i), col_cos(0), start);
+        start = cells[i * kNv].ltc;
+    }
+    const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+            for (int i = int(t); i < kNs; i += int(threads))
+                for (int j = 1; j < kNv; ++j) {
+                    // The previous column's fit, its peak (−b/a, 0, 1) turned by the change of
+                    // θv: the lobe follows V's mirror image, and a start whose samples miss a
+                    // narrow lobe cannot find it.
+                    Ltc start_j = cells[i * kNv + j - 1].ltc;
+                    const double turn = std::acos(col_cos(j)) - std::acos(col_cos(j - 1));
+                    const double peak = std::atan(start_j.b / start_j.a) + turn;
+                    start_j.b = start_j.a * std::tan(std::min(peak, 1.5));
+                    cells[i * kNv + j] = fit_cell(phong, row_ns(i), col_cos(j), start_j);
+                    // Lost (at grazing V and Ns in the thousands the lobe is a sliver at the
+                    // horizon that the samples can miss): the previous column's fit, evaluated
+                    // here.
+                    if (!(cells[i * kNv + j].l1 < 1.0))
+                        cells[i * kNv + j] =
+                            evaluate_cell(phong, row_ns(i), col_cos(j), cells[i * kNv + j - 1].ltc);
+                }
+        });
+    for (auto& th : pool) th.join();
+    return cells;
+}
+
+void write_table(FILE* f, const char* name, const std::vector<Cell>& cells) {
+    std::fprintf(f, "CLS_LTC_CONST float %s[CLS_LTC_NS * CLS_LTC_NV * 8] = {\n", name);
+    for (int i = 0; i < kNs; ++i) {
+        std::fprintf(f, "    /* Ns = %.6g */\n", row_ns(i));
+        for (int j = 0; j < kNv; ++j) {
+            const Cell& c = cells[i * kNv + j];
+            std::fprintf(f, "    %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, 0.0f, 0.0f, 0.0f,\n",
+                         c.ltc.a, c.ltc.b, c.ltc.c, c.norm, c.ltc.w);
+        }
+    }
+    std::fprintf(f, "};\n\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: ltc_fit OUT_TABLE.h OUT_QUALITY.csv\n");
+        return 2;
+    }
+    const std::vector<Cell> blinn = fit_table(false), phong = fit_table(true);
+    FILE* f = std::fopen(argv[1], "w");
+    if (!f) return 3;
+    std::fprintf(f,
+                 "/* clshade — linearly transformed cosines fitted to SPEC §3.2's specular lobes, "
+                 "for area\n"
+                 " * lights' method \"ltc\" (SPEC §3.4). GENERATED by tools/ltc_fit.cpp "
+                 "(build/ltc_fit); do not edit.\n"
+                 " * Data shared by the kernels (kernels/lights/area.h) and the reference "
+                 "(reference/lights/area.cpp).\n"
+                 " *\n"
+                 " * Row i: x = log2(1 + Ns) = i / (CLS_LTC_NS - 1) * log2(1 + CLS_LTC_NS_MAX); "
+                 "column j:\n"
+                 " * u = sqrt(1 - N.V) = j / (CLS_LTC_NV - 1). Entry (a, b, c, norm, w, 0, 0, 0):\n"
+                 " * M^-1 = [[a,0,b],[0,c,0],[0,0,1]] in the frame (x toward V's tangent part, "
+                 "y = N x x,\n"
+                 " * z = N); the distribution w * (clamped cosine) + (1 - w) * (uniform "
+                 "hemisphere) through M;\n"
+                 " * norm = the lobe's hemisphere integral of S. Looked up bilinearly in (x, u), "
+                 "clamped at\n"
+                 " * the edges (docs/area_lights.md). */\n"
+                 "#ifndef CLS_LTC_TABLE_H\n#define CLS_LTC_TABLE_H\n\n/* clang-format off */\n"
+                 "#ifdef __OPENCL_C_VERSION__\n#define CLS_LTC_CONST __constant\n#else\n"
+                 "#define CLS_LTC_CONST static const\n#endif\n\n"
+                 "#define CLS_LTC_NS %d\n#define CLS_LTC_NV %d\n#define CLS_LTC_NS_MAX %.1ff\n\n",
+                 kNs, kNv, kNsMax);
+    write_table(f, "cls_ltc_blinn_phong", blinn);
+    write_table(f, "cls_ltc_phong", phong);
+    std::fprintf(f, "/* clang-format on */\n\n#endif /* CLS_LTC_TABLE_H */\n");
+    std::fclose(f);
+    FILE* q = std::fopen(argv[2], "w");
+    if (!q) return 3;
+    std::fprintf(q, "model,row,col,Ns,cos_theta_v,a,b,c,w,norm,l1\n");
+    for (int m = 0; m < 2; ++m)
+        for (int i = 0; i < kNs; ++i)
+            for (int j = 0; j < kNv; ++j) {
+                const Cell& c = (m ? phong : blinn)[i * kNv + j];
+                std::fprintf(q, "%s,%d,%d,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n",
+                             m ? "phong" : "blinn-phong", i, j, row_ns(i), col_cos(j), c.ltc.a,
+                             c.ltc.b, c.ltc.c, c.ltc.w, c.norm, c.l1);
+            }
+    std::fclose(q);
+    return 0;
+}
