@@ -410,6 +410,7 @@ Scene load_json_scene(const std::string& path, const SceneLoadOptions& opts, Ass
 
     for (const MeshSpec& m : specs) add_mesh(s, m.obj, m.transform, cache);
     readable_material_names(s);
+    add_area_light_emitters(s);  // after the meshes: their triangle indices stay as they were
 
     if (!camera) {
         s.camera = frame_bounds(s.bounds, s.camera.width, s.camera.height);

@@ -56,6 +56,7 @@ struct LightLoadContext {
 
 }  // namespace clshade
 
+#include "loaders/lights/area.h"
 #include "loaders/lights/directional.h"
 #include "loaders/lights/environment.h"
 #include "loaders/lights/point.h"
@@ -64,7 +65,8 @@ struct LightLoadContext {
 namespace clshade {
 
 // The list of light types. The order is the order of the scene's JSON names in messages only.
-using LightParams = std::variant<PointLight, SpotLight, DirectionalLight, EnvironmentLight>;
+using LightParams =
+    std::variant<PointLight, SpotLight, DirectionalLight, EnvironmentLight, AreaLight>;
 
 struct Light {
     LightParams params;
