@@ -49,6 +49,11 @@ glm::dvec3 light_contribution(const SurfacePoint& s, const Shading& sh, const gl
     return E * (diffuse_term(s.Kd, NoL) + Ks * S);
 }
 
+double specular_lobe(const SurfacePoint& s, SpecularModel model, const glm::dvec3& vL) {
+    return model == SpecularModel::Phong ? specular_phong(s.N, vL, s.V, s.Ns)
+                                         : specular_blinn_phong(s.N, vL, s.V, s.Ns);
+}
+
 // Range window (glTF 2.0 KHR_lights_punctual, "Range Property"): max(min(1 − (d/range)⁴, 1), 0);
 // range <= 0 means no window (SPEC §3.2).
 double range_window(double d, double range) {

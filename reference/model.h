@@ -31,6 +31,9 @@ Ray camera_ray(const Camera& cam, int x, int y);
 glm::dvec3 light_contribution(const SurfacePoint& s, const Shading& sh, const glm::dvec3& vL,
                               const glm::dvec3& E);
 
+// S of SPEC §3.2 for the model (Blinn-Phong or Phong) toward unit vL; 0 where N·vL ≤ 0.
+double specular_lobe(const SurfacePoint& s, SpecularModel model, const glm::dvec3& vL);
+
 // glTF KHR_lights_punctual range window: max(min(1 − (d/range)⁴, 1), 0); range ≤ 0: 1.
 double range_window(double d, double range);
 
