@@ -70,6 +70,25 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
         add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns); \
     }
 
+/* An area type's loop (CLS_AREA_LIGHT_TYPES): what every light of the type shares at a pixel
+ * (name##_pixel: the shading frame and the LTC entry) once, then each light's diffuse and specular
+ * integrals times its L_e. */
+#define CLS_AREA_LIGHT_LOOP(name, Record)                            \
+    if (name##_count > 0) {                                          \
+        name##_pixel_t px = name##_pixel(N, V, NoV, Ns);             \
+        for (uint l = 0; l < name##_count; ++l) {                    \
+            Record light = name##_lights[l];                         \
+            AreaTerms t = name##_terms(light, P, N, V, NoV, Ns, px); \
+            float4 Le = light.radiance;                              \
+            sum.diffuse.x += t.diffuse * Le.x;                       \
+            sum.diffuse.y += t.diffuse * Le.y;                       \
+            sum.diffuse.z += t.diffuse * Le.z;                       \
+            sum.specular.x += t.specular * Le.x;                     \
+            sum.specular.y += t.specular * Le.y;                     \
+            sum.specular.z += t.specular * Le.z;                     \
+        }                                                            \
+    }
+
 /* The same type's correction loop (CLS_FP64): where the double sign of N·vL differs from the
  * float one, that light's E·S moves in or out of the sum. */
 #define CLS_LIGHT_CORRECTION_LOOP(name, Record)                               \
@@ -107,7 +126,8 @@ inline void shade_lights(const float* pts, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS) Shade
     LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
                      {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
     intW near_any = (intW)0;
-    CLS_LIGHT_TYPES(CLS_LIGHT_LOOP)
+    CLS_DIRECTION_LIGHT_TYPES(CLS_LIGHT_LOOP)
+    CLS_AREA_LIGHT_TYPES(CLS_AREA_LIGHT_LOOP)
     st->P = P, st->N = N, st->V = V, st->Ns = Ns, st->NoV = NoV;
     st->sum = sum;
     st->near_any = near_any;
@@ -123,7 +143,7 @@ inline void shade_finish(const float* pts, CLS_LIGHT_TYPES(CLS_LIGHT_ARGS) Shade
     LightSums sum = st->sum;
 #ifdef CLS_FP64
     if (anyW(st->near_any)) {
-        CLS_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
+        CLS_DIRECTION_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
     }
 #endif
     /* illum 0: L = Kd, no lighting; otherwise the light-independent base plus

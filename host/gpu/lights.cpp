@@ -17,7 +17,7 @@ PackedLights pack_lights(const Scene& scene) {
 }
 
 std::vector<std::string> light_kernel_files() {
-    std::vector<std::string> files = {"lights/incident.h"};
+    std::vector<std::string> files = {"lights/incident.h", "ltc_table.h"};
 #define CLS_FILE(name, Record) files.push_back("lights/" #name ".h");
     CLS_LIGHT_TYPES(CLS_FILE)
 #undef CLS_FILE

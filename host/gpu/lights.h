@@ -22,7 +22,8 @@ struct PackedLights {
 PackedLights pack_lights(const Scene& scene);
 
 // The kernel files of the light types, in the order a program concatenates them:
-// lights/incident.h, lights/<name>.h for each type, lights/lights.h.
+// lights/incident.h, ltc_table.h (area lights' data), lights/<name>.h for each type,
+// lights/lights.h.
 std::vector<std::string> light_kernel_files();
 
 }  // namespace clshade

@@ -17,14 +17,28 @@
 
 #ifndef __OPENCL_C_VERSION__
 #include "kernels/clshade_types.h"
+#include "kernels/lights/area.h"
 #include "kernels/lights/directional.h"
 #include "kernels/lights/point.h"
 #include "kernels/lights/spot.h"
 #endif
 
-#define CLS_LIGHT_TYPES(X)  \
-    X(point, ClsPointLight) \
-    X(spot, ClsSpotLight)   \
+/* Every type with a device record: the host's PackedLights, DeviceLights, kernel arguments and
+ * file list come from this list. */
+#define CLS_LIGHT_TYPES(X)       \
+    CLS_DIRECTION_LIGHT_TYPES(X) \
+    CLS_AREA_LIGHT_TYPES(X)
+
+/* The types that light P from one direction vL (<type>_incident, <type>_colour,
+ * <type>_lit_precise): kernels/shade.cl's CLS_LIGHT_LOOP. */
+#define CLS_DIRECTION_LIGHT_TYPES(X) \
+    X(point, ClsPointLight)          \
+    X(spot, ClsSpotLight)            \
     X(directional, ClsDirectionalLight)
+
+/* The types that light P from a solid angle (<type>_pixel once a pixel, <type>_terms a light:
+ * the diffuse and specular integrals that multiply L_e): kernels/shade.cl's
+ * CLS_AREA_LIGHT_LOOP. Their kernel files come after kernels/ltc_table.h. */
+#define CLS_AREA_LIGHT_TYPES(X) X(area, ClsAreaLight)
 
 #endif /* CLS_LIGHTS_H */
