@@ -1,5 +1,7 @@
 #include "host/app/pipeline.h"
 
+#include <algorithm>
+
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -158,16 +160,22 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
         clock.restart();
         const reference::Image exact_ref = reference::shade(exact, vis);
         const double exact_reference_ms = clock.ms();
-        const DeviceLights exact_lights = upload_lights(*rt_, pack_lights(exact));
-        ImageAccumulator exact_kernel(vis.width, vis.height, false);
-        const FrameStats es =
-            shader_->shade_frame(exact, device, exact_lights, vis, false, exact_kernel);
+        // The kernels have an exact path for environment lights only (an area light's exact
+        // integral is the reference's quadrature): timed when the scene has one.
+        const bool kernel_exact = std::any_of(
+            uses.begin(), uses.end(), [](const auto& u) { return u.kind == "environment"; });
+        FrameStats es;
+        if (kernel_exact) {
+            const DeviceLights exact_lights = upload_lights(*rt_, pack_lights(exact));
+            ImageAccumulator exact_kernel(vis.width, vis.height, false);
+            es = shader_->shade_frame(exact, device, exact_lights, vis, false, exact_kernel);
+        }
         nlohmann::json approx = nlohmann::json::object();
         for (const ApproximationUse& u : uses) {
             nlohmann::json a = approximation_errors(v.reference, exact_ref, v.kernel);
             a["method"] = u.method;
             a["kernel_ms"] = ks.shading_ms();
-            a["exact_kernel_ms"] = es.shading_ms();
+            if (u.kind == "environment") a["exact_kernel_ms"] = es.shading_ms();
             a["exact_reference_ms"] = exact_reference_ms;
             approx[u.kind] = a;
         }

@@ -15,6 +15,17 @@ std::vector<ApproximationUse> approximations_in(const Scene& scene) {
             });
             if (!seen) out.push_back({"environment", e->method});
         }
+    // Area lights: "ltc" or "sampled" (SPEC §3.4), both against the exact integral; a scene with
+    // both methods reports "ltc+sampled".
+    std::string area;
+    for (const Light& l : scene.lights)
+        if (const auto* a = l.as<AreaLight>(); a && a->approximated()) {
+            if (area.empty())
+                area = a->method;
+            else if (area != a->method && area.find(a->method) == std::string::npos)
+                area = area < a->method ? area + "+" + a->method : a->method + "+" + area;
+        }
+    if (!area.empty()) out.push_back({"area", area});
     return out;
 }
 
@@ -24,6 +35,8 @@ Scene exact_scene(const Scene& scene) {
         if (auto* e = l.as<EnvironmentLight>()) {
             e->method = "exact";
             e->median_cut.reset();
+        } else if (auto* a = l.as<AreaLight>()) {
+            a->method = "exact";  // the reference's adaptive quadrature (reference/lights/area.cpp)
         }
     return s;
 }

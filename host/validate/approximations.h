@@ -18,15 +18,16 @@
 
 namespace clshade {
 
-// The kinds of approximation a scene uses, as SPEC §6 names them ("environment", later "area",
-// "shadows"), each with its method ("median-cut"). Empty: the scene is shaded exactly.
+// The kinds of approximation a scene uses, as SPEC §6 names them ("environment", "area", later
+// "shadows"), each with its method ("median-cut"; "ltc", "sampled" or "ltc+sampled"). Empty: the
+// scene is shaded exactly.
 struct ApproximationUse {
     std::string kind, method;
 };
 std::vector<ApproximationUse> approximations_in(const Scene& scene);
 
 // The same scene with every approximation replaced by the exact model (environment lights'
-// method "exact").
+// method "exact"; area lights' "exact", which only the reference evaluates).
 Scene exact_scene(const Scene& scene);
 
 // Per covered pixel rel = max over channels of |a − e| / max(|e|, 1e-3·max_e) (the SPEC §6 rel
