@@ -53,7 +53,14 @@ TEST_P(AreaExamples, ValidatesAndReportsTheMethodsErrorAgainstTheExactIntegral) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, AreaExamples,
-                         ::testing::Values(Example{"area_spheres.json", "ltc", 0.3, 2.0}));
+                         ::testing::Values(Example{"area_spheres.json", "ltc", 0.3, 2.0},
+                                           Example{"area_polygon_two_sided.json", "ltc", 0.12,
+                                                   0.7}),
+                         [](const ::testing::TestParamInfo<Example>& info) {
+                             std::string name = info.param.file;
+                             name = name.substr(0, name.find('.'));
+                             return name;
+                         });
 
 TEST(CliArea, BadAreaInputExitsTwoWithOneLine) {
     TempDir dir;
