@@ -322,7 +322,7 @@ TEST_F(SceneErrors, WrongTypesNameTheKeyAndTheExpectedType) {
     expect_error("[1, 2, 3]", "bad.json", "JSON object");
     expect_error(R"({"meshes": [{"obj": "tri.obj"}], "specular": "cook-torrance"})", "specular",
                  "\"phong\"");
-    expect_error(with_lights(R"({"type": "area", "position": [0, 1, 0]})"), "lights[0].type",
+    expect_error(with_lights(R"({"type": "laser", "position": [0, 1, 0]})"), "lights[0].type",
                  "unknown light type");
 }
 
