@@ -117,6 +117,7 @@ typedef struct {
 #define CLS_PLANE_KAB 22
 #define CLS_PLANE_U 23 /* the texture coordinates used (SPEC §3.6), 0 for a face without `vt` */
 #define CLS_PLANE_V 24
+#define CLS_PLANE_AOV_COUNT 25 /* the AOVs' planes: the first ones, PX … V */
 /* The double-precision residuals of P and N (value − its float), written where the device has
  * doubles, else 0. The shade kernel reads them only to decide the sign of N·vL in the rare lanes
  * where the float product is within rounding of 0 (kernels/shade.cl, lit_toward_*). */
