@@ -11,9 +11,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CLSHADE_BUILD_TESTS "Build the test suite" ON)
 option(CLSHADE_BUILD_BENCH "Build clshade-bench" ON)
+# Sanitizer builds (CMakePresets.json: asan-ubsan, tsan; docs/reliability.md): every target is
+# compiled and linked with -fsanitize=<list>, e.g. "address,undefined" or "thread".
+set(CLSHADE_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread")
+if(CLSHADE_SANITIZE)
+  add_compile_options(-fsanitize=${CLSHADE_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${CLSHADE_SANITIZE})
+endif()
+# Fuzzing (preset `fuzz`, clang): builds only fuzz/'s libFuzzer targets and the loader sources they
+# read, nothing that needs OpenCL or Embree.
+option(CLSHADE_FUZZ "Build only the libFuzzer targets of fuzz/ (clang)" OFF)
 
-find_package(OpenCL REQUIRED)
-find_package(OpenCLHeadersCpp QUIET)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
 # Debian's OpenImageIO config names /usr/include/opencv4 even when OpenCV's headers are not
@@ -31,9 +40,16 @@ if(_oiio_includes)
 endif()
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(FastFloat REQUIRED)  # libfast-float-dev (header-only): the OBJ reader's numbers
+find_package(Threads REQUIRED)
+if(CLSHADE_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+find_package(OpenCL REQUIRED)
+find_package(OpenCLHeadersCpp QUIET)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
-find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 
 set(CLSHADE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
@@ -72,7 +88,6 @@ target_include_directories(clshade_loaders PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_loaders PUBLIC clshade_common glm::glm tinyobjloader::tinyobjloader
                       nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 target_compile_options(clshade_loaders PRIVATE ${CLSHADE_WARNINGS})
-find_package(FastFloat REQUIRED)  # libfast-float-dev (header-only): the OBJ reader's numbers
 target_link_libraries(clshade_loaders PRIVATE FastFloat::fast_float)
 
 # --- reference: scalar double-precision shading, written from SPEC §3 alone ---------------------

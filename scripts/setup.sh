@@ -12,4 +12,4 @@ $SUDO apt-get install -y --no-install-recommends \
   libtinyobjloader-dev libfast-float-dev nlohmann-json3-dev libcli11-dev libembree-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   blender-data assimp-testmodels assimp-utils clang-format python3 chromium \
-  slurm-wlm munge parallel
+  slurm-wlm munge parallel clang-15

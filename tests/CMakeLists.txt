@@ -89,3 +89,15 @@ if(Python3_Interpreter_FOUND)
     set_tests_properties(${test_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cluster)
   endforeach()
 endif()
+
+# A short fuzz run (docs/reliability.md, "Fuzzing"): scripts/fuzz.sh builds fuzz/'s libFuzzer
+# targets with clang in a build folder of their own (only the readers' sources, with ASan + UBSan)
+# and runs each for 12 s from the committed corpus. Needs clang++-15 (scripts/setup.sh).
+find_program(CLSHADE_FUZZ_CLANG NAMES clang++-15)
+if(CLSHADE_FUZZ_CLANG AND NOT CLSHADE_SANITIZE)
+  add_test(NAME Fuzz.ShortRun COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh ci
+                                      ${CMAKE_BINARY_DIR}/fuzz-build)
+  set_tests_properties(Fuzz.ShortRun PROPERTIES TIMEOUT 900 COST 5000 LABELS fuzz)
+else()
+  message(STATUS "clang++-15 not found (or a sanitizer build): no Fuzz.ShortRun test")
+endif()
