@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <set>
 
@@ -52,6 +53,9 @@ private:
         double v = 0.0;
         if (!text::parse_double(tok, v)) fail(line, key + ": '" + tok + "' is not a number");
         if (!std::isfinite(v)) fail(line, key + ": " + tok + " is not finite");
+        // Materials hold floats: a larger number would become infinite (found by fuzz/).
+        if (std::abs(v) > std::numeric_limits<float>::max())
+            fail(line, key + ": " + tok + " is beyond the float range");
         return v;
     }
 
