@@ -217,5 +217,36 @@ INSTANTIATE_TEST_SUITE_P(
             "jobs[0].frames.fps", "unknown key"}));
 #undef KEYS
 
+// manifest_fuzzer: each job may have a million frames, but nothing limited the manifest, so 760
+// bytes of JSON (six such jobs) made read_manifest hold six million outputs (gigabytes, and a
+// timeout under the fuzzer). Now a million images in all; the job that goes past it is named.
+TEST(FuzzRegression, ManifestImagesAreLimitedInAll) {
+    TempDir dir;
+    const std::string keys =
+        R"("camera_path": [{"t": 0, "position": [0, 0, 5], "look_at": [0, 0, 0]},
+                           {"t": 1, "position": [5, 0, 0], "look_at": [0, 0, 0]}])";
+    const std::string path = dir.write(
+        "m.json",
+        R"({"jobs": [{"scene": "a.json", "output": "a_######.png", "frames": {"count": )" +
+            std::to_string(kMaxFramesPerJob) + ", " + keys +
+            R"(}}, {"scene": "a.json", "output": "b.png"}]})");
+    try {
+        read_manifest(path);
+        FAIL() << "a manifest of " << kMaxOutputs + 1 << " images was accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.file(), path);
+        EXPECT_EQ(e.place(), "jobs[1]");
+        EXPECT_NE(std::string(e.what()).find("more than 1000000 in all"), std::string::npos)
+            << e.what();
+    }
+    // Exactly the limit is accepted.
+    const std::string ok = dir.write(
+        "ok.json",
+        R"({"jobs": [{"scene": "a.json", "output": "a_######.png", "frames": {"count": )" +
+            std::to_string(kMaxFramesPerJob - 1) + ", " + keys +
+            R"(}}, {"scene": "a.json", "output": "b.png"}]})");
+    EXPECT_EQ(read_manifest(ok).outputs.size(), kMaxOutputs);
+}
+
 }  // namespace
 }  // namespace clshade

@@ -158,6 +158,11 @@ BatchManifest read_manifest(const std::string& path) {
                 r.fail(oat, "\"" + output +
                                 "\" has more than one run of '#' (the frame number goes in one)");
         }
+        const size_t images = job.frame_count > 0 ? static_cast<size_t>(job.frame_count) : 1;
+        if (m.outputs.size() + images > kMaxOutputs)
+            r.fail(job.frame_count > 0 ? key_path(at, "frames.count") : at,
+                   "the manifest asks for " + std::to_string(m.outputs.size() + images) +
+                       " images up to here, more than " + std::to_string(kMaxOutputs) + " in all");
         auto claim = [&](const std::string& out, const std::string& who) {
             auto [it, fresh] = taken.emplace(out, who);
             if (!fresh) r.fail(oat, "\"" + out + "\" is also written by " + it->second);

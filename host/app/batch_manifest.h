@@ -46,8 +46,10 @@ struct BatchManifest {
     std::vector<BatchOutput> outputs;
 };
 
-// Limits (what a manifest may ask for): frames per job.
+// Limits (what a manifest may ask for): frames per job, and images in all (every output is held
+// in memory while the batch runs: a few hundred bytes each; found by fuzz/manifest_fuzzer).
 constexpr int kMaxFramesPerJob = 1000000;
+constexpr size_t kMaxOutputs = 1000000;
 
 // Reads, checks and flattens a manifest. Throws InputError(path, key path, what).
 BatchManifest read_manifest(const std::string& path);
