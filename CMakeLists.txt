@@ -18,6 +18,11 @@ if(CLSHADE_SANITIZE)
   add_compile_options(-fsanitize=${CLSHADE_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${CLSHADE_SANITIZE})
+  # Linked into every executable: the runtimes' default options and suppression files.
+  set(CLSHADE_SANITIZER_SOURCES ${CMAKE_SOURCE_DIR}/cmake/sanitizer_options.cpp)
+  set_source_files_properties(
+    ${CLSHADE_SANITIZER_SOURCES} PROPERTIES COMPILE_DEFINITIONS
+    "CLSHADE_LSAN_SUPPRESSIONS=\"${CMAKE_SOURCE_DIR}/scripts/sanitizers/lsan.supp\";CLSHADE_TSAN_SUPPRESSIONS=\"${CMAKE_SOURCE_DIR}/scripts/sanitizers/tsan.supp\"")
 endif()
 # Fuzzing (preset `fuzz`, clang): builds only fuzz/'s libFuzzer targets and the loader sources they
 # read, nothing that needs OpenCL or Embree.
@@ -127,7 +132,7 @@ target_link_libraries(clshade_core PUBLIC clshade_validate clshade_loaders clsha
                       nlohmann_json::nlohmann_json embree Threads::Threads OpenMP::OpenMP_CXX)
 target_compile_options(clshade_core PRIVATE ${CLSHADE_WARNINGS})
 
-add_executable(clshade host/app/main.cpp)
+add_executable(clshade host/app/main.cpp ${CLSHADE_SANITIZER_SOURCES})
 target_link_libraries(clshade PRIVATE clshade_core CLI11::CLI11)
 target_compile_options(clshade PRIVATE ${CLSHADE_WARNINGS})
 set_target_properties(clshade PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -7,7 +7,8 @@
 #   scripts/fuzz.sh run SECONDS [DIR]    each target for SECONDS, starting from fuzz/corpus/<target>
 #                                        (read only: new inputs go to a scratch folder); exit 1 at
 #                                        the first finding, whose input is kept in DIR/findings/
-#   scripts/fuzz.sh ci DIR               build, then run 12 s a target (ctest's Fuzz.ShortRun)
+#   scripts/fuzz.sh ci DIR               build, then run 12 s a target (what ctest's Fuzz.ShortRun
+#                                        runs, after the main build has built build/fuzz-build)
 #   scripts/fuzz.sh repro TARGET FILE [DIR]   runs one input (a finding) through TARGET
 #
 # The long run is scripts/fuzz_long.sh. A finding is an abort with a "FINDING:" line (an
@@ -77,7 +78,7 @@ case "$cmd" in
         "${4:-$ROOT/build-fuzz}/${2:?target}_fuzzer" "${COMMON[@]}" "${3:?input file}"
         ;;
     *)
-        sed -n '2,17p' "$0"
+        sed -n '2,/^set -e/p' "$0" | grep '^#'
         exit 2
         ;;
 esac

@@ -25,7 +25,8 @@ target_link_libraries(clshade_test_kernel_support PUBLIC clshade_core clshade_te
 
 foreach(src IN LISTS CLSHADE_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_environment.cpp)
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_environment.cpp
+                 ${CLSHADE_SANITIZER_SOURCES})
   if(name MATCHES "^loaders_")
     target_link_libraries(${name} PRIVATE clshade_loaders)
   elseif(name MATCHES "^reference_")
@@ -90,14 +91,30 @@ if(Python3_Interpreter_FOUND)
   endforeach()
 endif()
 
-# A short fuzz run (docs/reliability.md, "Fuzzing"): scripts/fuzz.sh builds fuzz/'s libFuzzer
-# targets with clang in a build folder of their own (only the readers' sources, with ASan + UBSan)
-# and runs each for 12 s from the committed corpus. Needs clang++-15 (scripts/setup.sh).
-find_program(CLSHADE_FUZZ_CLANG NAMES clang++-15)
-if(CLSHADE_FUZZ_CLANG AND NOT CLSHADE_SANITIZE)
-  add_test(NAME Fuzz.ShortRun COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh ci
+# A short fuzz run (docs/reliability.md, "Fuzzing"). The build builds fuzz/'s libFuzzer targets
+# with clang 15 in a build folder of their own (build/fuzz-build: only the readers' sources, with
+# ASan + UBSan; an ExternalProject of this same source tree with CLSHADE_FUZZ=ON), and
+# Fuzz.ShortRun runs each target for 12 s from the committed corpus. Needs clang++-15
+# (scripts/setup.sh); without it, or in a sanitizer build, neither is there.
+find_program(CLSHADE_FUZZ_CLANGXX NAMES clang++-15)
+find_program(CLSHADE_FUZZ_CLANG NAMES clang-15)
+if(CLSHADE_FUZZ_CLANGXX AND CLSHADE_FUZZ_CLANG AND NOT CLSHADE_SANITIZE)
+  include(ExternalProject)
+  set(_fuzz_args -DCLSHADE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+                 -DCMAKE_CXX_COMPILER=${CLSHADE_FUZZ_CLANGXX} -DCMAKE_C_COMPILER=${CLSHADE_FUZZ_CLANG})
+  if(CMAKE_CXX_COMPILER_LAUNCHER)
+    list(APPEND _fuzz_args -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
+  endif()
+  ExternalProject_Add(clshade_fuzz_targets
+    SOURCE_DIR ${CMAKE_SOURCE_DIR}
+    BINARY_DIR ${CMAKE_BINARY_DIR}/fuzz-build
+    PREFIX ${CMAKE_BINARY_DIR}/fuzz-build-ep
+    CMAKE_ARGS ${_fuzz_args}
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS 1)
+  add_test(NAME Fuzz.ShortRun COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh run 12
                                       ${CMAKE_BINARY_DIR}/fuzz-build)
-  set_tests_properties(Fuzz.ShortRun PROPERTIES TIMEOUT 900 COST 5000 LABELS fuzz)
+  set_tests_properties(Fuzz.ShortRun PROPERTIES TIMEOUT 300 COST 5000 LABELS fuzz)
 else()
-  message(STATUS "clang++-15 not found (or a sanitizer build): no Fuzz.ShortRun test")
+  message(STATUS "clang++-15 not found (or a sanitizer build): no fuzz targets, no Fuzz.ShortRun")
 endif()
