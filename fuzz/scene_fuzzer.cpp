@@ -16,7 +16,10 @@
 #include "fuzz/scene_checks.h"
 #include "loaders/asset_cache.h"
 #include "loaders/environment.h"
+#include "loaders/lights/directional.h"
 #include "loaders/lights/median_cut.h"
+#include "loaders/lights/point.h"
+#include "loaders/lights/spot.h"
 #include "loaders/scene_loader.h"
 
 using namespace clshade;
@@ -105,6 +108,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     check(finite(c.position) && finite(c.look_at) && finite(c.up) && c.position != c.look_at,
           "load_scene: a camera with non-finite or coincident points");
     check(c.fov_y_deg > 0 && c.fov_y_deg < 180, "load_scene: fov_y_deg outside (0, 180)");
+    for (const Light& l : plain.lights) {
+        bool ok = true;
+        if (const PointLight* p = l.as<PointLight>())
+            ok = finite(p->position) && finite(p->intensity) && std::isfinite(p->range);
+        else if (const SpotLight* s = l.as<SpotLight>())
+            ok = finite(s->position) && finite(s->direction) && finite(s->intensity) &&
+                 std::isfinite(s->range) && std::isfinite(s->falloff_start_deg);
+        else if (const DirectionalLight* d = l.as<DirectionalLight>())
+            ok = finite(d->direction) && finite(d->radiance);
+        else if (const EnvironmentLight* e = l.as<EnvironmentLight>())
+            ok = std::isfinite(e->scale) && std::isfinite(e->rotation_deg);
+        check(ok, "load_scene: a light with a non-finite value");
+    }
     check(finite(plain.ambient) && non_negative(plain.ambient) && finite(plain.background) &&
               non_negative(plain.background),
           "load_scene: a negative or non-finite ambient or background");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "common/errors.h"
@@ -89,6 +90,10 @@ double JsonReader::number(const json& j, const std::string& place) const {
     if (!j.is_number()) fail(place, std::string("expected a number, got ") + json_type_name(j));
     const double v = j.get<double>();
     if (!std::isfinite(v)) fail(place, "must be finite");
+    // Scenes hold floats: a larger number would become infinite (found by fuzz/scene_fuzzer).
+    if (std::abs(v) > std::numeric_limits<float>::max())
+        fail(place,
+             "must be within the float range (magnitude at most 3.4e38), got " + fmt_number(v));
     return v;
 }
 

@@ -37,7 +37,7 @@ public:
     const json& required(const json& obj, const std::string& place, const char* key) const;
     static const json* optional(const json& obj, const char* key);
 
-    double number(const json& j, const std::string& place) const;  // finite
+    double number(const json& j, const std::string& place) const;  // finite, within ±FLT_MAX
     int integer(const json& j, const std::string& place, long long lo, long long hi) const;
     std::string string(const json& j, const std::string& place) const;
     std::string non_empty_string(const json& j, const std::string& place) const;

@@ -3,20 +3,22 @@
 # RUNS inputs (default 10 million) or SECONDS have passed, all targets at once, each growing its
 # own corpus in OUT/corpus/<target> from fuzz/corpus/<target>.
 #
-#   scripts/fuzz_long.sh [-n RUNS] [-t SECONDS] [-o OUT] [-b BUILD] [TARGET...]
+#   scripts/fuzz_long.sh [-n RUNS] [-t SECONDS] [-T TIMEOUT] [-o OUT] [-b BUILD] [TARGET...]
 #   scripts/fuzz_long.sh --merge [-o OUT] [-b BUILD] [TARGET...]
 #
 # TARGET: obj mtl scene manifest (default: all). BUILD: the fuzz build (default build-fuzz, made
 # with `scripts/fuzz.sh build`). OUT: default BUILD/long. Logs go to OUT/logs/<target>.log,
 # findings (the inputs) to OUT/findings/<target>-*. At the end it prints, per target, the
 # executions, exec/s, coverage (edges, features) and corpus size libFuzzer reports, and whether
-# it found anything; exit 1 if any did.
+# it found anything; exit 1 if any did. TIMEOUT (default 25): the wall-clock seconds one input may
+# take before it counts as a hang (raise it on a machine so loaded that nice 19 gets little CPU).
 # --merge minimises fuzz/corpus/<target> together with OUT/corpus/<target> (libFuzzer -merge=1:
 # the smallest set of inputs with the same coverage) and replaces fuzz/corpus/<target> with it.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 RUNS=10000000
 SECONDS_MAX=0
+TIMEOUT=25
 BUILD="$ROOT/build-fuzz"
 OUT=""
 MERGE=0
@@ -25,10 +27,11 @@ while [ $# -gt 0 ]; do
     case "$1" in
         -n) RUNS="$2"; shift 2 ;;
         -t) SECONDS_MAX="$2"; shift 2 ;;
+        -T) TIMEOUT="$2"; shift 2 ;;
         -o) OUT="$2"; shift 2 ;;
         -b) BUILD="$2"; shift 2 ;;
         --merge) MERGE=1; shift ;;
-        -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+        -h | --help) sed -n '2,/^set -e/p' "$0" | grep '^#'; exit 0 ;;
         *) TARGETS+=("$1"); shift ;;
     esac
 done
@@ -53,7 +56,7 @@ TIME=()
 pids=()
 for t in "${TARGETS[@]}"; do
     mkdir -p "$OUT/corpus/$t"
-    nice -n 19 "$BUILD/${t}_fuzzer" -runs="$RUNS" "${TIME[@]}" -timeout=25 -rss_limit_mb=2048 \
+    nice -n 19 "$BUILD/${t}_fuzzer" -runs="$RUNS" "${TIME[@]}" -timeout="$TIMEOUT" -rss_limit_mb=2048 \
         -max_len=4096 -print_final_stats=1 -dict="$ROOT/fuzz/dict/$t.dict" \
         -artifact_prefix="$OUT/findings/$t-" "$OUT/corpus/$t" "$ROOT/fuzz/corpus/$t" \
         > "$OUT/logs/$t.log" 2>&1 &

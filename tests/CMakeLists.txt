@@ -96,12 +96,12 @@ endif()
 # ASan + UBSan; an ExternalProject of this same source tree with CLSHADE_FUZZ=ON), and
 # Fuzz.ShortRun runs each target for 12 s from the committed corpus. Needs clang++-15
 # (scripts/setup.sh); without it, or in a sanitizer build, neither is there.
-find_program(CLSHADE_FUZZ_CLANGXX NAMES clang++-15)
-find_program(CLSHADE_FUZZ_CLANG NAMES clang-15)
-if(CLSHADE_FUZZ_CLANGXX AND CLSHADE_FUZZ_CLANG AND NOT CLSHADE_SANITIZE)
+find_program(CLSHADE_FUZZ_CXX NAMES clang++-15)
+find_program(CLSHADE_FUZZ_CC NAMES clang-15)
+if(CLSHADE_FUZZ_CXX AND CLSHADE_FUZZ_CC AND NOT CLSHADE_SANITIZE)
   include(ExternalProject)
   set(_fuzz_args -DCLSHADE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
-                 -DCMAKE_CXX_COMPILER=${CLSHADE_FUZZ_CLANGXX} -DCMAKE_C_COMPILER=${CLSHADE_FUZZ_CLANG})
+                 -DCMAKE_CXX_COMPILER=${CLSHADE_FUZZ_CXX} -DCMAKE_C_COMPILER=${CLSHADE_FUZZ_CC})
   if(CMAKE_CXX_COMPILER_LAUNCHER)
     list(APPEND _fuzz_args -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER})
   endif()

@@ -1,10 +1,13 @@
 // clshade — inputs the fuzz targets (fuzz/, docs/reliability.md) found to break a reader, each
 // reduced to its essence and kept here as a plain test, so the fix stays fixed without a fuzzer.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "common/errors.h"
 #include "loaders/mtl_loader.h"
 #include "loaders/obj_loader.h"
+#include "loaders/scene_loader.h"
 #include "loaders_test_util.h"
 
 namespace clshade {
@@ -28,6 +31,47 @@ TEST(FuzzRegression, MtlNumberBeyondFloatRangeIsAnError) {
     const MtlFile m = parse_mtl(path);
     ASSERT_EQ(m.materials.size(), 1u);
     EXPECT_TRUE(std::isfinite(m.materials[0].Ks.x));
+}
+
+// Found with the scene target's checks (fuzz/scene_fuzzer.cpp) on hand-written boundary inputs:
+// a JSON number is read as a finite double, then stored as a float, so `1e39` became an
+// infinite camera, ambient or light intensity. Now every number a scene (or a manifest) gives
+// must be within the float range, and the error names its key path.
+TEST(FuzzRegression, SceneNumberBeyondFloatRangeIsAnError) {
+    ScratchDir dir;
+    dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    struct Case {
+        const char* extra;
+        const char* place;
+    };
+    for (const Case& c : {
+             Case{R"("camera": {"position": [1e39, 0, 0], "look_at": [0, 0, 0]})",
+                  "camera.position[0]"},
+             Case{R"("ambient": 1e39)", "ambient"},
+             Case{R"("background": [0, -3.5e38, 0])", "background[1]"},
+             Case{R"("lights": [{"type": "point", "position": [0, 1, 0], "intensity": 1e39}])",
+                  "lights[0].intensity"},
+             Case{R"("meshes": [{"obj": "m.obj", "translate": [0, 0, 1e300]}])",
+                  "meshes[0].translate[2]"},
+         }) {
+        std::string text = std::string("{") + c.extra;
+        if (std::string(c.extra).find("\"meshes\"") == std::string::npos)
+            text += R"(, "meshes": [{"obj": "m.obj"}])";
+        const std::string path = dir.write("s.json", text + "}");
+        try {
+            load_scene(path);
+            ADD_FAILURE() << "accepted: " << text;
+        } catch (const InputError& e) {
+            EXPECT_EQ(e.file(), path);
+            EXPECT_EQ(e.place(), c.place) << e.what();
+            EXPECT_NE(std::string(e.what()).find("within the float range"), std::string::npos)
+                << e.what();
+        }
+    }
+    // 3.4e38 itself is a float.
+    const std::string path =
+        dir.write("ok.json", R"({"ambient": 3.4e38, "meshes": [{"obj": "m.obj"}]})");
+    EXPECT_TRUE(std::isfinite(load_scene(path).ambient.x));
 }
 
 }  // namespace
