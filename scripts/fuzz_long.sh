@@ -67,8 +67,8 @@ for i in "${!TARGETS[@]}"; do
     t="${TARGETS[$i]}"
     if wait "${pids[$i]}"; then verdict="no finding"; else verdict="FINDING"; status=1; fi
     log="$OUT/logs/$t.log"
-    runs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{print $2}')
-    rate=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | awk '{print $2}')
+    runs=$(awk '/^stat::number_of_executed_units:/ {print $2}' "$log")
+    rate=$(awk '/^stat::average_exec_per_sec:/ {print $2}' "$log")
     last=$(grep -E '^#[0-9]+' "$log" | tail -1 | grep -oE 'cov: [0-9]+ ft: [0-9]+ corp: [0-9]+/[0-9]+[a-zA-Z]*')
     echo "$t: ${runs:-?} executions, ${rate:-?} exec/s, $last, $verdict (log: $log)"
 done
