@@ -27,9 +27,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     expect_clean("parse_mtl", [&] { mtl = parse_mtl(g_path); });
     for (const Material& m : mtl.materials) {
         check_material(m, "parse_mtl");
-        for (const std::string* map : {&m.map_Kd, &m.map_Ks, &m.map_Ns, &m.map_d, &m.map_bump})
-            check(map->empty() || map->front() == '/',
-                  "parse_mtl: a texture path not resolved to the library's folder: " + *map);
+        for (const TextureMap* map :
+             {&m.map_Ka, &m.map_Kd, &m.map_Ks, &m.map_Ns, &m.map_d, &m.map_bump, &m.map_norm})
+            check(map->path.empty() || map->path.front() == '/',
+                  "parse_mtl: a texture path not resolved to the library's folder: " + map->path);
     }
     return 0;
 }
