@@ -44,7 +44,9 @@ CAMERA_KEYS = [  # the orbit of examples/batch/orbit.json and eight more keys
     ([3, 1.8, -4.0], [0, 0.6, 0]),
 ]
 SHARDS = 4
-FRAME_W, FRAME_H = 400, 300
+# Big enough that a shard's frames outlast scancel's delivery on a fast idle machine (at 400 × 300
+# task 1 finished its four outputs in 0.55 s, before the cancel reached it).
+FRAME_W, FRAME_H = 1600, 1200
 
 
 class Skip(Exception):
