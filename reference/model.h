@@ -43,6 +43,9 @@ glm::dvec3 shadowed_contribution(const SurfacePoint& s, const Shading& sh, bool 
                                  size_t sub, const glm::dvec3& vL, const glm::dvec3& E,
                                  double distance);
 
+// S of SPEC §3.2 for the model (Blinn-Phong or Phong) toward unit vL; 0 where N·vL ≤ 0.
+double specular_lobe(const SurfacePoint& s, SpecularModel model, const glm::dvec3& vL);
+
 // glTF KHR_lights_punctual range window: max(min(1 − (d/range)⁴, 1), 0); range ≤ 0: 1.
 double range_window(double d, double range);
 

@@ -1,8 +1,11 @@
 #include "host/app/pipeline.h"
 
+#include <algorithm>
+
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -179,6 +182,9 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
     // model), the shadows' against the exact V with every other approximation kept.
     const std::vector<ApproximationUse> uses = approximations_in(scene);
     nlohmann::json approx = nlohmann::json::object();
+    std::unique_ptr<Scene> exact;  // every approximation but the shadows replaced, made once
+    std::unique_ptr<reference::Image> exact_ref;
+    double exact_reference_ms = 0;
     for (const ApproximationUse& u : uses) {
         if (u.kind == "shadows") {
             clock.restart();
@@ -203,20 +209,27 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
             approx[u.kind] = a;
             continue;
         }
-        const Scene exact = exact_scene(scene);
-        clock.restart();
-        const reference::Image exact_ref = reference::shade(exact, vis);
-        const double exact_reference_ms = clock.ms();
-        const DeviceLights exact_lights = upload_lights(*rt_, pack_lights(exact));
-        ImageAccumulator exact_kernel(vis.width, vis.height, false);
-        const FrameStats es =
-            shader_->shade_frame(exact, device, exact_lights, vis, false, exact_kernel);
+        if (!exact_ref) {
+            exact = std::make_unique<Scene>(exact_scene(scene));
+            clock.restart();
+            exact_ref = std::make_unique<reference::Image>(reference::shade(*exact, vis));
+            exact_reference_ms = clock.ms();
+        }
+        // The kernels have an exact path for environment lights only (an area light's exact
+        // integral is the reference's quadrature): timed for that kind.
+        FrameStats es;
+        if (u.kind == "environment") {
+            const DeviceLights exact_lights = upload_lights(*rt_, pack_lights(*exact));
+            ImageAccumulator exact_kernel(vis.width, vis.height, false);
+            es = shader_->shade_frame(*exact, device, exact_lights, vis, false, exact_kernel);
+        }
+        // With shadows on, this kind is judged in the local model: the reference unshadowed.
         nlohmann::json a =
-            shadows ? approximation_errors(reference::shade(scene, vis), exact_ref, v.kernel)
-                    : approximation_errors(v.reference, exact_ref, v.kernel);
+            shadows ? approximation_errors(reference::shade(scene, vis), *exact_ref, v.kernel)
+                    : approximation_errors(v.reference, *exact_ref, v.kernel);
         a["method"] = u.method;
         a["kernel_ms"] = ks.shading_ms();
-        a["exact_kernel_ms"] = es.shading_ms();
+        if (u.kind == "environment") a["exact_kernel_ms"] = es.shading_ms();
         a["exact_reference_ms"] = exact_reference_ms;
         approx[u.kind] = a;
     }

@@ -22,7 +22,7 @@ PackedLights pack_lights(const Scene& scene, const ShadowMaps* shadows) {
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         const Light& l = scene.lights[i];
 #define CLS_BEFORE(name, Record) const size_t name##_before = out.name.size();
-        CLS_LIGHT_TYPES(CLS_BEFORE)
+        CLS_DIRECTION_LIGHT_TYPES(CLS_BEFORE)
 #undef CLS_BEFORE
         std::visit([&](const auto& t) { t.pack(out); }, l.params);
         if (!shadows || i >= shadows->per_light.size() || shadows->per_light[i].empty()) continue;
@@ -31,14 +31,14 @@ PackedLights pack_lights(const Scene& scene, const ShadowMaps* shadows) {
 #define CLS_SLOTS(name, Record)                                                    \
     for (size_t k = name##_before; k < out.name.size() && next < maps.size(); ++k) \
         set_shadow_slot(out.name[k], pack_shadow_map(maps[next++], out));
-        CLS_LIGHT_TYPES(CLS_SLOTS)
+        CLS_DIRECTION_LIGHT_TYPES(CLS_SLOTS)  // area lights cast no shadows (SPEC §3.4)
 #undef CLS_SLOTS
     }
     return out;
 }
 
 std::vector<std::string> light_kernel_files() {
-    std::vector<std::string> files = {"lights/incident.h", "shadow.h"};
+    std::vector<std::string> files = {"lights/incident.h", "ltc_table.h", "shadow.h"};
 #define CLS_FILE(name, Record) files.push_back("lights/" #name ".h");
     CLS_LIGHT_TYPES(CLS_FILE)
 #undef CLS_FILE

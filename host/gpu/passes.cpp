@@ -22,7 +22,9 @@ private:
 }  // namespace
 
 ResolvePass::ResolvePass(cl::Program& program)
-    : geometry_(program, "resolve"), material_(program, "resolve_material") {}
+    : geometry_(program, "resolve"),
+      material_(program, "resolve_material"),
+      texture_(program, "resolve_texture") {}
 
 void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
                       const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
@@ -40,6 +42,16 @@ void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& 
         material(prims)(static_cast<cl_uint>(count))(scene.triangles)(scene.materials)(
             scene.constants)(gbuf)(static_cast<cl_uint>(stride));
         rt.queue().enqueueNDRangeKernel(material_, cl::NullRange, cl::NDRange(stride),
+                                        cl::NullRange);
+        // kernels/texture.cl, resolve_texture(pixels, prims, count, positions, texcoords,
+        // triangles, materials, maps, textures, levels, texels, camera, constants, filter, gbuf,
+        // stride): after resolve_material, whose planes it multiplies.
+        Args texture(texture_);
+        texture(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.texcoords)(
+            scene.triangles)(scene.materials)(scene.maps)(scene.textures)(scene.levels)(
+            scene.texels)(camera)(scene.constants)(scene.texture_filter)(
+            gbuf)(static_cast<cl_uint>(stride));
+        rt.queue().enqueueNDRangeKernel(texture_, cl::NullRange, cl::NDRange(stride),
                                         cl::NullRange);
         rt.queue().finish();
     } catch (const cl::Error& e) {
@@ -68,6 +80,35 @@ void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
         rt.queue().finish();
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (shade kernel)", e.err());
+    }
+}
+
+FramePass::FramePass(cl::Program& program, int lanes, size_t local)
+    : kernel_(program, "shade_frame"), lanes_(lanes), local_(local) {}
+
+void FramePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+                    const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+                    const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+                    int planes) {
+    try {
+        // kernels/shade.cl, shade_frame(pixels, prims, count, positions, normals, triangles,
+        // materials, camera, constants, <records, count> per CLS_LIGHT_TYPES, shadow_maps,
+        // shadow_map_count, shadow_texels, out, aov, stored_planes, stride)
+        Args args(kernel_);
+        args(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
+            scene.triangles)(scene.materials)(camera)(scene.constants);
+#define CLS_LIGHT_ARG(name, Record) args(lights.name)(lights.name##_count);
+        CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
+#undef CLS_LIGHT_ARG
+        args(lights.shadow_maps)(lights.shadow_map_count)(lights.shadow_texels);
+        // Without AOVs the kernel never touches `aov`; `out` stands in for the argument.
+        args(out)(aov ? *aov : out)(cl_uint(aov ? planes : 0))(static_cast<cl_uint>(stride));
+        const size_t groups = stride / static_cast<size_t>(lanes_);
+        rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),
+                                        cl::NDRange(local_));
+        rt.queue().finish();
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (frame kernel)", e.err());
     }
 }
 

@@ -21,6 +21,17 @@ std::vector<ApproximationUse> approximations_in(const Scene& scene) {
             out.push_back({"shadows", "shadow-map"});
             break;
         }
+    // Area lights: "ltc" or "sampled" (SPEC §3.4), both against the exact integral; a scene with
+    // both methods reports "ltc+sampled".
+    std::string area;
+    for (const Light& l : scene.lights)
+        if (const auto* a = l.as<AreaLight>(); a && a->approximated()) {
+            if (area.empty())
+                area = a->method;
+            else if (area != a->method && area.find(a->method) == std::string::npos)
+                area = area < a->method ? area + "+" + a->method : a->method + "+" + area;
+        }
+    if (!area.empty()) out.push_back({"area", area});
     return out;
 }
 
@@ -31,6 +42,8 @@ Scene exact_scene(const Scene& scene) {
             e->method = "exact";
             e->median_cut.reset();
             e->shadow.enabled = false;  // SPEC §3.5: an exact environment is not shadowed
+        } else if (auto* a = l.as<AreaLight>()) {
+            a->method = "exact";  // the reference's adaptive quadrature (reference/lights/area.cpp)
         }
     return s;
 }
