@@ -174,6 +174,21 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
 
 // --- whole frames: culled against brute force and the reference --------------------------------
 
+// The test shader, culling whenever some light is bounded (the default waits for
+// kDefaultCullMinRecords point and spot records: below that brute force is cheaper), and always
+// on the G-buffer path: a culled frame takes it, and the fused path's resolve agrees with it to
+// rounding only (kernel_frame_path_test), so brute force on the same path is what culling must
+// match bit for bit.
+KernelShader& culling_shader() {
+    static KernelShader shader = [] {
+        ShaderLayout layout;
+        layout.cull_min_records = 1;
+        layout.fused = false;
+        return KernelShader(testing::test_runtime(), layout);
+    }();
+    return shader;
+}
+
 // A floor, spheres and a box under many ranged point and spot lights, with a few lights that are
 // never culled (unranged, directional), lights behind the camera that reach what it sees, lights
 // of intensity 0 and lights that reach nothing visible.
@@ -262,9 +277,9 @@ TEST(LightCulling, CulledFrameIsBitIdenticalToBruteForceAndMatchesTheReference) 
     for (SpecularModel model : {SpecularModel::BlinnPhong, SpecularModel::Phong}) {
         Scene s = many_light_scene(3, 600, model);
         const VisibilityBuffer vis = rasterize(s);
-        const Frame culled = shade_with(testing::test_shader(), s, vis);
+        const Frame culled = shade_with(culling_shader(), s, vis);
         s.light_culling = LightCulling::Off;
-        const Frame brute = shade_with(testing::test_shader(), s, vis);
+        const Frame brute = shade_with(culling_shader(), s, vis);
         ASSERT_TRUE(culled.stats.culled);
         ASSERT_FALSE(brute.stats.culled);
         EXPECT_EQ(culled.image.rgb, brute.image.rgb);
@@ -292,6 +307,7 @@ TEST(LightCulling, EveryLayoutAndBandSizeGivesTheBruteForceBits) {
         layout.local = lanes == 1 ? 64 : 4;
         layout.fp64 = lanes != 4;
         layout.band_pixels = 200 * 7;  // 7-row bands
+        layout.fused = false;          // as culling_shader()
         KernelShader shader(testing::test_runtime(), layout);
         s.light_culling = LightCulling::Clustered;
         const Frame culled = shade_with(shader, s, vis);
@@ -307,17 +323,17 @@ TEST(LightCulling, EveryLayoutAndBandSizeGivesTheBruteForceBits) {
 TEST(LightCulling, LightsBehindTheCameraStillLightWhatItSees) {
     Scene s = many_light_scene(4, 0, SpecularModel::BlinnPhong);  // only the extra lights
     const VisibilityBuffer vis = rasterize(s);
-    const Frame culled = shade_with(testing::test_shader(), s, vis);
+    const Frame culled = shade_with(culling_shader(), s, vis);
     Scene dark = s;
     dark.lights.resize(2);  // the unranged point light and the sun
-    const Frame without = shade_with(testing::test_shader(), dark, vis);
+    const Frame without = shade_with(culling_shader(), dark, vis);
     const CameraFrame cf = make_camera_frame(s.camera);
     for (size_t i = 2; i < s.lights.size(); ++i)
         ASSERT_LT(glm::dot(glm::dvec3(s.lights[i].as<PointLight>()->position) - cf.eye, cf.forward),
                   0.0);
     EXPECT_NE(culled.image.rgb, without.image.rgb);
     s.light_culling = LightCulling::Off;
-    EXPECT_EQ(culled.image.rgb, shade_with(testing::test_shader(), s, vis).image.rgb);
+    EXPECT_EQ(culled.image.rgb, shade_with(culling_shader(), s, vis).image.rgb);
 }
 
 // Range edge cases: a light of intensity 0 (in no list), ranges so small that they reach
@@ -351,10 +367,10 @@ TEST(LightCulling, RangeEdgeCasesMatchBruteForce) {
     away.range = 2;
     s.lights.push_back(away);
     const VisibilityBuffer vis = rasterize(s);
-    const Frame culled = shade_with(testing::test_shader(), s, vis);
+    const Frame culled = shade_with(culling_shader(), s, vis);
     ASSERT_TRUE(culled.stats.culled);
     s.light_culling = LightCulling::Off;
-    const Frame brute = shade_with(testing::test_shader(), s, vis);
+    const Frame brute = shade_with(culling_shader(), s, vis);
     EXPECT_EQ(culled.image.rgb, brute.image.rgb);
     EXPECT_TRUE(compare_images(culled.image, reference::shade(s, vis), 1e-3).pass);
     // The zero and tiny lights are in no list; the spot's bound sphere (up from the floor) meets
@@ -367,7 +383,7 @@ TEST(LightCulling, SceneWithoutRangesTakesTheBrutePath) {
     Scene s = many_light_scene(2, 0, SpecularModel::BlinnPhong);
     s.lights.resize(2);
     const VisibilityBuffer vis = rasterize(s);
-    EXPECT_FALSE(shade_with(testing::test_shader(), s, vis).stats.culled);
+    EXPECT_FALSE(shade_with(culling_shader(), s, vis).stats.culled);
 }
 
 // The many-light examples (scripts/make_many_lights.py) at small sizes: the reference loops over
@@ -383,13 +399,13 @@ TEST(LightCullingExamples, ValidateAndMatchBruteForce) {
         Scene s = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/" + c.name + ".json",
                              {c.width, c.height});
         const VisibilityBuffer vis = rasterize(s);
-        const Frame culled = shade_with(testing::test_shader(), s, vis, true);
+        const Frame culled = shade_with(culling_shader(), s, vis, true);
         ASSERT_TRUE(culled.stats.culled) << c.name;
         const ValidationMetrics m = compare_images(culled.image, reference::shade(s, vis), 1e-3);
         EXPECT_TRUE(m.pass) << c.name << ": max rel " << m.max_rel_err;
         EXPECT_GT(m.covered, m.pixels / 3) << c.name;
         s.light_culling = LightCulling::Off;
-        const Frame brute = shade_with(testing::test_shader(), s, vis, true);
+        const Frame brute = shade_with(culling_shader(), s, vis, true);
         EXPECT_EQ(culled.image.rgb, brute.image.rgb) << c.name;
         EXPECT_EQ(culled.image.P, brute.image.P) << c.name;
         EXPECT_EQ(culled.image.primid, brute.image.primid) << c.name;

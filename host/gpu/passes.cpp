@@ -22,7 +22,9 @@ private:
 }  // namespace
 
 ResolvePass::ResolvePass(cl::Program& program)
-    : geometry_(program, "resolve"), material_(program, "resolve_material") {}
+    : geometry_(program, "resolve"),
+      material_(program, "resolve_material"),
+      texture_(program, "resolve_texture") {}
 
 void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
                       const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
@@ -40,6 +42,16 @@ void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& 
         material(prims)(static_cast<cl_uint>(count))(scene.triangles)(scene.materials)(
             scene.constants)(gbuf)(static_cast<cl_uint>(stride));
         rt.queue().enqueueNDRangeKernel(material_, cl::NullRange, cl::NDRange(stride),
+                                        cl::NullRange);
+        // kernels/texture.cl, resolve_texture(pixels, prims, count, positions, texcoords,
+        // triangles, materials, maps, textures, levels, texels, camera, constants, filter, gbuf,
+        // stride): after resolve_material, whose planes it multiplies.
+        Args texture(texture_);
+        texture(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.texcoords)(
+            scene.triangles)(scene.materials)(scene.maps)(scene.textures)(scene.levels)(
+            scene.texels)(camera)(scene.constants)(scene.texture_filter)(
+            gbuf)(static_cast<cl_uint>(stride));
+        rt.queue().enqueueNDRangeKernel(texture_, cl::NullRange, cl::NDRange(stride),
                                         cl::NullRange);
         rt.queue().finish();
     } catch (const cl::Error& e) {
@@ -59,7 +71,7 @@ void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
                     const DeviceLights& lights, cl::Buffer& out, const DeviceCulling* culling) {
     try {
         // kernels/shade.cl, shade(gbuf, stride, <records, count, culled, index, ranges> per
-        // CLS_LIGHT_TYPES, out)
+        // CLS_LIGHT_TYPES, shadow_maps, shadow_map_count, shadow_texels, out)
         Args args(kernel_);
         args(gbuf)(static_cast<cl_uint>(stride));
 #define CLS_LIGHT_ARG(name, Record)                                                   \
@@ -71,6 +83,7 @@ void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
     }
         CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
 #undef CLS_LIGHT_ARG
+        args(lights.shadow_maps)(lights.shadow_map_count)(lights.shadow_texels);
         args(out);
         const size_t groups = stride / static_cast<size_t>(lanes_);
         rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),
@@ -78,6 +91,43 @@ void ShadePass::run(ClRuntime& rt, const cl::Buffer& gbuf, size_t stride,
         rt.queue().finish();
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (shade kernel)", e.err());
+    }
+}
+
+FramePass::FramePass(cl::Program& program, int lanes, size_t local)
+    : kernel_(program, "shade_frame"), lanes_(lanes), local_(local) {
+    static const cl_uint zero[2] = {0, 0};
+    none_ =
+        cl::Buffer(program.getInfo<CL_PROGRAM_CONTEXT>(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                   sizeof zero, const_cast<cl_uint*>(zero));
+}
+
+void FramePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+                    const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+                    const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+                    int planes) {
+    try {
+        // kernels/shade.cl, shade_frame(pixels, prims, count, positions, normals, triangles,
+        // materials, camera, constants, <records, count, culled, index, ranges> per
+        // CLS_LIGHT_TYPES, shadow_maps, shadow_map_count, shadow_texels, out, aov,
+        // stored_planes, stride). The frame kernel visits every record: a culled frame takes the
+        // G-buffer path (KernelShader::shade_frame), whose lists need the resolved points first.
+        Args args(kernel_);
+        args(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
+            scene.triangles)(scene.materials)(camera)(scene.constants);
+#define CLS_LIGHT_ARG(name, Record) \
+    args(lights.name)(lights.name##_count)(cl_uint(0))(none_)(none_);
+        CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
+#undef CLS_LIGHT_ARG
+        args(lights.shadow_maps)(lights.shadow_map_count)(lights.shadow_texels);
+        // Without AOVs the kernel never touches `aov`; `out` stands in for the argument.
+        args(out)(aov ? *aov : out)(cl_uint(aov ? planes : 0))(static_cast<cl_uint>(stride));
+        const size_t groups = stride / static_cast<size_t>(lanes_);
+        rt.queue().enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(groups),
+                                        cl::NDRange(local_));
+        rt.queue().finish();
+    } catch (const cl::Error& e) {
+        throw ClError(std::string(e.what()) + " (frame kernel)", e.err());
     }
 }
 

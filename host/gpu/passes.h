@@ -3,14 +3,19 @@
 // runtime's queue; the caller owns the buffers.
 //
 //   ResolvePass   visibility buffer points -> G-buffer planes (kernels/resolve.cl: `resolve`
-//                 for P, N, V and their residuals, `resolve_material` for the material planes)
-//   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl)
+//                 for P, N, V and their residuals, `resolve_material` for the material planes;
+//                 kernels/texture.cl: `resolve_texture` for U, V and the textured materials)
+//   ShadePass     G-buffer × lights -> linear RGB (kernels/shade.cl: `shade`)
+//   FramePass     visibility buffer points × lights -> linear RGB, resolve and shade in one
+//                 kernel with no G-buffer in memory; AOV planes when asked (`shade_frame`);
+//                 untextured scenes only (textures and the uv AOV take the G-buffer path)
 #pragma once
 
 #include <array>
 
 #include "host/gpu/cl_runtime.h"
 #include "host/gpu/device_scene.h"
+#include "host/gpu/gbuffer.h"
 
 namespace clshade {
 
@@ -24,7 +29,7 @@ public:
              size_t stride);
 
 private:
-    cl::Kernel geometry_, material_;
+    cl::Kernel geometry_, material_, texture_;
 };
 
 // One band's culled light lists on the device (host/gpu/light_culling.h): for a type with
@@ -46,6 +51,25 @@ public:
 private:
     cl::Kernel kernel_;
     cl::Buffer none_;  // stands in for the lists of a type that is not culled
+    int lanes_;
+    size_t local_;
+};
+
+class FramePass {
+public:
+    FramePass(cl::Program& program, int lanes, size_t local);
+    // Points [0, count) of `pixels`/`prims`, padded to `stride` (a multiple of lanes × local),
+    // resolved and shaded into `out` (3 planes of `stride`); with `aov` non-null, the first
+    // `planes` G-buffer planes into it (planes of `stride`): kAovPlaneCount for the AOVs, or
+    // CLS_PLANE_COUNT to see the residuals too.
+    void run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
+             const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
+             const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+             int planes = kAovPlaneCount);
+
+private:
+    cl::Kernel kernel_;
+    cl::Buffer none_;  // stands in for the (unused) light lists
     int lanes_;
     size_t local_;
 };

@@ -4,9 +4,11 @@
 #include <stdexcept>
 
 #include "common/interrupt.h"
+#include "common/parallel.h"
 #include "common/timer.h"
 #include "host/gpu/environment.h"
 #include "host/gpu/gbuffer.h"
+#include "host/raster/shadow_maps.h"
 
 namespace clshade {
 
@@ -17,6 +19,7 @@ constexpr size_t kDefaultBandPixels = size_t(1) << 18;
 std::vector<std::string> program_files() {
     std::vector<std::string> files = common_kernel_files();
     files.push_back("resolve.cl");
+    files.push_back("texture.cl");
     files.push_back("shade.cl");
     files.push_back("probe.cl");
     return files;
@@ -44,6 +47,8 @@ KernelShader::KernelShader(ClRuntime& runtime, ShaderLayout layout) : rt_(runtim
     const std::string ext = rt_.device().device.getInfo<CL_DEVICE_EXTENSIONS>();
     fp64_ = layout.fp64 && ext.find("cl_khr_fp64") != std::string::npos;
     band_pixels_ = layout.band_pixels ? layout.band_pixels : kDefaultBandPixels;
+    fused_ = layout.fused;
+    cull_min_records_ = layout.cull_min_records ? layout.cull_min_records : kDefaultCullMinRecords;
 }
 
 std::string KernelShader::build_options(SpecularModel model, bool flush_denormals) const {
@@ -69,6 +74,7 @@ KernelShader::Passes& KernelShader::passes(SpecularModel model) {
             cl::Program& prog = program(model);
             p.resolve = std::make_unique<ResolvePass>(prog);
             p.shade = std::make_unique<ShadePass>(prog, lanes_, local_);
+            p.frame = std::make_unique<FramePass>(prog, lanes_, local_);
         } catch (const cl::Error& e) {
             throw ClError(std::string(e.what()) + " (creating the kernels)", e.err());
         }
@@ -102,16 +108,12 @@ void KernelShader::ensure_capacity(size_t points) {
     capacity_ = points;
 }
 
-std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride,
-                                      const std::vector<cl_uint>& pixel_ids, int width) {
+std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride) {
     positions_.resize(3 * stride);  // planes PX, PY, PZ are the first three
     static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_PY == 1 && CLS_PLANE_PZ == 2, "P planes moved");
     rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0, positions_.size() * sizeof(float),
                                   positions_.data());
     const size_t items = stride / size_t(lanes_);
-    item_rows_.resize(items);
-    for (size_t g = 0; g < items; ++g)
-        item_rows_[g] = g * lanes_ < count ? pixel_ids[g * lanes_] / cl_uint(width) : ~0u;
     std::uint64_t visits = 0;
     cl::Context& ctx = rt_.context();
     for (int t = 0; t < kLightTypeCount; ++t) {
@@ -153,119 +155,194 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     const int rows = static_cast<int>(std::clamp<size_t>(band_pixels_ / size_t(W), 1, size_t(H)));
     // SPEC §3.7: culled lists when the scene asks for them and some light has a finite reach;
     // otherwise (and for "off") every point visits every record, as it always has.
-    st.culled = scene.light_culling == LightCulling::Clustered && lights.cullable();
     std::uint64_t records_culled_types = 0;  // what brute force visits a point
     for (int t = 0; t < kLightTypeCount; ++t)
         if (lights.grids[t]) records_culled_types += lights.grids[t]->size();
+    st.culled = scene.light_culling == LightCulling::Clustered && lights.cullable() &&
+                records_culled_types >= cull_min_records_;
     // With culling a row may gain up to lanes − 1 copies of its last point (below).
-    const size_t row_points = size_t(W) + (st.culled ? size_t(lanes_) - 1 : 0);
+    const size_t lanes = size_t(lanes_);
+    const size_t row_points = size_t(W) + (st.culled ? lanes - 1 : 0);
     const size_t band_capacity =
         std::max(round_up(size_t(rows) * row_points, padding()), padding());
     ensure_capacity(band_capacity);
     Passes& pass = passes(scene.specular);
     const ClsCamera camera = pack_camera(scene.camera, W, H);
 
-    std::vector<cl_uint> pixel_ids, prims;
-    std::vector<float> colours, aov_planes;
-    pixel_ids.reserve(band_capacity);
-    prims.reserve(band_capacity);
+    // The host's share of a band (compaction, background, scatter) runs on every core: while it
+    // runs the device's threads are idle. Each thread takes a slice of rows; the covered points
+    // of slice j start where those of slices < j end.
+    const int threads = resolve_threads(0);
+    std::vector<size_t> slice_start(size_t(threads) + 1);
+    cl::CommandQueue& q = rt_.queue();
+    // The frame kernel has no texture lookups yet: a scene with texture maps, or an --aov frame
+    // of a scene with `vt` (the uv AOV), takes the G-buffer path (resolve, resolve_texture, shade).
+    // So does a culled frame: its lists are built from the resolved points.
+    const bool fused =
+        fused_ && !st.culled && scene.textures.empty() && !(want_aov && !scene.texcoords.empty());
     ShadedImage band;
     for (int y0 = 0; y0 < H; y0 += rows) {
         throw_if_interrupted();  // SIGINT/SIGTERM: stop between bands (common/interrupt.h)
         Stopwatch clock;
         const int band_rows = std::min(rows, H - y0);
-        const size_t first = size_t(y0) * W, pixels = size_t(band_rows) * W;
+        const size_t first = size_t(y0) * W;
         band.allocate(W, band_rows, want_aov);
-        // Compact the covered pixels: the kernels see only shading points. With culling, each
-        // row's points fill whole work-items (copies of its last point pad the last one; they
-        // shade to the same value and land on the same pixel), so that no work-item's box spans
-        // two rows, from one side of the image to the other.
-        pixel_ids.clear();
-        prims.clear();
-        size_t covered = 0;
-        for (int row = 0; row < band_rows; ++row) {
-            const size_t row_first = pixel_ids.size();
-            for (size_t p = size_t(row) * W; p < size_t(row + 1) * W; ++p)
-                if (vis.prim[first + p] != VisibilityBuffer::kMiss) {
-                    pixel_ids.push_back(static_cast<cl_uint>(first + p));
-                    prims.push_back(vis.prim[first + p]);
-                    band.covered[p] = 1;
-                    ++covered;
-                }
-            if (st.culled && pixel_ids.size() > row_first)
-                while (pixel_ids.size() % size_t(lanes_) != 0) {
-                    pixel_ids.push_back(pixel_ids.back());
-                    prims.push_back(prims.back());
-                }
-        }
-        const size_t count = pixel_ids.size();
+        auto slice = [&](int t) {  // pixels [begin, end) of the band, whole rows
+            const size_t r0 = size_t(band_rows) * size_t(t) / size_t(threads);
+            const size_t r1 = size_t(band_rows) * size_t(t + 1) / size_t(threads);
+            return std::pair<size_t, size_t>(r0 * W, r1 * W);
+        };
+        // With culling, each row's points fill whole work-items (copies of its last point pad
+        // the last one; they shade to the same value and land on the same pixel), so that no
+        // work-item's box spans two rows, from one side of the image to the other.
+        parallel_run(threads, [&](int t) {
+            size_t n = 0;
+            const auto [begin, end] = slice(t);
+            for (size_t r = begin; r < end; r += size_t(W)) {
+                size_t in_row = 0;
+                for (size_t p = r; p < r + size_t(W); ++p)
+                    in_row += vis.prim[first + p] != VisibilityBuffer::kMiss;
+                n += st.culled ? round_up(in_row, lanes) : in_row;
+            }
+            slice_start[size_t(t) + 1] = n;
+        });
+        for (int t = 0; t < threads; ++t) slice_start[size_t(t) + 1] += slice_start[size_t(t)];
+        const size_t count = slice_start[size_t(threads)];
         const size_t stride = std::max(round_up(count, padding()), padding());
         st.host_ms += clock.ms();
 
         if (count > 0) {
             try {
+                // Compact the covered pixels straight into the device's point lists (mapped:
+                // on a CPU device the buffers' own memory, no copy).
                 clock.restart();
-                rt_.queue().enqueueWriteBuffer(pixels_, CL_FALSE, 0, count * sizeof(cl_uint),
-                                               pixel_ids.data());
-                rt_.queue().enqueueWriteBuffer(prims_, CL_TRUE, 0, count * sizeof(cl_uint),
-                                               prims.data());
+                auto* pixel_ids = static_cast<cl_uint*>(q.enqueueMapBuffer(
+                    pixels_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, count * sizeof(cl_uint)));
+                auto* prims = static_cast<cl_uint*>(q.enqueueMapBuffer(
+                    prims_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, count * sizeof(cl_uint)));
                 st.transfer_ms += clock.ms();
                 clock.restart();
-                pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
-                st.resolve_ms += clock.ms();
-                if (st.culled) {
+                if (st.culled) item_rows_.assign(stride / lanes, ~0u);
+                parallel_run(threads, [&](int t) {
+                    size_t i = slice_start[size_t(t)];
+                    const auto [begin, end] = slice(t);
+                    for (size_t r = begin; r < end; r += size_t(W)) {
+                        const size_t row_first = i;
+                        for (size_t p = r; p < r + size_t(W); ++p)
+                            if (const std::uint32_t prim = vis.prim[first + p];
+                                prim != VisibilityBuffer::kMiss) {
+                                pixel_ids[i] = static_cast<cl_uint>(first + p);
+                                prims[i++] = prim;
+                                band.covered[p] = 1;
+                            }
+                        if (!st.culled || i == row_first) continue;
+                        for (; i % lanes != 0; ++i) {  // row_first is a multiple of lanes
+                            pixel_ids[i] = pixel_ids[i - 1];
+                            prims[i] = prims[i - 1];
+                        }
+                        for (size_t k = row_first; k < i; k += lanes)
+                            item_rows_[k / lanes] = cl_uint(y0 + int(r / size_t(W)));
+                    }
+                });
+                st.host_ms += clock.ms();
+                clock.restart();
+                q.enqueueUnmapMemObject(pixels_, pixel_ids);
+                q.enqueueUnmapMemObject(prims_, prims);
+                st.transfer_ms += clock.ms();
+                if (fused) {
                     clock.restart();
-                    st.light_visits += cull_band(lights, count, stride, pixel_ids, W);
-                    st.cull_ms += clock.ms();
+                    pass.frame->run(rt_, device, camera, pixels_, prims_, count, lights, stride,
+                                    out_, want_aov ? &gbuf_ : nullptr);
+                    st.shade_ms += clock.ms();
                 } else {
-                    st.light_visits += records_culled_types * count;
+                    clock.restart();
+                    pass.resolve->run(rt_, device, camera, pixels_, prims_, count, gbuf_, stride);
+                    st.resolve_ms += clock.ms();
+                    if (st.culled) {
+                        clock.restart();
+                        st.light_visits += cull_band(lights, count, stride);
+                        st.cull_ms += clock.ms();
+                    }
+                    clock.restart();
+                    pass.shade->run(rt_, gbuf_, stride, lights, out_,
+                                    st.culled ? &culling_ : nullptr);
+                    st.shade_ms += clock.ms();
                 }
-                clock.restart();
-                pass.shade->run(rt_, gbuf_, stride, lights, out_, st.culled ? &culling_ : nullptr);
-                st.shade_ms += clock.ms();
-                clock.restart();
-                colours.resize(3 * stride);
-                rt_.queue().enqueueReadBuffer(out_, CL_TRUE, 0, colours.size() * sizeof(float),
-                                              colours.data());
-                if (want_aov) {  // the AOV planes are the first kAovPlaneCount: one read
-                    aov_planes.resize(size_t(kAovPlaneCount) * stride);
-                    rt_.queue().enqueueReadBuffer(
-                        gbuf_, CL_TRUE, 0, aov_planes.size() * sizeof(float), aov_planes.data());
-                }
-                st.transfer_ms += clock.ms();
             } catch (const cl::Error& e) {
                 throw ClError(std::string(e.what()) + " (frame band)", e.err());
             }
         }
 
-        clock.restart();
-        // Background where nothing is hit, then what the camera sees of visible environments.
-        for (size_t p = 0; p < pixels; ++p)
-            for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
-        fill_environment_background(scene, band, y0);
-        for (size_t i = 0; i < count; ++i) {
-            const size_t px = pixel_ids[i] - first;
-            for (int c = 0; c < 3; ++c) band.rgb[px * 3 + c] = colours[c * stride + i];
-        }
-        if (want_aov) {
-            const GBufferView g{aov_planes.data(), stride};
-            for (size_t i = 0; i < count; ++i) {
-                const size_t px = pixel_ids[i] - first;
-                for (int c = 0; c < 3; ++c) {
-                    band.P[px * 3 + c] = g.at(CLS_PLANE_PX + c, i);
-                    band.N[px * 3 + c] = g.at(CLS_PLANE_NX + c, i);
-                    band.Ka[px * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
-                    band.Kd[px * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
-                    band.Ks[px * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
-                }
-                band.Ns[px] = g.at(CLS_PLANE_NS, i);
-                band.primid[px] = static_cast<std::int32_t>(prims[i]);
+        // Read the colours (and AOV planes) where they are, then background where nothing is
+        // hit, the visible environments, and the covered pixels' values.
+        const float* colours = nullptr;
+        const float* aov_planes = nullptr;
+        try {
+            clock.restart();
+            if (count > 0) {
+                colours = static_cast<const float*>(
+                    q.enqueueMapBuffer(out_, CL_TRUE, CL_MAP_READ, 0, 3 * stride * sizeof(float)));
+                if (want_aov)  // the AOV planes are the first kAovPlaneCount
+                    aov_planes = static_cast<const float*>(
+                        q.enqueueMapBuffer(gbuf_, CL_TRUE, CL_MAP_READ, 0,
+                                           size_t(kAovPlaneCount) * stride * sizeof(float)));
             }
+            st.transfer_ms += clock.ms();
+        } catch (const cl::Error& e) {
+            throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
         }
+        clock.restart();
+        parallel_run(threads, [&](int t) {
+            const auto [begin, end] = slice(t);
+            for (size_t p = begin; p < end; ++p)
+                for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
+        });
+        fill_environment_background(scene, band, y0);
+        if (count > 0)
+            parallel_run(threads, [&](int t) {
+                size_t i = slice_start[size_t(t)];
+                const auto [begin, end] = slice(t);
+                const GBufferView g{aov_planes, stride};
+                for (size_t p = begin; p < end; ++p) {
+                    if (st.culled && p % size_t(W) == 0) i = round_up(i, lanes);  // row padding
+                    if (!band.covered[p]) continue;
+                    for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = colours[c * stride + i];
+                    if (want_aov) {
+                        for (int c = 0; c < 3; ++c) {
+                            band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
+                            band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
+                            band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
+                            band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
+                            band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+                        }
+                        band.Ns[p] = g.at(CLS_PLANE_NS, i);
+                        band.uv[p * 2 + 0] = g.at(CLS_PLANE_U, i);
+                        band.uv[p * 2 + 1] = g.at(CLS_PLANE_V, i);
+                        band.primid[p] = static_cast<std::int32_t>(vis.prim[first + p]);
+                    }
+                    ++i;
+                }
+            });
         st.host_ms += clock.ms();
+        try {
+            clock.restart();
+            if (colours) q.enqueueUnmapMemObject(out_, const_cast<float*>(colours));
+            if (aov_planes) q.enqueueUnmapMemObject(gbuf_, const_cast<float*>(aov_planes));
+            if (colours) q.finish();
+            st.transfer_ms += clock.ms();
+        } catch (const cl::Error& e) {
+            throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
+        }
         clock.restart();
         sink.write_band(y0, band);
         st.sink_ms += clock.ms();
+        size_t covered = count;
+        if (st.culled) {
+            covered = 0;
+            for (size_t p = 0; p < size_t(band_rows) * W; ++p) covered += band.covered[p];
+        } else {
+            st.light_visits += records_culled_types * count;
+        }
         st.points += covered;
         st.shaded += count;
         ++st.bands;
@@ -278,7 +355,13 @@ ShadedImage KernelShader::shade(const Scene& scene, const VisibilityBuffer& vis,
     const Stopwatch clock;
     DeviceScene device(rt_, scene);
     ImageAccumulator acc(vis.width, vis.height, want_aov);
-    shade_frame(scene, device, device.lights, vis, want_aov, acc);
+    if (scene_has_shadows(scene)) {  // the frame's shadow maps, as FramePipeline does
+        const ShadowMaps maps = build_shadow_maps(scene);
+        const DeviceLights lights = upload_lights(rt_, pack_lights(scene, &maps));
+        shade_frame(scene, device, lights, vis, want_aov, acc);
+    } else {
+        shade_frame(scene, device, device.lights, vis, want_aov, acc);
+    }
     acc.image.shade_ms = clock.ms();
     return std::move(acc.image);
 }

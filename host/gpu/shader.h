@@ -40,17 +40,30 @@ struct ShaderLayout {
     size_t local = 0;  // work-group size of the shade kernel
     bool fp64 = true;  // use doubles for the discontinuous decisions where the device has them
     size_t band_pixels = 0;  // pixels a band holds at most (whole rows; at least one row); 0: 2^18
+    // true: resolve and shade in one kernel (FramePass), no G-buffer in memory; false: the
+    // G-buffer path (ResolvePass then ShadePass), the same bits, kept to measure the difference.
+    bool fused = true;
+    // SPEC §3.7's culling runs when the culled types (point, spot) hold at least this many
+    // records; fewer are cheaper brute force, on the fused path (culling needs the resolved
+    // points first, so it takes the G-buffer path). The image is the same bits either way.
+    // 0: kDefaultCullMinRecords.
+    size_t cull_min_records = 0;
 };
+
+// Measured (docs/design.md "Light culling", "When"): on the showroom at 1080p the G-buffer path
+// costs ~150 ms more than the fused one, what brute force spends on ~64 lights.
+constexpr size_t kDefaultCullMinRecords = 64;
 
 // Where a frame's time went, each number what its name says (wall-clock milliseconds).
 struct FrameStats {
-    double resolve_ms = 0;   // resolve kernels, enqueue to finish
-    double shade_ms = 0;     // shade kernel, enqueue to finish
-    double transfer_ms = 0;  // point lists up, colours (and AOV planes) down
+    double resolve_ms = 0;   // resolve kernels, enqueue to finish (0 when fused: in shade_ms)
+    double shade_ms = 0;     // shade kernel (fused: the frame kernel), enqueue to finish
+    double transfer_ms = 0;  // mapping the point lists, colours and AOV planes (no copies)
     double host_ms = 0;      // compaction, scatter, background
     double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
     double cull_ms = 0;      // light culling: P read back, per-work-item lists built and uploaded
     double total_ms = 0;     // all of the above
+    double shadow_maps_ms = 0;  // rasterizing the frame's shadow maps (not in total_ms)
     double shading_ms() const { return total_ms - sink_ms; }  // the frame without its output
     size_t bands = 0, points = 0;
     bool culled = false;  // the frame used culled light lists (SPEC §3.7)
@@ -75,13 +88,16 @@ public:
                            const DeviceLights& lights, const VisibilityBuffer& vis, bool want_aov,
                            ImageSink& sink);
 
-    // Convenience for tests and benchmarks: uploads the scene and keeps the frame in memory.
+    // Convenience for tests and benchmarks: uploads the scene (with its shadow maps, when a light
+    // casts shadows) and keeps the frame in memory.
     ShadedImage shade(const Scene& scene, const VisibilityBuffer& vis, bool want_aov = false);
 
     int lanes() const { return lanes_; }
     bool uses_fp64() const { return fp64_; }
     size_t local_size() const { return local_; }
     size_t band_pixels() const { return band_pixels_; }
+    bool fused() const { return fused_; }
+    size_t cull_min_records() const { return cull_min_records_; }
     // Points are padded to a multiple of this (lanes × work-group size).
     size_t padding() const { return static_cast<size_t>(lanes_) * local_; }
 
@@ -103,18 +119,21 @@ private:
     struct Passes {
         std::unique_ptr<ResolvePass> resolve;
         std::unique_ptr<ShadePass> shade;
+        std::unique_ptr<FramePass> frame;
     };
     Passes& passes(SpecularModel model);
     void ensure_capacity(size_t points);
     // Builds and uploads the band's light lists from the resolved P planes; returns the visits.
-    std::uint64_t cull_band(const DeviceLights& lights, size_t count, size_t stride,
-                            const std::vector<cl_uint>& pixel_ids, int width);
+    // Each work-item's image row is in item_rows_ (written by the compaction).
+    std::uint64_t cull_band(const DeviceLights& lights, size_t count, size_t stride);
 
     ClRuntime& rt_;
     int lanes_;
     size_t local_;
     bool fp64_ = false;
     size_t band_pixels_;
+    bool fused_ = true;
+    size_t cull_min_records_ = kDefaultCullMinRecords;
     std::map<SpecularModel, Passes> passes_;
     // One band's device buffers, grown on demand and reused by every band and frame.
     size_t capacity_ = 0;

@@ -57,6 +57,7 @@ struct LightLoadContext {
 
 }  // namespace clshade
 
+#include "loaders/lights/area.h"
 #include "loaders/lights/directional.h"
 #include "loaders/lights/environment.h"
 #include "loaders/lights/point.h"
@@ -65,7 +66,8 @@ struct LightLoadContext {
 namespace clshade {
 
 // The list of light types. The order is the order of the scene's JSON names in messages only.
-using LightParams = std::variant<PointLight, SpotLight, DirectionalLight, EnvironmentLight>;
+using LightParams =
+    std::variant<PointLight, SpotLight, DirectionalLight, EnvironmentLight, AreaLight>;
 
 struct Light {
     LightParams params;
@@ -89,6 +91,13 @@ struct Light {
     // The JSON "type": "point", "spot", ...
     const char* type_name() const;
     LightBounds bounds() const;
+    // Its "shadows"/"shadow_map" settings (SPEC §3.5), or null for a type that has none.
+    const ShadowSettings* shadow_settings() const;
+    // Whether shadows are on for it ("shadows": true).
+    bool shadowed() const {
+        const ShadowSettings* s = shadow_settings();
+        return s && s->enabled;
+    }
 };
 
 // "point, spot, directional or environment", for messages.
