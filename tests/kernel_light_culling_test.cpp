@@ -73,6 +73,11 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
     }
     for (double cell : {0.0, 0.3, 7.0}) {
         LightGrid grid(spheres, cell);
+        // Radii over two decades: several levels of the hierarchy hold spheres (one, where the
+        // base cell is larger than every radius).
+        if (cell < 5) {
+            EXPECT_GT(grid.levels(), 2u) << "cell " << cell;
+        }
         std::vector<std::uint32_t> got, scratch;
         for (int q = 0; q < 200; ++q) {
             float lo[3], hi[3];

@@ -53,149 +53,129 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
     if (spheres_.size() >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("LightGrid: too many lights");
     by_record_.resize(spheres_.size());
+    double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                    std::numeric_limits<double>::max()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    double r_min = std::numeric_limits<double>::max(), r_max = 0;
     for (size_t i = 0; i < spheres_.size(); ++i) {
         const CullSphere& s = spheres_[i];
         by_record_[i] = {s.x, s.y, s.z,
                          s.kind == CullSphere::Bounded      ? s.r * s.r
                          : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
                                                             : -1.0f};
-    }
-    double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-                    std::numeric_limits<double>::max()};
-    double hi[3] = {-lo[0], -lo[1], -lo[2]};
-    std::vector<float> radii;
-    for (size_t i = 0; i < spheres_.size(); ++i) {
-        const CullSphere& s = spheres_[i];
         if (s.kind == CullSphere::Everywhere) everywhere_.push_back(static_cast<std::uint32_t>(i));
         if (s.kind != CullSphere::Bounded) continue;
         ++bounded_;
-        radii.push_back(s.r);
+        r_min = std::min(r_min, double(s.r));
+        r_max = std::max(r_max, double(s.r));
         const double c[3] = {s.x, s.y, s.z};
         for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], c[a] - s.r);
-            hi[a] = std::max(hi[a], c[a] + s.r);
+            lo[a] = std::min(lo[a], c[a]);
+            hi[a] = std::max(hi[a], c[a]);
         }
     }
     if (bounded_ == 0) return;
-    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-    cell_ = cell_size > 0 ? cell_size : std::max<double>(radii[radii.size() / 2], 1e-30);
-    const double extent =
-        std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], std::numeric_limits<double>::min()});
-    // At most 256 cells an axis and 2^24 list entries.
-    cell_ = std::max(cell_, extent / 256.0);
+    for (int a = 0; a < 3; ++a) origin_[a] = lo[a];
+    // The base cell: the smallest radius (or the caller's), no finer than the centres' extent in
+    // 2^20 cells.
+    cell_ = cell_size > 0 ? cell_size : std::max(r_min, 1e-30);
     auto dims_for = [&](double cell, int a) {
-        return std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / cell)));
-    };
-    auto cells_of = [&](double cell, const CullSphere& s, int a, int& c0, int& c1) {
-        const double c[3] = {s.x, s.y, s.z};
-        const int n = dims_for(cell, a);
-        c0 = std::clamp(static_cast<int>(std::floor((c[a] - s.r - lo[a]) / cell)), 0, n - 1);
-        c1 = std::clamp(static_cast<int>(std::floor((c[a] + s.r - lo[a]) / cell)), 0, n - 1);
+        const double n = std::floor((hi[a] - lo[a]) / cell) + 1;
+        return n < 1 << 20 ? std::max(1, static_cast<int>(n)) : 1 << 20;
     };
     for (;;) {
-        size_t total = 0;
-        for (const CullSphere& s : spheres_) {
-            if (s.kind != CullSphere::Bounded) continue;
-            size_t n = 1;
-            for (int a = 0; a < 3; ++a) {
-                int c0, c1;
-                cells_of(cell_, s, a, c0, c1);
-                n *= size_t(c1 - c0 + 1);
-            }
-            total += n;
-        }
-        if (total <= (size_t(1) << 24)) break;
+        const double cells = double(dims_for(cell_, 0)) * dims_for(cell_, 1) * dims_for(cell_, 2);
+        if (cells <= double(1 << 20) && dims_for(cell_, 0) < 1 << 20 &&
+            dims_for(cell_, 1) < 1 << 20 && dims_for(cell_, 2) < 1 << 20)
+            break;
         cell_ *= 1.25;
     }
-    for (int a = 0; a < 3; ++a) {
-        origin_[a] = static_cast<float>(lo[a]);
-        dims_[a] = dims_for(cell_, a);
+    // Levels up to the largest radius (at most 48: beyond, the top level's cell is the radius).
+    size_t n_levels = 1;
+    while (n_levels < 48 && cell_ * std::ldexp(1.0, int(n_levels) - 1) < r_max) ++n_levels;
+    levels_.resize(n_levels);
+    for (size_t l = 0; l < n_levels; ++l) {
+        Level& L = levels_[l];
+        L.cell = cell_ * std::ldexp(1.0, int(l));
+        if (l + 1 == n_levels) L.cell = std::max(L.cell, r_max);
+        for (int a = 0; a < 3; ++a) L.dims[a] = dims_for(L.cell, a);
     }
-    // The origin as a float may sit above lo by a rounding: cells_of clamps, and query clamps
-    // the same way, so a sphere is always listed in the cells a box near it looks in.
-    const size_t cells = size_t(dims_[0]) * dims_[1] * dims_[2];
-    std::vector<std::uint32_t> count(cells + 1, 0);
-    auto for_cells = [&](const CullSphere& s, auto&& fn) {
-        int c0[3], c1[3];  // dims_ <= 256: each fits 8 bits
-        for (int a = 0; a < 3; ++a) {
-            const double c[3] = {s.x, s.y, s.z};
-            c0[a] = std::clamp(static_cast<int>(std::floor((c[a] - s.r - origin_[a]) / cell_)), 0,
-                               dims_[a] - 1);
-            c1[a] = std::clamp(static_cast<int>(std::floor((c[a] + s.r - origin_[a]) / cell_)), 0,
-                               dims_[a] - 1);
-        }
-        const std::uint32_t first =
-            std::uint32_t(c0[0]) | std::uint32_t(c0[1]) << 8 | std::uint32_t(c0[2]) << 16;
-        for (int z = c0[2]; z <= c1[2]; ++z)
-            for (int y = c0[1]; y <= c1[1]; ++y)
-                for (int x = c0[0]; x <= c1[0]; ++x)
-                    fn((size_t(z) * dims_[1] + y) * dims_[0] + x, first);
+    auto level_of = [&](float r) {
+        size_t l = 0;
+        while (l + 1 < n_levels && levels_[l].cell < double(r)) ++l;
+        return l;
     };
+    auto flat = [&](const Level& L, const CullSphere& s) {
+        const int x = cell_of(L, 0, s.x), y = cell_of(L, 1, s.y), z = cell_of(L, 2, s.z);
+        return (size_t(z) * size_t(L.dims[1]) + size_t(y)) * size_t(L.dims[0]) + size_t(x);
+    };
+    // Counting sort by cell, in record order within a cell.
+    for (Level& L : levels_) L.cell_start.assign(size_t(L.dims[0]) * L.dims[1] * L.dims[2] + 1, 0);
     for (const CullSphere& s : spheres_)
-        if (s.kind == CullSphere::Bounded)
-            for_cells(s, [&](size_t c, std::uint32_t) { ++count[c + 1]; });
-    for (size_t c = 0; c < cells; ++c) count[c + 1] += count[c];
-    cell_start_ = count;
-    entry_.resize(count[cells]);
-    entry_id_.resize(count[cells]);
-    entry_first_cell_.resize(count[cells]);
-    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+        if (s.kind == CullSphere::Bounded) {
+            Level& L = levels_[level_of(s.r)];
+            ++L.cell_start[flat(L, s) + 1];
+        }
+    std::vector<std::vector<std::uint32_t>> fill(n_levels);
+    for (size_t l = 0; l < n_levels; ++l) {
+        Level& L = levels_[l];
+        for (size_t c = 0; c + 1 < L.cell_start.size(); ++c) L.cell_start[c + 1] += L.cell_start[c];
+        L.entry.resize(L.cell_start.back());
+        L.id.resize(L.cell_start.back());
+        fill[l].assign(L.cell_start.begin(), L.cell_start.end() - 1);
+    }
     for (size_t i = 0; i < spheres_.size(); ++i) {
         const CullSphere& s = spheres_[i];
         if (s.kind != CullSphere::Bounded) continue;
-        for_cells(s, [&](size_t c, std::uint32_t first) {
-            const std::uint32_t k = fill[c]++;
-            entry_[k] = {s.x, s.y, s.z, s.r * s.r};
-            entry_id_[k] = static_cast<std::uint32_t>(i);
-            entry_first_cell_[k] = first;
-        });
+        const size_t l = level_of(s.r);
+        Level& L = levels_[l];
+        const std::uint32_t k = fill[l][flat(L, s)]++;
+        L.entry[k] = {s.x, s.y, s.z, s.r * s.r};
+        L.id[k] = static_cast<std::uint32_t>(i);
     }
+    // Drop the levels nobody landed in (queries skip them anyway; this keeps them cheap).
+    levels_.erase(std::remove_if(levels_.begin(), levels_.end(),
+                                 [](const Level& L) { return L.entry.empty(); }),
+                  levels_.end());
+}
+
+int LightGrid::cell_of(const Level& L, int a, double c) const {
+    const double f = std::floor((c - origin_[a]) / L.cell);
+    return static_cast<int>(std::clamp(f, 0.0, double(L.dims[a] - 1)));
 }
 
 void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
                       std::vector<std::uint32_t>& scratch) const {
     const size_t first = out.size();
-    if (bounded_ == 0) {
-        out.insert(out.end(), everywhere_.begin(), everywhere_.end());
-        return;
-    }
-    int c0[3], c1[3];
-    bool outside = false;
-    for (int a = 0; a < 3; ++a) {
-        const double f0 = std::floor((double(lo[a]) - origin_[a]) / cell_);
-        const double f1 = std::floor((double(hi[a]) - origin_[a]) / cell_);
-        // A box beyond the grid on either side meets only the edge cells' spheres, if any.
-        if (f1 < -1.0 || f0 > double(dims_[a])) outside = true;
-        c0[a] = static_cast<int>(std::clamp(f0, 0.0, double(dims_[a] - 1)));
-        c1[a] = static_cast<int>(std::clamp(f1, 0.0, double(dims_[a] - 1)));
-    }
-    size_t cells_visited = 0;
-    if (!outside) {
+    for (const Level& L : levels_) {
+        // A sphere of this level that meets the box has its centre within L.cell of it (its
+        // radius is at most L.cell): the cells of the box grown by L.cell (and a rounding).
+        int c0[3], c1[3];
+        bool outside = false;
+        for (int a = 0; a < 3; ++a) {
+            const double grow = L.cell * 1.001;
+            const double f0 = std::floor((double(lo[a]) - grow - origin_[a]) / L.cell);
+            const double f1 = std::floor((double(hi[a]) + grow - origin_[a]) / L.cell);
+            if (f1 < 0.0 || f0 > double(L.dims[a] - 1)) outside = true;
+            c0[a] = static_cast<int>(std::clamp(f0, 0.0, double(L.dims[a] - 1)));
+            c1[a] = static_cast<int>(std::clamp(f1, 0.0, double(L.dims[a] - 1)));
+        }
+        if (outside) continue;
         for (int z = c0[2]; z <= c1[2]; ++z)
-            for (int y = c0[1]; y <= c1[1]; ++y)
-                for (int x = c0[0]; x <= c1[0]; ++x) {
-                    const size_t c = (size_t(z) * dims_[1] + y) * dims_[0] + x;
-                    const std::uint32_t b = cell_start_[c], e = cell_start_[c + 1];
-                    if (b == e) continue;
-                    ++cells_visited;
-                    for (std::uint32_t k = b; k < e; ++k) {
-                        // A sphere is listed in every cell it touches: report it only from the
-                        // first visited cell of its own (per axis the later of its first cell
-                        // and the query's), so each appears once.
-                        const std::uint32_t f = entry_first_cell_[k];
-                        if (std::max(int(f & 255), c0[0]) != x ||
-                            std::max(int(f >> 8 & 255), c0[1]) != y ||
-                            std::max(int(f >> 16), c0[2]) != z)
-                            continue;
-                        const Entry& en = entry_[k];
-                        if (box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr)
-                            out.push_back(entry_id_[k]);
-                    }
+            for (int y = c0[1]; y <= c1[1]; ++y) {
+                // A row of cells is one run of entries.
+                const size_t row = (size_t(z) * L.dims[1] + y) * L.dims[0];
+                const std::uint32_t b = L.cell_start[row + c0[0]];
+                const std::uint32_t e = L.cell_start[row + c1[0] + 1];
+                for (std::uint32_t k = b; k < e; ++k) {
+                    const Entry& en = L.entry[k];
+                    if (box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr) out.push_back(L.id[k]);
                 }
+            }
     }
-    // Each cell's list is increasing; several cells' together are not: sort. Then merge the
-    // Everywhere records in.
-    if (cells_visited > 1) std::sort(out.begin() + first, out.end());
+    // Each cell's list is increasing; several cells' (and levels') together need not be: sort.
+    // Then merge the Everywhere records in.
+    if (!std::is_sorted(out.begin() + first, out.end())) std::sort(out.begin() + first, out.end());
     if (!everywhere_.empty()) {
         scratch.assign(out.begin() + first, out.end());
         out.resize(first);
@@ -243,8 +223,11 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     // Contiguous runs of groups a chunk, chunks concatenated in order: the same lists for any
     // thread count.
     const size_t chunks = std::min(groups, size_t(n_threads) * 8);
-    std::vector<std::vector<std::uint32_t>> lists(chunks);
-    std::vector<std::uint64_t> visits(chunks, 0);
+    std::vector<std::vector<std::uint32_t>>& lists = out.chunk_lists;
+    if (lists.size() < chunks) lists.resize(chunks);
+    for (size_t ch = 0; ch < chunks; ++ch) lists[ch].clear();
+    std::vector<std::uint64_t>& visits = out.chunk_visits;
+    visits.assign(chunks, 0);
     parallel_run(n_threads, [&](int t) {
         std::vector<std::uint32_t> group_list, scratch;
         std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays
@@ -291,7 +274,7 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
         }
     });
     size_t total = 0;
-    for (const auto& l : lists) total += l.size();
+    for (size_t ch = 0; ch < chunks; ++ch) total += lists[ch].size();
     if (total >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("build_culled_lists: light lists too long for one band");
     out.index.reserve(total);

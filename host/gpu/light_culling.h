@@ -40,16 +40,20 @@ CullSphere cull_sphere(const LightBounds& b);
 // Does the sphere meet the box [lo, hi]? (Touching counts.)
 bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3]);
 
+// A hierarchical ("loose") grid: level l has cells of size cell_size() · 2^l, and a sphere is
+// stored once, in the cell of its centre at the lowest level whose cell is at least its radius;
+// a query visits, at each level, the cells of the box grown by that level's cell. So no sphere
+// is seen twice by one query and none needs a duplicate check, whatever the spread of radii.
 class LightGrid {
 public:
-    // cell_size <= 0: chosen from the spheres (their median radius, grown until the grid's lists
-    // stay under 2^24 entries).
+    // cell_size <= 0: chosen from the spheres (their smallest radius, grown until the base
+    // level has at most 2^20 cells).
     explicit LightGrid(std::vector<CullSphere> spheres, double cell_size = 0);
 
     size_t size() const { return spheres_.size(); }
     bool any_bounded() const { return bounded_ > 0; }
-    double cell_size() const { return cell_; }
-    size_t entries() const { return entry_id_.size(); }
+    double cell_size() const { return cell_; }  // the base level's
+    size_t levels() const { return levels_.size(); }
 
     // Appends to `out`, in increasing order, the indices of every Everywhere record and of every
     // Bounded record whose sphere meets [lo, hi]; `scratch` is reused between calls.
@@ -63,17 +67,21 @@ public:
     const Entry& entry(size_t i) const { return by_record_[i]; }
 
 private:
+    struct Level {
+        double cell = 1;
+        int dims[3] = {1, 1, 1};
+        std::vector<std::uint32_t> cell_start;  // dims product + 1 offsets into the entries
+        std::vector<Entry> entry;               // per cell, increasing record index
+        std::vector<std::uint32_t> id;
+    };
+    int cell_of(const Level& L, int a, double c) const;
+
     std::vector<CullSphere> spheres_;
     std::vector<std::uint32_t> everywhere_;  // increasing
     size_t bounded_ = 0;
     double cell_ = 1;
-    float origin_[3] = {0, 0, 0};
-    int dims_[3] = {0, 0, 0};
-    std::vector<std::uint32_t> cell_start_;  // dims product + 1 offsets into the entries
-    std::vector<Entry> entry_;               // per cell, increasing record index
-    std::vector<std::uint32_t> entry_id_;
-    std::vector<std::uint32_t>
-        entry_first_cell_;  // x | y << 8 | z << 16 of the sphere's first cell
+    double origin_[3] = {0, 0, 0};  // the smallest centre, every level's cell (0, 0, 0) corner
+    std::vector<Level> levels_;
     std::vector<Entry> by_record_;
 };
 
@@ -82,6 +90,9 @@ struct CulledLists {
     std::vector<std::uint32_t> index;   // the lists, one work-item's after the other
     std::vector<std::uint32_t> ranges;  // (offset, count) a work-item: 2 uints each
     std::uint64_t visits = 0;           // Σ over points of their work-item's list length
+    // Per-chunk lists and counts while building, kept between bands so their memory is reused.
+    std::vector<std::vector<std::uint32_t>> chunk_lists;
+    std::vector<std::uint64_t> chunk_visits;
 };
 
 // Lists for the `items` work-items of `lanes` consecutive points each: point i at (px[i], py[i],
@@ -91,7 +102,7 @@ struct CulledLists {
 // key), so that a group's box stays small; it holds every work-item's box of the group, so its
 // list holds every work-item's list, and each work-item keeps the group's lights that meet its
 // own box, in order.
-constexpr size_t kGroupPoints = 128;
+constexpr size_t kGroupPoints = 64;
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
                         size_t count, size_t lanes, size_t items, CulledLists& out, int threads = 0,
                         const std::uint32_t* key = nullptr);
