@@ -265,37 +265,46 @@ size_t subset(const ShadeCase& c, double evals, size_t at_least) {
 }
 
 void register_checked(const std::string& case_name, const std::string& impl,
-                      std::function<std::shared_ptr<CheckedImpl>()> make, double min_time) {
+                      std::function<std::shared_ptr<CheckedImpl>()> make, double min_time,
+                      bool manual_time) {
     const std::string key = case_name + "/" + impl;
-    auto* b = benchmark::RegisterBenchmark(key.c_str(), [key, make](benchmark::State& st) {
-        ImplSlot& slot = impl_slot();
-        if (slot.key != key) {
-            slot.impl.reset();
-            slot.key = key;
-            slot.error.clear();
-            try {
-                slot.impl = make();
-                if (slot.impl->prepare) slot.impl->prepare();
-                if (slot.impl->check) slot.error = slot.impl->check();
-            } catch (const std::exception& e) {
-                slot.error = std::string("setup failed: ") + e.what();
+    auto* b =
+        benchmark::RegisterBenchmark(key.c_str(), [key, make, manual_time](benchmark::State& st) {
+            ImplSlot& slot = impl_slot();
+            if (slot.key != key) {
+                slot.impl.reset();
+                slot.key = key;
+                slot.error.clear();
+                try {
+                    slot.impl = make();
+                    if (slot.impl->prepare) slot.impl->prepare();
+                    if (slot.impl->check) slot.error = slot.impl->check();
+                } catch (const std::exception& e) {
+                    slot.error = std::string("setup failed: ") + e.what();
+                }
             }
-        }
-        if (!slot.error.empty()) {
-            st.SkipWithError(slot.error.c_str());
-            return;
-        }
-        CheckedImpl& impl_ref = *slot.impl;
-        const double cpu0 = process_cpu_ms();
-        for (auto _ : st) impl_ref.run();
-        // CPU time of the whole process (every PoCL and OpenMP thread) a run: on a machine
-        // shared with other work, wall time grows with the load and this does not.
-        st.counters["cpu_ms"] =
-            (process_cpu_ms() - cpu0) / double(std::max<int64_t>(st.iterations(), 1));
-        st.SetItemsProcessed(static_cast<int64_t>(double(st.iterations()) * impl_ref.items));
-        for (const auto& [name, value] : impl_ref.counters) st.counters[name] = value;
-    });
-    b->UseRealTime()->Unit(benchmark::kMillisecond);
+            if (!slot.error.empty()) {
+                st.SkipWithError(slot.error.c_str());
+                return;
+            }
+            CheckedImpl& impl_ref = *slot.impl;
+            const double cpu0 = process_cpu_ms();
+            for (auto _ : st) {
+                impl_ref.run();
+                if (manual_time) st.SetIterationTime(impl_ref.timed_seconds);
+            }
+            // CPU time of the whole process (every PoCL and OpenMP thread) a run: on a machine
+            // shared with other work, wall time grows with the load and this does not.
+            st.counters["cpu_ms"] =
+                (process_cpu_ms() - cpu0) / double(std::max<int64_t>(st.iterations(), 1));
+            st.SetItemsProcessed(static_cast<int64_t>(double(st.iterations()) * impl_ref.items));
+            for (const auto& [name, value] : impl_ref.counters) st.counters[name] = value;
+        });
+    if (manual_time)
+        b->UseManualTime();
+    else
+        b->UseRealTime();
+    b->Unit(benchmark::kMillisecond);
     if (min_time > 0) b->MinTime(min_time);
 }
 

@@ -79,12 +79,16 @@ struct CheckedImpl {
     std::function<void()> run;                             // the timed work
     double items = 0;                                      // evaluations per run()
     std::vector<std::pair<std::string, double>> counters;  // reported beside items_per_second
+    // With register_checked(..., manual_time = true): the seconds of run() that count (set by
+    // run() each call, e.g. one stage of a frame); the case's time and items/s are over these.
+    double timed_seconds = 0;
 };
 
 // Registers "<case_name>/<impl>" around a lazily made CheckedImpl (made on first run, so that
 // --benchmark_filter skips the setup of cases it does not run). min_time 0 = the command line's.
 void register_checked(const std::string& case_name, const std::string& impl,
-                      std::function<std::shared_ptr<CheckedImpl>()> make, double min_time = 0);
+                      std::function<std::shared_ptr<CheckedImpl>()> make, double min_time = 0,
+                      bool manual_time = false);
 
 // Registers kernel, peer_omp, reference and naive_kernel for a shading case made lazily by
 // `make` (shared by the four impls, made once).

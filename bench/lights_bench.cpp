@@ -4,6 +4,7 @@
 //
 //   culled    KernelShader::shade_frame with "light_culling": "clustered": resolve, the P read-back
 //             and the per-work-item lists (cull_ms, on its own), the shade kernel, transfers
+//   culled_lights   the same frames, timed over cull_ms + shade_ms only: the peer's share of work
 //   brute     the same with "off" (every pixel × every light) on every k-th row only (k chosen so
 //             that a run is ~2·10^9 evaluations); pixels/s stays comparable
 //   peer_omp  bench/peer_omp_tiled.h: 16×16 tiles with min/max depth (the ISPC deferred example's
@@ -240,6 +241,24 @@ void register_lights(const std::string& n) {
         impl->items = double(c->covered);
         return impl;
     });
+    // The same culled frames, timed over their light culling and shade kernel only (cull_ms +
+    // shade_ms): what the peer does, from a G-buffer it is given (it has no resolve, compaction
+    // or transfers), so the like-for-like comparison.
+    register_checked(
+        name, "culled_lights",
+        [n] {
+            auto c = lights_case(n);
+            auto impl = std::make_shared<CheckedImpl>();
+            CheckedImpl* self = impl.get();
+            impl->run = [c, self] {
+                const FrameStats st = frame(*c, LightCulling::Clustered, c->vis);
+                set_frame_counters(*self, st);
+                self->timed_seconds = (st.cull_ms + st.shade_ms) / 1000.0;
+            };
+            impl->items = double(c->covered);
+            return impl;
+        },
+        0, true);
     register_checked(name, "brute", [n] {
         auto c = lights_case(n);
         auto sub = std::make_shared<VisibilityBuffer>(
@@ -307,8 +326,16 @@ const bool registered = [] {
         const std::string name = std::string("lights/") + n;
         register_summary_ratio(std::string("lights ") + n + ": culled / brute (pixels/s)", name,
                                "culled", name, "brute", std::string(n) == "10k" ? 20 : 0);
-        register_summary_ratio(std::string("lights ") + n + ": culled / peer_omp (pixels/s)", name,
-                               "culled", name, "peer_omp", 1.3);
+        // Like for like (both from a G-buffer: culling + shading), and the whole frame, whose
+        // resolve, compaction and transfers the peer does not do.
+        register_summary_ratio(
+            std::string("lights ") + n +
+                ": culled cull+shade / peer_omp (pixels/s, both from a G-buffer)",
+            name, "culled_lights", name, "peer_omp", 1.3);
+        register_summary_ratio(std::string("lights ") + n +
+                                   ": culled whole frame / peer_omp (pixels/s; the peer has no "
+                                   "resolve)",
+                               name, "culled", name, "peer_omp");
     }
     return true;
 }();

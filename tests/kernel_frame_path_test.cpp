@@ -177,7 +177,7 @@ TEST(FramePath, PrivatePlanesHoldPAndNToDoublePrecision) {
     cl::Buffer out(ctx, CL_MEM_WRITE_ONLY, 3 * stride * sizeof(float));
     cl::Buffer planes(ctx, CL_MEM_READ_WRITE, CLS_PLANE_COUNT * stride * sizeof(float));
     pass.run(rt, device, pack_camera(s.camera, vis.width, vis.height), pix, prm, count,
-             device.lights, stride, out, &planes, CLS_PLANE_COUNT);
+             &device.lights, stride, out, &planes, CLS_PLANE_COUNT);
     std::vector<float> g(CLS_PLANE_COUNT * stride);
     rt.queue().enqueueReadBuffer(planes, CL_TRUE, 0, g.size() * sizeof(float), g.data());
     const GBufferView view{g.data(), stride};

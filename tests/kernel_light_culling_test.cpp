@@ -180,10 +180,10 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
 // --- whole frames: culled against brute force and the reference --------------------------------
 
 // The test shader, culling whenever some light is bounded (the default waits for
-// kDefaultCullMinRecords point and spot records: below that brute force is cheaper), and always
-// on the G-buffer path: a culled frame takes it, and the fused path's resolve agrees with it to
-// rounding only (kernel_frame_path_test), so brute force on the same path is what culling must
-// match bit for bit.
+// kDefaultCullMinRecords point and spot records: below that brute force is cheaper), on the
+// G-buffer path (EveryLayoutAndBandSizeGivesTheBruteForceBits and the examples' test also run
+// the frame kernel's): the two paths' resolves agree to rounding only (kernel_frame_path_test),
+// so brute force on the same path is what culling must match bit for bit.
 KernelShader& culling_shader() {
     static KernelShader shader = [] {
         ShaderLayout layout;
@@ -306,21 +306,25 @@ TEST(LightCulling, CulledFrameIsBitIdenticalToBruteForceAndMatchesTheReference) 
 TEST(LightCulling, EveryLayoutAndBandSizeGivesTheBruteForceBits) {
     Scene s = many_light_scene(8, 300, SpecularModel::BlinnPhong);
     const VisibilityBuffer vis = rasterize(s);
-    for (int lanes : {1, 4, 16}) {
-        ShaderLayout layout;
-        layout.lanes = lanes;
-        layout.local = lanes == 1 ? 64 : 4;
-        layout.fp64 = lanes != 4;
-        layout.band_pixels = 200 * 7;  // 7-row bands
-        layout.fused = false;          // as culling_shader()
-        KernelShader shader(testing::test_runtime(), layout);
-        s.light_culling = LightCulling::Clustered;
-        const Frame culled = shade_with(shader, s, vis);
-        s.light_culling = LightCulling::Off;
-        const Frame brute = shade_with(shader, s, vis);
-        ASSERT_TRUE(culled.stats.culled);
-        EXPECT_EQ(culled.image.rgb, brute.image.rgb) << "lanes " << lanes;
-    }
+    // Both paths: the G-buffer one, and the frame kernel's (a resolve-only pass for the lists'
+    // P, then the culled frame kernel), each against brute force on the same path.
+    for (bool fused : {false, true})
+        for (int lanes : {1, 4, 16}) {
+            ShaderLayout layout;
+            layout.lanes = lanes;
+            layout.local = lanes == 1 ? 64 : 4;
+            layout.fp64 = lanes != 4;
+            layout.band_pixels = 200 * 7;  // 7-row bands
+            layout.fused = fused;
+            KernelShader shader(testing::test_runtime(), layout);
+            s.light_culling = LightCulling::Clustered;
+            const Frame culled = shade_with(shader, s, vis);
+            s.light_culling = LightCulling::Off;
+            const Frame brute = shade_with(shader, s, vis);
+            ASSERT_TRUE(culled.stats.culled);
+            EXPECT_EQ(culled.image.rgb, brute.image.rgb) << "lanes " << lanes << " fused " << fused;
+            EXPECT_LT(culled.stats.lights_per_point(), 0.5 * brute.stats.lights_per_point());
+        }
 }
 
 // Lights that the culler must not drop: behind the camera (their light falls on the floor in
@@ -415,6 +419,15 @@ TEST(LightCullingExamples, ValidateAndMatchBruteForce) {
         EXPECT_EQ(culled.image.P, brute.image.P) << c.name;
         EXPECT_EQ(culled.image.primid, brute.image.primid) << c.name;
         EXPECT_LT(culled.stats.lights_per_point(), 0.2 * brute.stats.lights_per_point()) << c.name;
+        // The default shader (the frame kernel, culling from kDefaultCullMinRecords lights): the
+        // same bits as its own brute force.
+        ASSERT_TRUE(testing::test_shader().fused());
+        const Frame fused_brute = shade_with(testing::test_shader(), s, vis, true);
+        s.light_culling = LightCulling::Clustered;
+        const Frame fused_culled = shade_with(testing::test_shader(), s, vis, true);
+        ASSERT_TRUE(fused_culled.stats.culled) << c.name;
+        EXPECT_EQ(fused_culled.image.rgb, fused_brute.image.rgb) << c.name;
+        EXPECT_EQ(fused_culled.image.P, fused_brute.image.P) << c.name;
     }
 }
 

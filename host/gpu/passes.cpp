@@ -104,22 +104,33 @@ FramePass::FramePass(cl::Program& program, int lanes, size_t local)
 
 void FramePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
                     const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
-                    const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
-                    int planes) {
+                    const DeviceLights* lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+                    int planes, const DeviceCulling* culling) {
     try {
         // kernels/shade.cl, shade_frame(pixels, prims, count, positions, normals, triangles,
         // materials, camera, constants, <records, count, culled, index, ranges> per
         // CLS_LIGHT_TYPES, shadow_maps, shadow_map_count, shadow_texels, out, aov,
-        // stored_planes, stride). The frame kernel visits every record: a culled frame takes the
-        // G-buffer path (KernelShader::shade_frame), whose lists need the resolved points first.
+        // stored_planes, stride).
         Args args(kernel_);
         args(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
             scene.triangles)(scene.materials)(camera)(scene.constants);
-#define CLS_LIGHT_ARG(name, Record) \
-    args(lights.name)(lights.name##_count)(cl_uint(0))(none_)(none_);
+#define CLS_LIGHT_ARG(name, Record)                                                  \
+    {                                                                                \
+        const bool culled = lights && culling && culling->culled[kLightType_##name]; \
+        if (lights)                                                                  \
+            args(lights->name)(lights->name##_count);                                \
+        else                                                                         \
+            args(none_)(cl_uint(0));                                                 \
+        args(static_cast<cl_uint>(culled ? 1 : 0));                                  \
+        args(culled ? culling->index[kLightType_##name]                              \
+                    : none_)(culled ? culling->ranges[kLightType_##name] : none_);   \
+    }
         CLS_LIGHT_TYPES(CLS_LIGHT_ARG)
 #undef CLS_LIGHT_ARG
-        args(lights.shadow_maps)(lights.shadow_map_count)(lights.shadow_texels);
+        if (lights)
+            args(lights->shadow_maps)(lights->shadow_map_count)(lights->shadow_texels);
+        else
+            args(none_)(cl_uint(0))(none_);
         // Without AOVs the kernel never touches `aov`; `out` stands in for the argument.
         args(out)(aov ? *aov : out)(cl_uint(aov ? planes : 0))(static_cast<cl_uint>(stride));
         const size_t groups = stride / static_cast<size_t>(lanes_);

@@ -61,15 +61,16 @@ public:
     // Points [0, count) of `pixels`/`prims`, padded to `stride` (a multiple of lanes × local),
     // resolved and shaded into `out` (3 planes of `stride`); with `aov` non-null, the first
     // `planes` G-buffer planes into it (planes of `stride`): kAovPlaneCount for the AOVs, or
-    // CLS_PLANE_COUNT to see the residuals too.
+    // CLS_PLANE_COUNT to see the residuals too. `lights` null: no light at all (a resolve-only
+    // pass, for the planes it stores); with `culling`, its culled types visit their lists.
     void run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& camera,
              const cl::Buffer& pixels, const cl::Buffer& prims, size_t count,
-             const DeviceLights& lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
-             int planes = kAovPlaneCount);
+             const DeviceLights* lights, size_t stride, cl::Buffer& out, cl::Buffer* aov,
+             int planes = kAovPlaneCount, const DeviceCulling* culling = nullptr);
 
 private:
     cl::Kernel kernel_;
-    cl::Buffer none_;  // stands in for the (unused) light lists
+    cl::Buffer none_;  // stands in for absent records and light lists
     int lanes_;
     size_t local_;
 };

@@ -177,9 +177,9 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     cl::CommandQueue& q = rt_.queue();
     // The frame kernel has no texture lookups yet: a scene with texture maps, or an --aov frame
     // of a scene with `vt` (the uv AOV), takes the G-buffer path (resolve, resolve_texture, shade).
-    // So does a culled frame: its lists are built from the resolved points.
-    const bool fused =
-        fused_ && !st.culled && scene.textures.empty() && !(want_aov && !scene.texcoords.empty());
+    // A culled frame on the fused path runs the frame kernel twice: without lights, for the
+    // points' P (its lists are built from them), then with its lists.
+    const bool fused = fused_ && scene.textures.empty() && !(want_aov && !scene.texcoords.empty());
     ShadedImage band;
     for (int y0 = 0; y0 < H; y0 += rows) {
         throw_if_interrupted();  // SIGINT/SIGTERM: stop between bands (common/interrupt.h)
@@ -250,9 +250,19 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                 q.enqueueUnmapMemObject(prims_, prims);
                 st.transfer_ms += clock.ms();
                 if (fused) {
+                    if (st.culled) {
+                        clock.restart();
+                        pass.frame->run(rt_, device, camera, pixels_, prims_, count, nullptr,
+                                        stride, out_, &gbuf_, 3);  // P: planes 0, 1, 2
+                        st.resolve_ms += clock.ms();
+                        clock.restart();
+                        st.light_visits += cull_band(lights, count, stride);
+                        st.cull_ms += clock.ms();
+                    }
                     clock.restart();
-                    pass.frame->run(rt_, device, camera, pixels_, prims_, count, lights, stride,
-                                    out_, want_aov ? &gbuf_ : nullptr);
+                    pass.frame->run(rt_, device, camera, pixels_, prims_, count, &lights, stride,
+                                    out_, want_aov ? &gbuf_ : nullptr, kAovPlaneCount,
+                                    st.culled ? &culling_ : nullptr);
                     st.shade_ms += clock.ms();
                 } else {
                     clock.restart();
