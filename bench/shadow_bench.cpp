@@ -10,7 +10,8 @@
 //                          built once), side by side; items = pixels (whole frames: resolve,
 //                          transfers and scatter included, so the ratio understates the light
 //                          loop's own share).
-//                          Checked: shadowed frames are darker somewhere, never brighter.
+//                          Checked: shadowed frames are never brighter, and darker at ≥ 1% of
+//                          the covered pixels (the floor holds the four lights' shadows).
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "bench/bench_common.h"
@@ -29,7 +30,7 @@ Scene sphere_on_floor(int triangles) {
     Scene s = meshes::make_sphere_scene(triangles, kWidth, kHeight);
     meshes::add_grid(s, 8, 8, {-4, -1, -4}, {8, 0, 0}, {0, 0, 8});
     meshes::update_bounds(s);
-    meshes::frame_camera(s, kWidth, kHeight, 40.0f, glm::vec3(0.3f, 0.6f, 1.0f), 0.6f);
+    meshes::frame_camera(s, kWidth, kHeight, 40.0f, glm::vec3(0.3f, 0.6f, 1.0f), 1.6f);
     return s;
 }
 
@@ -132,14 +133,22 @@ const bool registered = [] {
                     d->shader->shade_frame(d->scene, *d->device, d->shadowed, d->vis, false, a);
                     d->shader->shade_frame(d->scene, *d->device, d->device->lights, d->vis, false,
                                            b);
-                    size_t darker = 0;
-                    for (size_t i = 0; i < a.image.rgb.size(); ++i) {
-                        if (a.image.rgb[i] > b.image.rgb[i] * 1.0001f + 1e-6f)
-                            return std::string("a shadowed pixel is brighter than unshadowed");
-                        darker += a.image.rgb[i] < 0.99f * b.image.rgb[i];
+                    size_t darker = 0, covered = 0;
+                    for (size_t p = 0; p < a.image.covered.size(); ++p) {
+                        if (!a.image.covered[p]) continue;
+                        ++covered;
+                        bool dark = false;
+                        for (int k = 0; k < 3; ++k) {
+                            const float sa = a.image.rgb[3 * p + k], sb = b.image.rgb[3 * p + k];
+                            if (sa > sb * 1.0001f + 1e-6f)
+                                return std::string("a shadowed pixel is brighter than unshadowed");
+                            dark = dark || sa < 0.99f * sb;
+                        }
+                        darker += dark;
                     }
-                    return darker * 100 >= a.image.rgb.size() ? std::string()
-                                                              : "shadows darken under 1% of pixels";
+                    return darker * 100 >= covered
+                               ? std::string()
+                               : "shadows darken under 1% of the covered pixels";
                 };
                 impl->items = double(kWidth) * kHeight;
                 impl->counters = {{"lights", 4.0}};
