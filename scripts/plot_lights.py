@@ -59,7 +59,7 @@ def main():
     ax.set_ylabel("1920x1080 frame, seconds")
     ax.set_title("Frame time against light count")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(dst)
     print(f"{dst}: {', '.join(f'{k}: {len(v)} points' for k, v in series.items())}")
