@@ -13,6 +13,7 @@
 #include "host/gpu/light_culling.h"
 #include "host/gpu/shader.h"
 #include "host/raster/raster.h"
+#include "host/raster/shadow_maps.h"
 #include "host/validate/metrics.h"
 #include "loaders/camera.h"
 #include "loaders/scene_loader.h"
@@ -325,6 +326,61 @@ TEST(LightCulling, EveryLayoutAndBandSizeGivesTheBruteForceBits) {
             EXPECT_EQ(culled.image.rgb, brute.image.rgb) << "lanes " << lanes << " fused " << fused;
             EXPECT_LT(culled.stats.lights_per_point(), 0.5 * brute.stats.lights_per_point());
         }
+}
+
+// Shadowed lights in culled lists (issue 13 item 2): a record's shadow slot travels with it into
+// every list, so a culled frame with shadow maps is the brute-force frame's bits, and both agree
+// with the reference's own lookup of the same maps.
+TEST(LightCulling, ShadowedLightsKeepTheirMapsInTheLists) {
+    Scene s = many_light_scene(11, 150, SpecularModel::BlinnPhong);
+    ShadowSettings st;
+    st.enabled = true;
+    st.resolution = 256;
+    // Beside and above the spheres (x = −4 … 4, y = 0.6, radius 0.6): their shadows fall on the
+    // floor within the lights' ranges.
+    for (int i = 0; i < 3; ++i) {
+        PointLight p;
+        p.position = {-3.1f + 4.0f * float(i), 1.3f, -0.2f};
+        p.intensity = glm::vec3(2.0f);
+        p.range = 3.0f;
+        p.shadow = st;
+        s.lights.push_back(p);
+        SpotLight sp;
+        sp.position = {-2.6f + 4.0f * float(i), 2.4f, 0.3f};
+        sp.direction = glm::normalize(glm::vec3(-0.4f, -1.0f, -0.5f));
+        sp.intensity = glm::vec3(6.0f);
+        sp.total_width_deg = 35;
+        sp.falloff_start_deg = 25;
+        sp.range = 4.0f;
+        sp.shadow = st;
+        s.lights.push_back(sp);
+    }
+    const VisibilityBuffer vis = rasterize(s);
+    const ShadowMaps maps = build_shadow_maps(s);
+    KernelShader& shader = culling_shader();
+    const DeviceLights with_maps = upload_lights(shader.runtime(), pack_lights(s, &maps));
+    DeviceScene device(shader.runtime(), s);
+    auto frame = [&](const DeviceLights& lights) {
+        ImageAccumulator acc(vis.width, vis.height, false);
+        Frame f;
+        f.stats = shader.shade_frame(s, device, lights, vis, false, acc);
+        f.image = std::move(acc.image);
+        return f;
+    };
+    const Frame culled = frame(with_maps);
+    const Frame unshadowed = frame(device.lights);
+    s.light_culling = LightCulling::Off;
+    const Frame brute = frame(with_maps);
+    ASSERT_TRUE(culled.stats.culled);
+    ASSERT_FALSE(brute.stats.culled);
+    EXPECT_EQ(culled.image.rgb, brute.image.rgb);
+    EXPECT_NE(culled.image.rgb, unshadowed.image.rgb);  // the maps did shadow something
+    reference::Shadowing look_up;
+    look_up.mode = reference::Shadowing::Mode::Maps;
+    look_up.maps = &maps;
+    const ValidationMetrics m =
+        compare_images(culled.image, reference::shade(s, vis, 0, look_up), 1e-3);
+    EXPECT_TRUE(m.pass) << "max rel " << m.max_rel_err;
 }
 
 // Lights that the culler must not drop: behind the camera (their light falls on the floor in
