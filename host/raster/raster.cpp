@@ -460,14 +460,27 @@ struct OrthoProjection {
     double scale, range;
 };
 
+// A depth-only pass's output: `depth` (W × H floats, filled with kDepthEmpty by the caller; tiles
+// nothing covers keep it) gets each covered pixel's depth from its winning key q: 1/q
+// (perspective) or (2 − q)·range (orthographic), kDepthEmpty where that is not a finite depth.
+struct DepthOut {
+    float* depth = nullptr;
+    bool ortho = false;
+    double range = 0;
+    float of_key(double q) const {
+        const double z = ortho ? (2.0 - q) * range : 1.0 / q;
+        return q > 0.0 && std::isfinite(z) && z < kDepthEmpty ? static_cast<float>(z) : kDepthEmpty;
+    }
+};
+
 // The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
-// depth_out (not with kCount): also the winning depth key of every pixel (1/w, or the ortho q),
-// 0 where nothing is hit. ortho: the orthographic projection instead of the frame's perspective.
+// depth_out (not with kCount): also every covered pixel's depth (DepthOut). ortho: the
+// orthographic projection instead of the frame's perspective.
 template <bool kCount>
 std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f,
                                         int requested_threads, RasterStats* stats,
                                         const CoverageTest* cov = nullptr,
-                                        std::vector<double>* depth_out = nullptr,
+                                        const DepthOut* depth_out = nullptr,
                                         const OrthoProjection* ortho = nullptr) {
     if (cov && !cov->any()) cov = nullptr;
     const int W = f.width, H = f.height;
@@ -475,9 +488,9 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     const Image img{W, H, (W + kRasterTileSize - 1) >> kTileShift,
                     (H + kRasterTileSize - 1) >> kTileShift};
     const int threads = resolve_threads(requested_threads);
-    std::vector<std::uint32_t> result(static_cast<std::size_t>(W) * H,
+    // A depth-only pass returns no triangle ids (nothing reads them).
+    std::vector<std::uint32_t> result(depth_out ? 0 : static_cast<std::size_t>(W) * H,
                                       kCount ? 0u : VisibilityBuffer::kMiss);
-    if (depth_out) depth_out->assign(static_cast<std::size_t>(W) * H, 0.0);
     if (scene.triangles.empty()) return result;
     Stopwatch clock;
 
@@ -725,16 +738,16 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     raster_tile_triangle<kCount>(t, x0, y0, x1, y1, zbuf, ids, cov);
                 }
             }
-            for (int y = y0; y <= y1; ++y) {
+            for (int y = y0; y <= y1 && !depth_out; ++y) {
                 const std::uint32_t* row = ids + ((y - y0) << kTileShift);
                 std::copy(row, row + (x1 - x0 + 1),
                           result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
             }
-            if (depth_out) {
+            if (depth_out) {  // the keys as depths, in the tile's own thread
                 for (int y = y0; y <= y1; ++y) {
                     const double* row = zbuf + ((y - y0) << kTileShift);
-                    std::copy(row, row + (x1 - x0 + 1),
-                              depth_out->begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
+                    float* out = depth_out->depth + static_cast<std::ptrdiff_t>(y) * W + x0;
+                    for (int x = 0; x <= x1 - x0; ++x) out[x] = depth_out->of_key(row[x]);
                 }
             }
         }
@@ -771,26 +784,24 @@ std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
     f.right = view.right;
     f.up = view.up;
     f.width = f.height = view.resolution;
-    std::vector<double> key;
+    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution,
+                             kDepthEmpty);
+    DepthOut out;
+    out.depth = depth.data();
+    out.ortho = view.orthographic;
+    out.range = view.range;
     if (view.orthographic) {
         f.tan_half_x = f.tan_half_y = 1.0;  // unused
         const OrthoProjection o{view.scale, view.range};
         // Alpha cut-outs are tested from pinhole frames only: an orthographic map sees map_d
         // surfaces whole (docs/shadows.md).
-        run_pipeline<false>(scene, f, options.threads, stats, nullptr, &key, &o);
+        run_pipeline<false>(scene, f, options.threads, stats, nullptr, &out, &o);
     } else {
         // pixel = (x/z)·scale + R/2: the frame's tan_half = (R/2)/scale.
         f.tan_half_x = f.tan_half_y = 0.5 * view.resolution / view.scale;
         const AlphaCutout cutout(scene, f);  // the map sees the holes the camera sees
         run_pipeline<false>(scene, f, options.threads, stats,
-                            options.coverage ? options.coverage : &cutout, &key, nullptr);
-    }
-    std::vector<float> depth(key.size());
-    for (std::size_t i = 0; i < key.size(); ++i) {
-        const double q = key[i];
-        const double z = view.orthographic ? (2.0 - q) * view.range : 1.0 / q;
-        depth[i] =
-            q > 0.0 && std::isfinite(z) && z < kDepthEmpty ? static_cast<float>(z) : kDepthEmpty;
+                            options.coverage ? options.coverage : &cutout, &out, nullptr);
     }
     return depth;
 }
