@@ -5,9 +5,13 @@
  * and for a material with colour or scalar maps computes the pixel's exact footprint — the rays
  * through the neighbouring pixel centres (x+1, y) and (x, y+1) meeting the same triangle's plane
  * — filters each map over it (trilinear or anisotropic, docs/textures.md) and multiplies Ka, Kd,
- * Ks, Ns (and Ka∘Ia + Ke) in their planes. A material without maps leaves its planes as
- * resolve_material wrote them, bit for bit. Coordinates and weights are `real` (double where the
- * device has doubles: kernels/resolve.cl), texels float.
+ * Ks, Ns (and Ka∘Ia + Ke) in their planes. A material with a `norm` or `bump` map also gets its
+ * shading normal perturbed (docs/textures.md, "Normal and bump maps"): the interpolated normal
+ * (before §3.1's flip) through the normal map in the triangle's tangent frame, then through the
+ * bump map's height differences over the pixel's footprint, then flipped as resolve flipped it;
+ * the N planes (and their residuals) are rewritten. A material without maps leaves its planes as
+ * resolve and resolve_material wrote them, bit for bit. Coordinates and weights are `real`
+ * (double where the device has doubles: kernels/resolve.cl), texels float.
  */
 
 #ifdef CLS_FP64
@@ -145,13 +149,57 @@ inline real4 sample_map(__global const float* map, __global const uint* textures
     return sum / (real)n;
 }
 
+/* The triangle's tangents dP/du and dP/dv: the solve of e1 = Δuv1.x·dPdu + Δuv1.y·dPdv,
+ * e2 = Δuv2.x·dPdu + Δuv2.y·dPdv (Δuv_k = t_k − t0). Returns 0 where the UV triangle has no
+ * area (or a value is not finite): such a face has no tangent frame. */
+inline int uv_tangents(real3 e1, real3 e2, real2 d1, real2 d2, real3* dpdu, real3* dpdv) {
+    real det = d1.x * d2.y - d2.x * d1.y;
+    real inv = 1.0 / det;
+    *dpdu = (d2.y * e1 - d1.y * e2) * inv;
+    *dpdv = (d1.x * e2 - d2.x * e1) * inv;
+    return det != 0.0 && isfinite(inv) && all(isfinite(*dpdu)) && all(isfinite(*dpdv));
+}
+
+/* The normal map's texel c (filtered, linear) in the tangent frame around the unit normal N:
+ * T = dP/du made perpendicular to N (Gram–Schmidt), B = ±N×T on dP/dv's side (the UV layout's
+ * handedness), n = 2c − 1 with its tangent components scaled by -bm, N' = normalize(n.x·T +
+ * n.y·B + n.z·N). N itself where dP/du is (nearly) along N or n is not usable. */
+inline real3 normal_mapped(real3 N, real3 dpdu, real3 dpdv, real4 c, real strength) {
+    real3 T = dpdu - dot(dpdu, N) * N;
+    real t_len = length(T);
+    if (!(t_len > 1e-6 * length(dpdu))) return N;
+    T /= t_len;
+    real3 B = cross(N, T);
+    if (dot(B, dpdv) < 0.0) B = -B;
+    real3 n = (real3)(2.0 * c.x - 1.0, 2.0 * c.y - 1.0, 2.0 * c.z - 1.0);
+    real3 r = (strength * n.x) * T + (strength * n.y) * B + n.z * N;
+    real r_len = length(r);
+    return r_len > 0.0 && isfinite(r_len) ? r / r_len : N;
+}
+
+/* The bump map: the surface displaced by bm·h along N, h the filtered height at the pixel's
+ * point (h0) and at the neighbouring pixels' points on the triangle's plane (hx, hy; each lookup
+ * filtered over the pixel's own footprint), whose positions differ from the pixel's by dPdx,
+ * dPdy. The height's gradient in N's tangent plane is g/det, g = Δhx·(dPdy×N) + Δhy·(N×dPdx),
+ * det = dPdx·(dPdy×N) (Mikkelsen 2010, "Bump mapping unparametrized surfaces on the GPU"), and
+ * N' = normalize(N − bm·g/det). N itself where det is 0 or a value is not finite. */
+inline real3 bump_mapped(real3 N, real3 dpdx, real3 dpdy, real h0, real hx, real hy, real bm) {
+    real3 r1 = cross(dpdy, N), r2 = cross(N, dpdx);
+    real det = dot(dpdx, r1);
+    real3 g = (bm * (hx - h0)) * r1 + (bm * (hy - h0)) * r2;
+    real3 n = N - g / det;
+    real n_len = length(n);
+    return n_len > 0.0 && isfinite(n_len) ? n / n_len : N;
+}
+
 __kernel void resolve_texture(__global const uint* pixels, __global const uint* prims, uint count,
-                              __global const float* positions, __global const float* texcoords,
-                              __global const uint* triangles, __global const ClsMaterial* materials,
-                              __global const float* maps, __global const uint* textures,
-                              __global const uint* levels, __global const float4* texels,
-                              ClsCamera camera, ClsSceneConstants constants, uint filter,
-                              __global float* gbuf, uint stride) {
+                              __global const float* positions, __global const float* normals,
+                              __global const float* texcoords, __global const uint* triangles,
+                              __global const ClsMaterial* materials, __global const float* maps,
+                              __global const uint* textures, __global const uint* levels,
+                              __global const float4* texels, ClsCamera camera,
+                              ClsSceneConstants constants, uint filter, __global float* gbuf,
+                              uint stride) {
     uint i = get_global_id(0);
     if (i >= stride) return;
     __global float* g = gbuf + i;
@@ -186,7 +234,9 @@ __kernel void resolve_texture(__global const uint* pixels, __global const uint* 
     int has_kd = mm[CLS_MAP_KD * CLS_MAP_FLOATS + CLS_MAP_TEXTURE] >= 0.0f;
     int has_ks = mm[CLS_MAP_KS * CLS_MAP_FLOATS + CLS_MAP_TEXTURE] >= 0.0f;
     int has_ns = mm[CLS_MAP_NS * CLS_MAP_FLOATS + CLS_MAP_TEXTURE] >= 0.0f;
-    if (!(has_ka || has_kd || has_ks || has_ns)) return;
+    int has_norm = mm[CLS_MAP_NORM * CLS_MAP_FLOATS + CLS_MAP_TEXTURE] >= 0.0f;
+    int has_bump = mm[CLS_MAP_BUMP * CLS_MAP_FLOATS + CLS_MAP_TEXTURE] >= 0.0f;
+    if (!(has_ka || has_kd || has_ks || has_ns || has_norm || has_bump)) return;
 
     /* The footprint: the neighbouring pixel centres' rays meeting the triangle's plane. */
     real bx1, bx2, by1, by2;
@@ -209,6 +259,46 @@ __kernel void resolve_texture(__global const uint* pixels, __global const uint* 
     if (has_kd) Kd *= convert_float3(CLS_SAMPLE(CLS_MAP_KD).xyz);
     if (has_ks) Ks *= convert_float3(CLS_SAMPLE(CLS_MAP_KS).xyz);
     if (has_ns) Ns *= (float)CLS_SAMPLE(CLS_MAP_NS).x;
+
+    if (has_norm || has_bump) {
+        /* §3.1's normal before its flip: interpolated (or geometric), unit. */
+        real3 N;
+        if (tri[CLS_TRI_N0] == CLS_TRI_NO_NORMAL) {
+            N = cross(e1, e2);
+        } else {
+            real b0 = (real)1.0 - b1 - b2;
+            N = b0 * load3(normals, tri[CLS_TRI_N0]) + b1 * load3(normals, tri[CLS_TRI_N0 + 1]) +
+                b2 * load3(normals, tri[CLS_TRI_N0 + 2]);
+        }
+        N = normalize(N);
+        /* resolve's flip, read back from its planes: the perturbed normal turns with it. */
+        real3 flipped = (real3)(REAL(g[CLS_PLANE_NX * stride], g[CLS_PLANE_NX_LO * stride]),
+                                REAL(g[CLS_PLANE_NY * stride], g[CLS_PLANE_NY_LO * stride]),
+                                REAL(g[CLS_PLANE_NZ * stride], g[CLS_PLANE_NZ_LO * stride]));
+        real side = dot(flipped, N) < 0.0 ? -1.0 : 1.0;
+        real3 dpdu, dpdv;
+        if (has_norm && uv_tangents(e1, e2, t1 - t0, t2 - t0, &dpdu, &dpdv)) {
+            __global const float* map = mm + CLS_MAP_NORM * CLS_MAP_FLOATS;
+            N = normal_mapped(N, dpdu, dpdv, CLS_SAMPLE(CLS_MAP_NORM), (real)map[CLS_MAP_BM]);
+        }
+        if (has_bump && finite) {
+            __global const float* map = mm + CLS_MAP_BUMP * CLS_MAP_FLOATS;
+            real3 dpdx = (bx1 - b1) * e1 + (bx2 - b2) * e2;
+            real3 dpdy = (by1 - b1) * e1 + (by2 - b2) * e2;
+            real h0 = CLS_SAMPLE(CLS_MAP_BUMP).x;
+            real hx = sample_map(map, textures, levels, texels, uv.x + duvdx.x, uv.y + duvdx.y,
+                                 duvdx.x, duvdx.y, duvdy.x, duvdy.y, finite, filter)
+                          .x;
+            real hy = sample_map(map, textures, levels, texels, uv.x + duvdy.x, uv.y + duvdy.y,
+                                 duvdx.x, duvdx.y, duvdy.x, duvdy.y, finite, filter)
+                          .x;
+            N = bump_mapped(N, dpdx, dpdy, h0, hx, hy, (real)map[CLS_MAP_BM]);
+        }
+        N *= side;
+        store_split(g, stride, CLS_PLANE_NX, CLS_PLANE_NX_LO, N.x);
+        store_split(g, stride, CLS_PLANE_NY, CLS_PLANE_NY_LO, N.y);
+        store_split(g, stride, CLS_PLANE_NZ, CLS_PLANE_NZ_LO, N.z);
+    }
 #undef CLS_SAMPLE
     float3 base = Ka * constants.ambient.xyz + m.Ke.xyz;
     g[CLS_PLANE_KDR * stride] = Kd.x;

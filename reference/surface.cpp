@@ -102,8 +102,9 @@ SurfacePoint surface_point(const Scene& scene, int x, int y, std::uint32_t prim)
     if (!(glm::length(N) > 1e-12)) N = glm::cross(p[1] - p[0], p[2] - p[0]);  // geometric
     const double n_len = glm::length(N);
     N = (n_len > 0.0 && std::isfinite(n_len)) ? N / n_len : s.V;  // degenerate: face the eye
-    if (glm::dot(N, s.V) < 0.0) N = -N;                           // two-sided shading
-    s.N = N;
+    // Two-sided shading: decided by this N; a normal or bump map's N (below) turns with it.
+    const double side = glm::dot(N, s.V) < 0.0 ? -1.0 : 1.0;
+    s.N = side * N;
 
     const Material defaults;
     const Material& m =
@@ -127,6 +128,8 @@ SurfacePoint surface_point(const Scene& scene, int x, int y, std::uint32_t prim)
         if (m.map_Kd.present()) s.Kd *= glm::dvec3(sample(m.map_Kd));
         if (m.map_Ks.present()) s.Ks *= glm::dvec3(sample(m.map_Ks));
         if (m.map_Ns.present()) s.Ns *= sample(m.map_Ns).x;
+        if (m.map_norm.present() || m.map_bump.present())
+            s.N = side * perturbed_normal(scene, tri, m, fp, N);
     }
     return s;
 }

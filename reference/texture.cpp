@@ -108,6 +108,8 @@ Footprint pixel_footprint(const Scene& scene, int x, int y, const Triangle& tri,
     };
     fp.duv_dx = uv_at(bx) - uv_at(bc);
     fp.duv_dy = uv_at(by) - uv_at(bc);
+    fp.dp_dx = (bx.x - bc.x) * e1 + (bx.y - bc.y) * e2;
+    fp.dp_dy = (by.x - bc.x) * e1 + (by.y - bc.y) * e2;
     return fp;
 }
 
@@ -134,6 +136,83 @@ glm::dvec4 sample_texture(const Texture& tex, const TextureMap& map, const Footp
         sum += trilinear(tex, s + o * axis.x, t + o * axis.y, major / n, map.clamp);
     }
     return sum / static_cast<double>(n);
+}
+
+namespace {
+
+// The tangent-space normal map (docs/textures.md): the texel c decoded as n = 2c − 1 (linear), its
+// tangent components times -bm; the frame: T = dP/du with its part along N removed, unit; B = N×T
+// or its opposite, whichever lies on dP/dv's side (a mirrored UV layout flips it); the result
+// n.x·T + n.y·B + n.z·N, unit. dP/du and dP/dv solve the triangle's edges against its UV edges:
+// [e1 e2] = [dP/du dP/dv] · [Δuv1 Δuv2].
+glm::dvec3 apply_normal_map(const Scene& scene, const Triangle& tri, const TextureMap& map,
+                            const Footprint& fp, TextureFilter filter, const glm::dvec3& N) {
+    glm::dvec3 p[3];
+    glm::dvec2 t[3];
+    for (int k = 0; k < 3; ++k) {
+        p[k] = d3(scene.positions.at(tri.vertex[k]));
+        t[k] = glm::dvec2(scene.texcoords.at(tri.texcoord[k]));
+    }
+    const glm::dmat2 duv(t[1] - t[0], t[2] - t[0]);  // columns Δuv1, Δuv2
+    const double area = glm::determinant(duv);
+    if (area == 0.0 || !std::isfinite(area)) return N;  // no tangent frame
+    const glm::dmat2 inv = glm::inverse(duv);
+    // [dP/du dP/dv] = [e1 e2] · duv⁻¹, column by column.
+    const glm::dvec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+    const glm::dvec3 dpdu = inv[0][0] * e1 + inv[0][1] * e2;
+    const glm::dvec3 dpdv = inv[1][0] * e1 + inv[1][1] * e2;
+    const glm::dvec3 along = dpdu - glm::dot(N, dpdu) * N;
+    if (!(glm::length(along) > 1e-6 * glm::length(dpdu))) return N;  // dP/du along N
+    const glm::dvec3 T = glm::normalize(along);
+    const glm::dvec3 NxT = glm::cross(N, T);
+    const glm::dvec3 B = glm::dot(NxT, dpdv) >= 0.0 ? NxT : -NxT;
+    const glm::dvec4 c =
+        sample_texture(*scene.textures.at(static_cast<size_t>(map.texture)), map, fp, filter);
+    const double bm = map.bm;
+    const glm::dvec3 n =
+        bm * (2.0 * c.x - 1.0) * T + bm * (2.0 * c.y - 1.0) * B + (2.0 * c.z - 1.0) * N;
+    const double len = glm::length(n);
+    return len > 0.0 && std::isfinite(len) ? n / len : N;
+}
+
+// The bump map (docs/textures.md): the surface moved by bm·h along N. From the heights at the
+// pixel's point and at its neighbours' points on the plane (all filtered over the pixel's
+// footprint) the height's gradient G in N's tangent plane is the vector there whose dot
+// products with dP/dx and dP/dy are the height differences: G = α·X + β·Y with X, Y those two
+// steps with their N parts removed, (α, β) from the 2×2 Gram system. N' = unit(N − bm·G).
+glm::dvec3 apply_bump_map(const Scene& scene, const TextureMap& map, const Footprint& fp,
+                          TextureFilter filter, const glm::dvec3& N) {
+    if (!fp.bounded) return N;
+    const Texture& tex = *scene.textures.at(static_cast<size_t>(map.texture));
+    auto height = [&](const glm::dvec2& uv) {
+        Footprint moved = fp;
+        moved.uv = uv;
+        return sample_texture(tex, map, moved, filter).x;
+    };
+    const double h = height(fp.uv);
+    const double dhx = height(fp.uv + fp.duv_dx) - h;
+    const double dhy = height(fp.uv + fp.duv_dy) - h;
+    const glm::dvec3 X = fp.dp_dx - glm::dot(N, fp.dp_dx) * N;
+    const glm::dvec3 Y = fp.dp_dy - glm::dot(N, fp.dp_dy) * N;
+    const double xx = glm::dot(X, X), xy = glm::dot(X, Y), yy = glm::dot(Y, Y);
+    const double gram = xx * yy - xy * xy;
+    if (!(gram > 0.0) || !std::isfinite(gram)) return N;
+    const double alpha = (yy * dhx - xy * dhy) / gram;
+    const double beta = (xx * dhy - xy * dhx) / gram;
+    const glm::dvec3 n = N - static_cast<double>(map.bm) * (alpha * X + beta * Y);
+    const double len = glm::length(n);
+    return len > 0.0 && std::isfinite(len) ? n / len : N;
+}
+
+}  // namespace
+
+glm::dvec3 perturbed_normal(const Scene& scene, const Triangle& tri, const Material& m,
+                            const Footprint& fp, const glm::dvec3& N) {
+    glm::dvec3 n = N;
+    if (m.map_norm.present())
+        n = apply_normal_map(scene, tri, m.map_norm, fp, scene.texture_filter, n);
+    if (m.map_bump.present()) n = apply_bump_map(scene, m.map_bump, fp, scene.texture_filter, n);
+    return n;
 }
 
 }  // namespace clshade::reference

@@ -243,8 +243,95 @@ def textured():
     write_png("textures/crate_ns.png", 32, 32, lambda x, y: (255,) * 3 if (x + y) % 8 < 4 else (64,) * 3)
 
 
+def normal_map_from_height(height, width, rows, strength):
+    """A tangent-space normal map (docs/textures.md: n = 2c − 1, x along +u, y along +v, i.e. up
+    the image) of the height field height(x, y) (texel units, row 0 at the top, repeating), by
+    central differences scaled by `strength`."""
+    def px(x, y):
+        dhdx = (height((x + 1) % width, y) - height((x - 1) % width, y)) * 0.5
+        dhdv = (height(x, (y - 1) % rows) - height(x, (y + 1) % rows)) * 0.5  # +v is up
+        n = (-strength * dhdx, -strength * dhdv, 1.0)
+        length = math.sqrt(sum(c * c for c in n))
+        return tuple(int(round(255 * (0.5 + 0.5 * c / length))) for c in n)
+    return px
+
+
+def bumped():
+    """Issue 14's normal and bump maps: a tiled floor whose grout bevels come from a normal map
+    (norm), a crate whose planks and nail heads come from a height map (bump -bm), and a sphere
+    with a normal map of ridges following its UVs, under a raking light."""
+    half = 6.0
+    floor_v = [(-half, 0, -half), (half, 0, -half), (half, 0, half), (-half, 0, half)]
+    floor_uv = [(x / 2.0, -z / 2.0) for x, _, z in floor_v]  # one texture (2 × 2 tiles) per 2 units
+    floor = ("floor", "tiles", floor_v, [(0, 1, 0)] * 4, floor_uv, [(0, 3, 2, 1)])
+    # The crate: as textured()'s, each face the whole texture.
+    bx, by, bz, h = 0.9, 0.6, 0.3, 0.6
+    cv, cn, ct, cf = [], [], [], []
+    axes = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+            ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+            ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
+    for n, u, w in axes:
+        k = len(cv)
+        for su, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            cv.append(tuple((bx, by, bz)[i] + h * (n[i] + su * u[i] + sw * w[i]) for i in range(3)))
+            cn.append(n)
+            ct.append(((su + 1) / 2, (sw + 1) / 2))
+        cf.append((k, k + 1, k + 2, k + 3))
+    crate = ("crate", "planks", cv, cn, ct, cf)
+    # The sphere: u around, v from the south pole up (as textured()'s globe).
+    stacks, slices = 32, 64
+    sv, sn, st, sf = [], [], [], []
+    cx, cy, cz, r = -1.1, 0.8, 0.2, 0.8
+    for i in range(stacks + 1):
+        th = math.pi * i / stacks
+        for j in range(slices + 1):
+            ph = 2 * math.pi * j / slices
+            nx, ny, nz = math.sin(th) * math.cos(ph), math.cos(th), -math.sin(th) * math.sin(ph)
+            sv.append((cx + r * nx, cy + r * ny, cz + r * nz))
+            sn.append((nx, ny, nz))
+            st.append((j / slices, 1.0 - i / stacks))
+    for i in range(stacks):
+        for j in range(slices):
+            a = i * (slices + 1) + j
+            sf.append((a, a + slices + 1, a + slices + 2, a + 1))
+    ball = ("ball", "ridges", sv, sn, st, sf)
+    write_textured_obj("textured_bumped.obj", "textured_bumped.mtl", [floor, crate, ball])
+    with open(os.path.join(OUT, "textured_bumped.mtl"), "w") as f:
+        f.write("# clshade example materials (issue 14: normal and bump maps), written by "
+                "scripts/make_example_models.py\n")
+        f.write("\nnewmtl tiles\nKa 1 1 1\nKd 0.75 0.72 0.68\nKs 0.35 0.35 0.35\nNs 60\nillum 2\n"
+                "map_Kd textures/tiles.png\nnorm textures/tiles_normal.png\n")
+        f.write("\nnewmtl planks\nKa 0.2 0.2 0.2\nKd 1 1 1\nKs 0.15 0.15 0.15\nNs 20\nillum 2\n"
+                "map_Kd textures/crate.png\nbump -bm 0.012 textures/crate_height.png\n")
+        f.write("\nnewmtl ridges\nKa 0.3 0.3 0.3\nKd 0.7 0.25 0.2\nKs 0.6 0.6 0.6\nNs 80\nillum 2\n"
+                "norm -s 4 2 textures/ridges_normal.png\n")
+    # Tiles: 2 × 2 per texture, 128 texels each way, a grout line with a bevel 6 texels wide.
+    def tile_height(x, y):
+        d = min(x % 64, 63 - x % 64, y % 64, 63 - y % 64)  # texels to the nearest tile edge
+        return min(max((d - 1.5) / 6.0, 0.0), 1.0) * 6.0
+    write_png("textures/tiles_normal.png", 128, 128, normal_map_from_height(tile_height, 128, 128, 1.0))
+    write_png("textures/tiles.png", 128, 128,
+              lambda x, y: (95, 90, 85) if min(x % 64, 63 - x % 64, y % 64, 63 - y % 64) < 2
+              else ((210, 200, 185) if ((x // 64) + (y // 64)) % 2 == 0 else (170, 120, 90)))
+    # The crate's height: plank grooves following crate.png's frame and diagonal, nail heads.
+    def crate_height(x, y):
+        edge = x < 10 or y < 10 or x >= 118 or y >= 118
+        groove = abs(x - y) < 7 or (not edge and (x < 13 or y < 13 or x >= 115 or y >= 115))
+        value = 0.15 if groove else (1.0 if edge else 0.75 + 0.08 * math.sin(y * 0.45 + 3 * math.sin(x * 0.07)))
+        for nx, ny in ((5, 5), (122, 5), (5, 122), (122, 122)):
+            if (x - nx) ** 2 + (y - ny) ** 2 <= 9:
+                value = 1.0 + 0.3 * (1 - ((x - nx) ** 2 + (y - ny) ** 2) / 9.0)
+        return value
+    write_png("textures/crate_height.png", 128, 128,
+              lambda x, y: (int(round(min(crate_height(x, y), 1.3) / 1.3 * 255)),) * 3)
+    # Ridges: a sine in u, 16 texels a period, on a 64 × 32 map.
+    write_png("textures/ridges_normal.png", 64, 32,
+              normal_map_from_height(lambda x, y: 2.5 * math.sin(2 * math.pi * x / 16), 64, 32, 1.0))
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     lecture_spheres()
     showroom()
     textured()
+    bumped()

@@ -43,13 +43,14 @@ void ResolvePass::run(ClRuntime& rt, const DeviceScene& scene, const ClsCamera& 
             scene.constants)(gbuf)(static_cast<cl_uint>(stride));
         rt.queue().enqueueNDRangeKernel(material_, cl::NullRange, cl::NDRange(stride),
                                         cl::NullRange);
-        // kernels/texture.cl, resolve_texture(pixels, prims, count, positions, texcoords,
-        // triangles, materials, maps, textures, levels, texels, camera, constants, filter, gbuf,
-        // stride): after resolve_material, whose planes it multiplies.
+        // kernels/texture.cl, resolve_texture(pixels, prims, count, positions, normals,
+        // texcoords, triangles, materials, maps, textures, levels, texels, camera, constants,
+        // filter, gbuf, stride): after resolve (whose N it perturbs for normal and bump maps)
+        // and resolve_material (whose planes it multiplies).
         Args texture(texture_);
-        texture(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.texcoords)(
-            scene.triangles)(scene.materials)(scene.maps)(scene.textures)(scene.levels)(
-            scene.texels)(camera)(scene.constants)(scene.texture_filter)(
+        texture(pixels)(prims)(static_cast<cl_uint>(count))(scene.positions)(scene.normals)(
+            scene.texcoords)(scene.triangles)(scene.materials)(scene.maps)(scene.textures)(
+            scene.levels)(scene.texels)(camera)(scene.constants)(scene.texture_filter)(
             gbuf)(static_cast<cl_uint>(stride));
         rt.queue().enqueueNDRangeKernel(texture_, cl::NullRange, cl::NDRange(stride),
                                         cl::NullRange);
