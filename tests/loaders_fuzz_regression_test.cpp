@@ -33,6 +33,21 @@ TEST(FuzzRegression, MtlNumberBeyondFloatRangeIsAnError) {
     EXPECT_TRUE(std::isfinite(m.materials[0].Ks.x));
 }
 
+// scene_fuzzer: an unknown key with a JSON escape for a control character ("ambi\nt") was named
+// as it is, so the error message ran over two lines. Now such a key is shown quoted and escaped.
+TEST(FuzzRegression, AnUnknownKeyWithAControlCharacterIsNamedOnOneLine) {
+    ScratchDir dir;
+    dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const std::string path =
+        dir.write("s.json", R"({"meshes": [{"obj": "m.obj"}], "ambi\nt": 0.1, "x\u0001": 1})");
+    const std::string e = input_error_of([&] { load_scene(path); });
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    EXPECT_NE(e.find(R"("ambi\nt": unknown key)"), std::string::npos) << e;
+    const std::string p2 = dir.write("t.json", R"({"meshes": [{"obj": "m.obj", "x\u0001": 1}]})");
+    const std::string e2 = input_error_of([&] { load_scene(p2); });
+    EXPECT_NE(e2.find(R"(meshes[0]."x\u0001": unknown key)"), std::string::npos) << e2;
+}
+
 // Found with the scene target's checks (fuzz/scene_fuzzer.cpp) on hand-written boundary inputs:
 // a JSON number is read as a finite double, then stored as a float, so `1e39` became an
 // infinite camera, ambient or light intensity. Now every number a scene (or a manifest) gives
