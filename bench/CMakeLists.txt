@@ -9,7 +9,8 @@ if(CLSHADE_BENCH_SOURCES)
                         OpenMP::OpenMP_CXX)
   target_compile_options(clshade-bench PRIVATE ${CLSHADE_WARNINGS})
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peer_omp.cpp
-                              ${CMAKE_CURRENT_SOURCE_DIR}/peer_omp_tiled.cpp PROPERTIES
+                              ${CMAKE_CURRENT_SOURCE_DIR}/peer_omp_tiled.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/peer_omp_area.cpp PROPERTIES
                               COMPILE_OPTIONS "-O3;-march=native;-ffast-math;-ffp-contract=fast")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/peak_fma.cpp PROPERTIES COMPILE_OPTIONS
                               "-O3;-march=native")

@@ -31,10 +31,15 @@ typedef struct {
 
 #ifdef __OPENCL_C_VERSION__
 
+/* Every function here is inlined into the light loop: PoCL's LLVM left area_terms and
+ * area_clip_edge2 as calls, their float3W arguments and AreaClip state passed through the stack,
+ * 70 % of area/16/kernel's time in the two (perf, docs/area_lights.md "Speed"). */
+#define CLS_AREA_INLINE inline __attribute__((always_inline))
+
 /* atan2(s, c) for s ≥ 0, in [0, π]: t = min/max of (s, |c|) in [0, 1], atan(t) by Abramowitz &
  * Stegun 4.4.49 (|error| ≤ 2e-8; in float ≤ 1.6e-7 relative, checked over [0, 1]), then the
  * octant. PoCL's atan2 on vectors is a library call per lane. (0, 0) gives 0. */
-inline floatW area_atan2(floatW s, floatW c) {
+CLS_AREA_INLINE floatW area_atan2(floatW s, floatW c) {
     floatW ac = fabs(c);
     floatW mx = fmax(s, ac), mn = fmin(s, ac);
     floatW t = mn / fmax(mx, 1e-30f);
@@ -56,7 +61,7 @@ inline floatW area_atan2(floatW s, floatW c) {
  * θ · (b × a).z / |b × a|, θ = atan2(|b × a|, a·b) the angle it subtends (no normalisation of a
  * or b needed; stable for short edges, where acos(a·b) is not). Half the sum over a closed
  * polygon is ∫ z dω over it, positive when it runs counter-clockwise seen from the origin. */
-inline floatW area_edge(float3W a, float3W b) {
+CLS_AREA_INLINE floatW area_edge(float3W a, float3W b) {
     floatW gx = b.y * a.z - b.z * a.y;
     floatW gy = b.z * a.x - b.x * a.z;
     floatW gz = b.x * a.y - b.y * a.x;
@@ -75,16 +80,16 @@ typedef struct {
     intW crossed;
 } AreaClip;
 
-inline float3W area_lerp3(float3W a, float3W b, floatW t) {
+CLS_AREA_INLINE float3W area_lerp3(float3W a, float3W b, floatW t) {
     float3W c = {fma(t, b.x - a.x, a.x), fma(t, b.y - a.y, a.y), fma(t, b.z - a.z, a.z)};
     return c;
 }
-inline float3W area_select3(float3W a, float3W b, intW c) {
+CLS_AREA_INLINE float3W area_select3(float3W a, float3W b, intW c) {
     float3W r = {select(a.x, b.x, c), select(a.y, b.y, c), select(a.z, b.z, c)};
     return r;
 }
 
-inline void area_clip_edge(AreaClip* c, float3W a, float3W b) {
+CLS_AREA_INLINE void area_clip_edge(AreaClip* c, float3W a, float3W b) {
     intW ina = a.z > 0.0f, inb = b.z > 0.0f;
     intW cross = ina ^ inb;
     floatW t = a.z / select((floatW)1.0f, a.z - b.z, cross); /* in [0, 1] where it crosses */
@@ -97,7 +102,7 @@ inline void area_clip_edge(AreaClip* c, float3W a, float3W b) {
 }
 
 /* atan2(y, x) over (−π, π]. */
-inline floatW area_atan2_signed(floatW y, floatW x) {
+CLS_AREA_INLINE floatW area_atan2_signed(floatW y, floatW x) {
     floatW r = area_atan2(fabs(y), x);
     return select(r, -r, y < 0.0f);
 }
@@ -106,7 +111,7 @@ inline floatW area_atan2_signed(floatW y, floatW x) {
  * solid angle of the triangle (z, a, b) by Van Oosterom & Strackee (1983),
  * 2·atan2((b × a).z, |a||b| + a.z|b| + b.z|a| + a·b); summed over a closed polygon in z ≥ 0 it is
  * the polygon's solid angle, positive when it runs counter-clockwise seen from the origin. */
-inline floatW area_edge_solid_angle(float3W a, float3W b) {
+CLS_AREA_INLINE floatW area_edge_solid_angle(float3W a, float3W b) {
     floatW gz = b.x * a.y - b.y * a.x;
     floatW la2 = fmax(dot3W(a, a), 1e-36f), lb2 = fmax(dot3W(b, b), 1e-36f);
     floatW la = la2 * rsqrtW(la2), lb = lb2 * rsqrtW(lb2);
@@ -121,7 +126,7 @@ typedef struct {
     floatW uniform;
 } AreaClip2;
 
-inline void area_clip_edge2(AreaClip2* c, float3W a, float3W b) {
+CLS_AREA_INLINE void area_clip_edge2(AreaClip2* c, float3W a, float3W b) {
     intW ina = a.z > 0.0f, inb = b.z > 0.0f;
     intW cross = ina ^ inb;
     floatW t = a.z / select((floatW)1.0f, a.z - b.z, cross);
@@ -135,11 +140,11 @@ inline void area_clip_edge2(AreaClip2* c, float3W a, float3W b) {
     c->cosine.crossed |= ina & !inb;
 }
 
-inline floatW area_clip_close(AreaClip* c) {
+CLS_AREA_INLINE floatW area_clip_close(AreaClip* c) {
     return c->sum + select((floatW)0.0f, area_edge(c->exit, c->entry), c->crossed);
 }
 
-inline AreaClip area_clip_start(void) {
+CLS_AREA_INLINE AreaClip area_clip_start(void) {
     AreaClip c;
     c.sum = (floatW)0.0f;
     c.exit.x = c.exit.y = c.exit.z = (floatW)0.0f;
@@ -156,7 +161,7 @@ typedef struct {
     floatW a, b, c, norm, w;
 } area_pixel_t;
 
-inline area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW Ns) {
+CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW Ns) {
     area_pixel_t px;
     float3W t = {V.x - N.x * NoV, V.y - N.y * NoV, V.z - N.z * NoV};
     floatW l2 = dot3W(t, t);
@@ -223,8 +228,8 @@ typedef struct {
 /* The stratified estimator's sum over one parallelogram or triangle's k² points (docs: grid
  * centres of a parallelogram o + [0,1]²·(e1, e2); centroids of a triangle o + (e1, e2)'s k²
  * similar sub-triangles), each of area `da`: Σ da · S(ω_j) |n·d_j| / |d_j|³, d_j = X_j − P. */
-inline floatW area_sample_point(float3 X, float3 n, float da, float3W P, float3W N, float3W V,
-                                floatW NoV, floatW Ns) {
+CLS_AREA_INLINE floatW area_sample_point(float3 X, float3 n, float da, float3W P, float3W N,
+                                         float3W V, floatW NoV, floatW Ns) {
     float3W d = {X.x - P.x, X.y - P.y, X.z - P.z};
     floatW inv = rsqrtW(fmax(dot3W(d, d), 1e-30f));
     float3W w = {d.x * inv, d.y * inv, d.z * inv};
@@ -234,8 +239,8 @@ inline floatW area_sample_point(float3 X, float3 n, float da, float3W P, float3W
     return S * (da * cos_l * inv * inv);
 }
 
-inline floatW area_sampled(ClsAreaLight light, float3W P, float3W N, float3W V, floatW NoV,
-                           floatW Ns) {
+CLS_AREA_INLINE floatW area_sampled(ClsAreaLight light, float3W P, float3W N, float3W V, floatW NoV,
+                                    floatW Ns) {
     int n = (int)light.header.x, k = (int)light.header.w;
     float3 nrm = light.normal.xyz;
     float inv_k = 1.0f / (float)k;
@@ -269,8 +274,8 @@ inline floatW area_sampled(ClsAreaLight light, float3W P, float3W N, float3W V, 
     return sum;
 }
 
-inline AreaTerms area_terms(ClsAreaLight light, float3W P, float3W N, float3W V, floatW NoV,
-                            floatW Ns, area_pixel_t px) {
+CLS_AREA_INLINE AreaTerms area_terms(ClsAreaLight light, float3W P, float3W N, float3W V,
+                                     floatW NoV, floatW Ns, area_pixel_t px) {
     /* Which side P sees: in front of the plane, or behind it for a two-sided light; in the
      * plane the light is edge-on and gives nothing. orient: the edge sums' sign from there. */
     floatW side =
