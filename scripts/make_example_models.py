@@ -118,6 +118,42 @@ def showroom():
     write_obj("showroom.obj", "showroom.mtl", groups)
 
 
+def area_room():
+    """The lecture's figure under an area light: a room (floor, ceiling, back and side walls; the
+    front is open behind the camera) with the lecture's five spheres (Ns 3, 5, 10, 27, 200) on a
+    table, for examples/area_room.json's ceiling panel."""
+    groups = []
+
+    def quad(name, mat, corners, normal):
+        groups.append((name, mat, corners, [normal] * 4, [(0, 1, 2, 3)]))
+
+    quad("floor", "floor", [(-3, 0, -3), (-3, 0, 6), (3, 0, 6), (3, 0, -3)], (0, 1, 0))
+    quad("ceiling", "ceiling", [(-3, 3, -3), (3, 3, -3), (3, 3, 6), (-3, 3, 6)], (0, -1, 0))
+    quad("back_wall", "wall", [(-3, 0, -3), (3, 0, -3), (3, 3, -3), (-3, 3, -3)], (0, 0, 1))
+    quad("left_wall", "wall", [(-3, 0, -3), (-3, 3, -3), (-3, 3, 6), (-3, 0, 6)], (1, 0, 0))
+    quad("right_wall", "wall", [(3, 0, -3), (3, 0, 6), (3, 3, 6), (3, 3, -3)], (-1, 0, 0))
+    v, f = box(0.0, 0.62, 0.0, 2.3, 0.04, 0.7)
+    groups.append(("table_top", "table", v, None, f))
+    for k, (x, z) in enumerate([(-2.15, -0.55), (2.15, -0.55), (-2.15, 0.55), (2.15, 0.55)]):
+        v, f = box(x, 0.29, z, 0.05, 0.29, 0.05)
+        groups.append((f"table_leg{k}", "table", v, None, f))
+    mats = [
+        {"name": "floor", "Ka": (0.35, 0.33, 0.3), "Kd": (0.35, 0.33, 0.3), "Ks": (0.25, 0.25, 0.25),
+         "Ns": 40},
+        {"name": "ceiling", "Ka": (0.7, 0.7, 0.7), "Kd": (0.7, 0.7, 0.7), "Ns": 1, "illum": 1},
+        {"name": "wall", "Ka": (0.55, 0.55, 0.6), "Kd": (0.55, 0.55, 0.6), "Ns": 1, "illum": 1},
+        {"name": "table", "Ka": (0.35, 0.22, 0.12), "Kd": (0.35, 0.22, 0.12), "Ks": (0.15, 0.15, 0.15),
+         "Ns": 12},
+    ]
+    for k, ns in enumerate([3, 5, 10, 27, 200]):
+        v, n, faces = uv_sphere(-1.6 + 0.8 * k, 0.96, 0.0, 0.3, 32, 64)
+        groups.append((f"sphere_ns{ns}", f"red ns {ns}", v, n, faces))
+        mats.append({"name": f"red ns {ns}", "Ka": (0.6, 0.08, 0.08), "Kd": (0.6, 0.08, 0.08),
+                     "Ks": (0.5, 0.5, 0.5), "Ns": ns})
+    write_mtl("area_room.mtl", mats)
+    write_obj("area_room.obj", "area_room.mtl", groups)
+
+
 def write_png(name, width, height, pixel):
     """An 8-bit RGB PNG; pixel(x, y) gives (r, g, b) in 0..255, row 0 at the top."""
     import struct
@@ -335,3 +371,4 @@ if __name__ == "__main__":
     showroom()
     textured()
     bumped()
+    area_room()

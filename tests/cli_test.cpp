@@ -136,10 +136,16 @@ class CliExample : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CliExample, ValidatePasses) {
     // The many-light examples at 96×54: the reference loops over up to 100,000 lights a pixel
-    // (LightCullingExamples.* validates them through the library at small sizes too).
+    // (LightCullingExamples.* validates them through the library at small sizes too). The area
+    // room at 160×100: approximations.area's exact quadrature over its floor and table took
+    // ~1 min at its own 640×400.
     const bool many = GetParam().find("/many_lights_") != std::string::npos;
-    auto r =
-        clshade("validate " + q(GetParam()) + (many ? " --width 96 --height 54" : "") + " --json");
+    const bool room = GetParam().find("/area_room.json") != std::string::npos;
+    auto r = clshade("validate " + q(GetParam()) +
+                     (many   ? " --width 96 --height 54"
+                      : room ? " --width 160 --height 100"
+                             : "") +
+                     " --json");
     ASSERT_EQ(r.status, 0) << GetParam() << "\n" << r.out << r.err;
     nlohmann::json j = nlohmann::json::parse(r.out);
     for (const char* key : {"pixels", "covered", "max_rel_err", "mean_rel_err", "max_abs_err",
