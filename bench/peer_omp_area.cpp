@@ -181,8 +181,9 @@ void shade_light(Block& bk, int n, const PeerAreaLight& L) {
         PEER_CASE(5)
         PEER_CASE(6)
         PEER_CASE(7)
-        PEER_CASE(8) PEER_CASE(9) PEER_CASE(10) PEER_CASE(11) PEER_CASE(12) PEER_CASE(13)
-            PEER_CASE(14) PEER_CASE(15) PEER_CASE(16)
+        PEER_CASE(8)
+        PEER_CASE(9) PEER_CASE(10) PEER_CASE(11) PEER_CASE(12) PEER_CASE(13) PEER_CASE(14)
+            PEER_CASE(15) PEER_CASE(16)
 #undef PEER_CASE
                 default : break;
     }
