@@ -172,20 +172,36 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
 template <bool kPoly>
 void shade_light(Block& bk, int n, const PeerAreaLight& L) {
     switch (L.n) {
-#define PEER_CASE(k)                     \
-    case k:                              \
-        light_block<k, kPoly>(bk, n, L); \
-        break;
-        PEER_CASE(3)
-        PEER_CASE(4)
-        PEER_CASE(5)
-        PEER_CASE(6)
-        PEER_CASE(7)
-        PEER_CASE(8)
-        PEER_CASE(9) PEER_CASE(10) PEER_CASE(11) PEER_CASE(12) PEER_CASE(13) PEER_CASE(14)
-            PEER_CASE(15) PEER_CASE(16)
-#undef PEER_CASE
-                default : break;
+        case 3:
+            return light_block<3, kPoly>(bk, n, L);
+        case 4:
+            return light_block<4, kPoly>(bk, n, L);
+        case 5:
+            return light_block<5, kPoly>(bk, n, L);
+        case 6:
+            return light_block<6, kPoly>(bk, n, L);
+        case 7:
+            return light_block<7, kPoly>(bk, n, L);
+        case 8:
+            return light_block<8, kPoly>(bk, n, L);
+        case 9:
+            return light_block<9, kPoly>(bk, n, L);
+        case 10:
+            return light_block<10, kPoly>(bk, n, L);
+        case 11:
+            return light_block<11, kPoly>(bk, n, L);
+        case 12:
+            return light_block<12, kPoly>(bk, n, L);
+        case 13:
+            return light_block<13, kPoly>(bk, n, L);
+        case 14:
+            return light_block<14, kPoly>(bk, n, L);
+        case 15:
+            return light_block<15, kPoly>(bk, n, L);
+        case 16:
+            return light_block<16, kPoly>(bk, n, L);
+        default:
+            return;
     }
 }
 
