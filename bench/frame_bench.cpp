@@ -4,7 +4,10 @@
 //   kernel           the frame kernel (resolve and shade fused, no G-buffer in memory)
 //   kernel_unfused   the G-buffer path (resolve kernels, then shade), the same bits
 //   peer_omp         the same rasterizer, then resolve + shade in OpenMP C++ (bench/peer_omp.h,
-//                    peer_omp_frame); scenes with point, spot and directional lights only
+//                    peer_omp_frame); scenes with unshadowed point, spot and directional lights
+//                    and untextured materials only
+// A scene with shadows is timed as render shades it: its maps rasterized each frame
+// (shadow_maps_ms) and looked up.
 //   reference        reference::shade alone, one thread, every 8th row
 // kernel and kernel_unfused report where the frame's time went (counters, ms a frame, averaged
 // over the timed runs): raster_ms, resolve_ms, shade_ms, transfer_ms, host_ms.
@@ -15,6 +18,7 @@
 #include "common/timer.h"
 #include "host/gpu/device_scene.h"
 #include "host/raster/raster.h"
+#include "host/raster/shadow_maps.h"
 #include "host/validate/metrics.h"
 #include "host/validate/report.h"
 #include "loaders/scene_loader.h"
@@ -45,8 +49,15 @@ std::shared_ptr<Scene> load(const std::string& path) {
 
 std::string check_kernel(const Scene& scene, KernelShader& sh) {
     VisibilityBuffer vis = every_kth_row(rasterize(scene), kRowStep);
-    ShadedImage k = sh.shade(scene, vis);
-    ValidationMetrics m = compare_images(k, reference::shade(scene, vis), 1e-3);
+    ShadedImage k = sh.shade(scene, vis);  // with the scene's shadow maps, as render does
+    // The reference looks the same maps up (SPEC §3.5, as `clshade validate` does).
+    const ShadowMaps maps = build_shadow_maps(scene);
+    reference::Shadowing look_up;
+    if (scene_has_shadows(scene)) {
+        look_up.mode = reference::Shadowing::Mode::Maps;
+        look_up.maps = &maps;
+    }
+    ValidationMetrics m = compare_images(k, reference::shade(scene, vis, 0, look_up), 1e-3);
     return m.pass ? std::string()
                   : "disagrees with the reference: max rel " + std::to_string(m.max_rel_err) +
                         " at [" + std::to_string(m.worst_x) + ", " + std::to_string(m.worst_y) +
@@ -59,18 +70,29 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, double pi
     auto scene = load(path);
     auto device = std::make_shared<DeviceScene>(runtime(), *scene);
     auto impl = std::make_shared<CheckedImpl>();
-    auto sums = std::make_shared<std::vector<double>>(6, 0.0);  // 5 stages and the run count
+    auto sums = std::make_shared<std::vector<double>>(7, 0.0);  // stages, run count, maps
     CheckedImpl* self = impl.get();
     impl->run = [scene, device, sums, self, &sh] {
         Stopwatch clock;
         VisibilityBuffer vis = rasterize(*scene);
         const double raster_ms = clock.ms();
+        // Shadowed lights: the frame's maps are rasterized and uploaded, as render does.
+        double maps_ms = 0;
+        std::unique_ptr<DeviceLights> shadowed;
+        if (scene_has_shadows(*scene)) {
+            clock.restart();
+            const ShadowMaps maps = build_shadow_maps(*scene);
+            shadowed = std::make_unique<DeviceLights>(
+                upload_lights(runtime(), pack_lights(*scene, &maps)));
+            maps_ms = clock.ms();
+        }
         ImageAccumulator acc(vis.width, vis.height, false);
-        const FrameStats st = sh.shade_frame(*scene, *device, device->lights, vis, false, acc);
+        const FrameStats st =
+            sh.shade_frame(*scene, *device, shadowed ? *shadowed : device->lights, vis, false, acc);
         benchmark::DoNotOptimize(acc.image.rgb.data());
         std::vector<double>& s = *sums;
         s[0] += raster_ms, s[1] += st.resolve_ms, s[2] += st.shade_ms, s[3] += st.transfer_ms;
-        s[4] += st.host_ms, s[5] += 1;
+        s[4] += st.host_ms, s[5] += 1, s[6] += maps_ms;
         const double n = s[5];
         self->counters = {{"triangles", double(scene->triangles.size())},
                           {"lights", double(scene->lights.size())},
@@ -78,7 +100,8 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, double pi
                           {"resolve_ms", s[1] / n},
                           {"shade_ms", s[2] / n},
                           {"transfer_ms", s[3] / n},
-                          {"host_ms", s[4] / n}};
+                          {"host_ms", s[4] / n},
+                          {"shadow_maps_ms", s[6] / n}};
     };
     // As `clshade validate` does: the reference evaluates the same approximation (median cut's
     // lights are data), so the kernel is checked against it as the scene stands.
@@ -122,9 +145,12 @@ PeerFrameScene peer_frame_scene(const Scene& scene) {
     return f;
 }
 
+// The frame peer shades point, spot and directional lights, unshadowed, from untextured
+// materials: other scenes have no like-for-like peer.
 bool peer_handles(const Scene& scene) {
+    if (!scene.textures.empty()) return false;
     for (const Light& l : scene.lights)
-        if (l.is<EnvironmentLight>()) return false;  // no visible environment in the peer
+        if (l.is<EnvironmentLight>() || l.is<AreaLight>() || l.shadowed()) return false;
     return true;
 }
 
