@@ -180,51 +180,17 @@ std::shared_ptr<PeerInputs> peer_inputs(LightsCase& c) {
     cam.tan_half_y = float(cf.tan_half_y);
     cam.width = kWidth;
     cam.height = kHeight;
-    // Lights: the host's packing (cosines, 1/band), spheres from the same bounds as culling.
+    // Lights: the host's packing (peer_lights), spheres from the same bounds as culling.
+    in->lights = peer_lights(s);
     const PackedLights packed = pack_lights(s);
-    PeerLights& L = in->lights;
     auto sphere = [](const LightBounds& b) {
         const CullSphere cs = cull_sphere(b);
         return cs.kind == CullSphere::Bounded   ? PeerSphere{cs.x, cs.y, cs.z, cs.r}
                : cs.kind == CullSphere::Nowhere ? PeerSphere{0, 0, 0, 0}
                                                 : PeerSphere{0, 0, 0, -1};
     };
-    for (size_t i = 0; i < packed.point.size(); ++i) {
-        const ClsPointLight& p = packed.point[i];
-        L.px.push_back(p.position_inv_range.s[0]);
-        L.py.push_back(p.position_inv_range.s[1]);
-        L.pz.push_back(p.position_inv_range.s[2]);
-        L.p_inv_range.push_back(p.position_inv_range.s[3]);
-        L.pr.push_back(p.intensity.s[0]);
-        L.pg.push_back(p.intensity.s[1]);
-        L.pb.push_back(p.intensity.s[2]);
-        in->point_spheres.push_back(sphere(packed.point_bounds[i]));
-    }
-    for (size_t i = 0; i < packed.spot.size(); ++i) {
-        const ClsSpotLight& sp = packed.spot[i];
-        L.sx.push_back(sp.position_inv_range.s[0]);
-        L.sy.push_back(sp.position_inv_range.s[1]);
-        L.sz.push_back(sp.position_inv_range.s[2]);
-        L.s_inv_range.push_back(sp.position_inv_range.s[3]);
-        L.sr.push_back(sp.intensity.s[0]);
-        L.sg.push_back(sp.intensity.s[1]);
-        L.sb.push_back(sp.intensity.s[2]);
-        L.s_cos_total.push_back(sp.intensity.s[3]);
-        L.sdx.push_back(sp.direction.s[0]);
-        L.sdy.push_back(sp.direction.s[1]);
-        L.sdz.push_back(sp.direction.s[2]);
-        L.s_inv_band.push_back(sp.direction.s[3]);
-        in->spot_spheres.push_back(sphere(packed.spot_bounds[i]));
-    }
-    for (const ClsDirectionalLight& d : packed.directional) {
-        L.dx.push_back(d.to_light.s[0]);
-        L.dy.push_back(d.to_light.s[1]);
-        L.dz.push_back(d.to_light.s[2]);
-        L.dr.push_back(d.radiance.s[0]);
-        L.dg.push_back(d.radiance.s[1]);
-        L.db.push_back(d.radiance.s[2]);
-    }
-    L.phong = s.specular == SpecularModel::Phong;
+    for (const LightBounds& b : packed.point_bounds) in->point_spheres.push_back(sphere(b));
+    for (const LightBounds& b : packed.spot_bounds) in->spot_spheres.push_back(sphere(b));
     return in;
 }
 
