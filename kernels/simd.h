@@ -67,14 +67,28 @@ typedef struct {
 inline floatW dot3W(float3W a, float3W b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 /* 1/√x for x > 0, to within a few float ulps. PoCL 3.1 lowers rsqrt() on floatW to vsqrtps +
- * vdivps, two trips through the divider per call, which bounds the light loop; on AVX-512 the
- * 14-bit estimate vrsqrt14ps plus one Newton step y·(1.5 − ½·x·y²) costs one estimate and four
- * pipelined FP ops, relative error ≤ 1.5·2^-28 + rounding ≈ 1e-7. Elsewhere: rsqrt(). */
+ * vdivps, two trips through the divider per call, which bounds the light loop. Where the device
+ * has a hardware estimate y (AVX-512's 14-bit vrsqrt14ps; AVX's 12-bit vrsqrtps on each 8-lane
+ * half) it is refined by one third-order step y·(1 + r/2 + 3r²/8), r = 1 − x·y² (a relative
+ * error e becomes ≈ 5e³/16: below float rounding from either estimate), five pipelined FP ops.
+ * One Newton step y·(1.5 − ½·x·y²) would leave AVX's estimate 1.5·e² ≈ 2e-7 off, and (N·H)^Ns
+ * multiplies that by Ns (KernelSpecular.HighExponentStaysAccurate). Elsewhere (other lane
+ * counts, GPUs): rsqrt(). */
 inline floatW rsqrtW(floatW x) {
 #if defined(__AVX512F__) && CLS_W == 16
-    floatW y = __builtin_ia32_rsqrt14ps512_mask(x, (floatW)0.0f, (ushort)0xffff);
-    return y * fma(-0.5f * x * y, y, (floatW)1.5f);
+    const floatW y = __builtin_ia32_rsqrt14ps512_mask(x, (floatW)0.0f, (ushort)0xffff);
+#elif defined(__AVX__) && CLS_W == 16
+    floatW y;
+    y.lo = __builtin_ia32_rsqrtps256(x.lo);
+    y.hi = __builtin_ia32_rsqrtps256(x.hi);
+#elif defined(__AVX__) && CLS_W == 8
+    const floatW y = __builtin_ia32_rsqrtps256(x);
 #else
+#define CLS_RSQRT_PORTABLE
     return rsqrt(x);
+#endif
+#ifndef CLS_RSQRT_PORTABLE
+    const floatW r = fma(-x * y, y, (floatW)1.0f);
+    return fma(y * r, fma((floatW)0.375f, r, (floatW)0.5f), y);
 #endif
 }
