@@ -186,7 +186,16 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         Stopwatch clock;
         const int band_rows = std::min(rows, H - y0);
         const size_t first = size_t(y0) * W;
-        band.allocate(W, band_rows, want_aov);
+        // Every pixel of the band is written below (covered by the count, rgb by the colour or
+        // background pass), so without AOV planes the band's buffers are reused as they are, not
+        // zeroed first; the AOV planes need their zeros where nothing is hit.
+        if (want_aov) {
+            band.allocate(W, band_rows, true);
+        } else {
+            band.width = W, band.height = band_rows;
+            band.rgb.resize(size_t(W) * size_t(band_rows) * 3);
+            band.covered.resize(size_t(W) * size_t(band_rows));
+        }
         auto slice = [&](int t) {  // pixels [begin, end) of the band, whole rows
             const size_t r0 = size_t(band_rows) * size_t(t) / size_t(threads);
             const size_t r1 = size_t(band_rows) * size_t(t + 1) / size_t(threads);
@@ -200,8 +209,11 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
             const auto [begin, end] = slice(t);
             for (size_t r = begin; r < end; r += size_t(W)) {
                 size_t in_row = 0;
-                for (size_t p = r; p < r + size_t(W); ++p)
-                    in_row += vis.prim[first + p] != VisibilityBuffer::kMiss;
+                for (size_t p = r; p < r + size_t(W); ++p) {
+                    const bool hit = vis.prim[first + p] != VisibilityBuffer::kMiss;
+                    band.covered[p] = hit;
+                    in_row += hit;
+                }
                 n += st.culled ? round_up(in_row, lanes) : in_row;
             }
             slice_start[size_t(t) + 1] = n;
@@ -233,7 +245,6 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                                 prim != VisibilityBuffer::kMiss) {
                                 pixel_ids[i] = static_cast<cl_uint>(first + p);
                                 prims[i++] = prim;
-                                band.covered[p] = 1;
                             }
                         if (!st.culled || i == row_first) continue;
                         for (; i % lanes != 0; ++i) {  // row_first is a multiple of lanes
@@ -301,38 +312,37 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         } catch (const cl::Error& e) {
             throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
         }
+        // One pass writes every pixel: its colour where covered, the background elsewhere; then
+        // the visible environments over the background.
         clock.restart();
         parallel_run(threads, [&](int t) {
+            size_t i = slice_start[size_t(t)];
             const auto [begin, end] = slice(t);
-            for (size_t p = begin; p < end; ++p)
-                for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
+            const GBufferView g{aov_planes, stride};
+            for (size_t p = begin; p < end; ++p) {
+                if (st.culled && p % size_t(W) == 0) i = round_up(i, lanes);  // row padding
+                if (!band.covered[p]) {
+                    for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
+                    continue;
+                }
+                for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = colours[c * stride + i];
+                if (want_aov) {
+                    for (int c = 0; c < 3; ++c) {
+                        band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
+                        band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
+                        band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
+                        band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
+                        band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+                    }
+                    band.Ns[p] = g.at(CLS_PLANE_NS, i);
+                    band.uv[p * 2 + 0] = g.at(CLS_PLANE_U, i);
+                    band.uv[p * 2 + 1] = g.at(CLS_PLANE_V, i);
+                    band.primid[p] = static_cast<std::int32_t>(vis.prim[first + p]);
+                }
+                ++i;
+            }
         });
         fill_environment_background(scene, band, y0);
-        if (count > 0)
-            parallel_run(threads, [&](int t) {
-                size_t i = slice_start[size_t(t)];
-                const auto [begin, end] = slice(t);
-                const GBufferView g{aov_planes, stride};
-                for (size_t p = begin; p < end; ++p) {
-                    if (st.culled && p % size_t(W) == 0) i = round_up(i, lanes);  // row padding
-                    if (!band.covered[p]) continue;
-                    for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = colours[c * stride + i];
-                    if (want_aov) {
-                        for (int c = 0; c < 3; ++c) {
-                            band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
-                            band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
-                            band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
-                            band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
-                            band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
-                        }
-                        band.Ns[p] = g.at(CLS_PLANE_NS, i);
-                        band.uv[p * 2 + 0] = g.at(CLS_PLANE_U, i);
-                        band.uv[p * 2 + 1] = g.at(CLS_PLANE_V, i);
-                        band.primid[p] = static_cast<std::int32_t>(vis.prim[first + p]);
-                    }
-                    ++i;
-                }
-            });
         st.host_ms += clock.ms();
         try {
             clock.restart();
