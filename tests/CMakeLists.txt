@@ -60,14 +60,16 @@ endif()
 # Mutation testing of the kernels (scripts/mutate.py, docs/testing.md): every mutant in
 # scripts/mutants/kernels.txt must make one of the kernel test executables above fail. It loads
 # the mutants through CLSHADE_KERNEL_DIR, so it needs no build of its own; each mutant gets its
-# own temporary caches. About 2.5 minutes on 2 cores.
+# own temporary caches. 9 to 14 minutes beside the rest of the suite on 2 cores (96 mutants; 552 s
+# on the idle Intel Xeon of stop 19, 820 s on the AMD Zen 3 of stop 20): the timeout leaves room
+# for a slower or busier machine.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME KernelMutants.AllKilled
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/mutate.py
                    --build ${CMAKE_BINARY_DIR} --jobs 2)
   # COST: ctest -j starts it first, so the rest of the suite runs beside it instead of after it.
-  set_tests_properties(KernelMutants.AllKilled PROPERTIES TIMEOUT 900 COST 10000 LABELS mutation)
+  set_tests_properties(KernelMutants.AllKilled PROPERTIES TIMEOUT 1800 COST 10000 LABELS mutation)
 endif()
 
 # Formatting (.clang-format): every C++ and OpenCL source as clang-format writes it
