@@ -1,5 +1,8 @@
 #include "host/gpu/device_scene.h"
 
+#include <algorithm>
+
+#include "common/parallel.h"
 #include "common/timer.h"
 #include "loaders/camera.h"
 #include "loaders/texture.h"
@@ -22,6 +25,33 @@ template <class T>
 cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
     bytes += v.size() * sizeof(T);
     return make_buffer(rt.context(), v.size() * sizeof(T), v.data());
+}
+
+// The frame's shadow texels, every map's in one device buffer at its record's offset: copied
+// once, from the maps themselves into the mapped buffer (on a CPU device its own memory), the
+// texel range split between the cores. A frame's maps are tens of MB (the showroom's three:
+// 14 M texels), and each copy of them costs a pass and, in fresh memory, its page faults.
+cl::Buffer upload_shadow_texels(ClRuntime& rt, const PackedLights& lights, size_t& bytes) {
+    const size_t n = lights.shadow_texel_count;
+    if (n == 0) return make_buffer(rt.context(), 0, nullptr);
+    bytes += n * sizeof(float);
+    cl::Buffer buffer(rt.context(), CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, n * sizeof(float));
+    cl::CommandQueue& q = rt.queue();
+    auto* dst = static_cast<float*>(
+        q.enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, n * sizeof(float)));
+    const int threads = static_cast<int>(std::min<size_t>(size_t(resolve_threads(0)), n));
+    parallel_run(threads, [&](int t) {
+        const size_t lo = n * size_t(t) / size_t(threads), hi = n * size_t(t + 1) / size_t(threads);
+        size_t at = 0;  // where the current map's texels start
+        for (const std::vector<float>* src : lights.shadow_texel_sources) {
+            const size_t b = std::max(lo, at), e = std::min(hi, at + src->size());
+            if (b < e) std::copy(src->begin() + (b - at), src->begin() + (e - at), dst + b);
+            at += src->size();
+        }
+    });
+    q.enqueueUnmapMemObject(buffer, dst);
+    q.finish();
+    return buffer;
 }
 
 }  // namespace
@@ -65,7 +95,7 @@ DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
 #undef CLS_UPLOAD
         d.shadow_maps = upload(rt, lights.shadow_maps, d.bytes);
         d.shadow_map_count = static_cast<cl_uint>(lights.shadow_maps.size());
-        d.shadow_texels = upload(rt, lights.shadow_texels, d.bytes);
+        d.shadow_texels = upload_shadow_texels(rt, lights, d.bytes);
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (light upload)", e.err());
     }

@@ -28,10 +28,14 @@ struct PackedLights {
     std::vector<LightBounds> name##_bounds;
     CLS_LIGHT_TYPES(CLS_PACKED_FIELD)
 #undef CLS_PACKED_FIELD
-    // The shadow maps that shadowed records point to (their slot: 1 + the index here), and all
-    // their texels (host/gpu/shadows.cpp).
+    // The shadow maps that shadowed records point to (their slot: 1 + the index here), and
+    // their texels, in that order: each map's ClsShadowMap::offset is where its texels start in
+    // the device's one texel array (host/gpu/shadows.cpp). The texels are not copied here: they
+    // stay in the ShadowMaps given to pack_lights, which must outlive the upload (upload_lights
+    // copies them once, straight into the device buffer).
     std::vector<ClsShadowMap> shadow_maps;
-    std::vector<float> shadow_texels;
+    std::vector<const std::vector<float>*> shadow_texel_sources;
+    size_t shadow_texel_count = 0;
     size_t count() const;  // records of every type
     // Gives every record added since the last call that has no bounds yet the bounds `b`.
     void bound_new_records(const LightBounds& b);
@@ -42,7 +46,8 @@ struct PackedLights {
 // median-cut environment's K lights have K maps).
 PackedLights pack_lights(const Scene& scene, const ShadowMaps* shadows = nullptr);
 
-// Appends map `m` to `out` (record and texels) and returns its slot (1 + its index).
+// Appends map `m` to `out` (its record, and its texels by reference) and returns its slot
+// (1 + its index).
 float pack_shadow_map(const ShadowMap& m, PackedLights& out);
 
 // The kernel files of the light types, in the order a program concatenates them:

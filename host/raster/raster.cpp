@@ -778,16 +778,23 @@ VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options) {
 
 std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
                                    const RasterOptions& options, RasterStats* stats) {
+    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution);
+    rasterize_depth_into(scene, view, depth.data(), options, stats);
+    return depth;
+}
+
+void rasterize_depth_into(const Scene& scene, const DepthView& view, float* depth,
+                          const RasterOptions& options, RasterStats* stats) {
     CameraFrame f;
     f.eye = view.eye;
     f.forward = view.forward;
     f.right = view.right;
     f.up = view.up;
     f.width = f.height = view.resolution;
-    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution,
-                             kDepthEmpty);
+    std::fill(depth, depth + static_cast<std::size_t>(view.resolution) * view.resolution,
+              kDepthEmpty);
     DepthOut out;
-    out.depth = depth.data();
+    out.depth = depth;
     out.ortho = view.orthographic;
     out.range = view.range;
     if (view.orthographic) {
@@ -803,7 +810,6 @@ std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
         run_pipeline<false>(scene, f, options.threads, stats,
                             options.coverage ? options.coverage : &cutout, &out, nullptr);
     }
-    return depth;
 }
 
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,

@@ -79,6 +79,10 @@ constexpr float kDepthEmpty = 3.402823466e38f;  // FLT_MAX: a texel whose ray me
 // centre's ray, from the triangle's exact depth plane, rounded to float; kDepthEmpty where none.
 std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
                                    const RasterOptions& options = {}, RasterStats* stats = nullptr);
+// The same into `depth` (resolution² floats, any contents: every texel is written), so that the
+// faces of a cube map go straight into its texel array.
+void rasterize_depth_into(const Scene& scene, const DepthView& view, float* depth,
+                          const RasterOptions& options = {}, RasterStats* stats = nullptr);
 
 // Debug: for every pixel centre, how many triangles cover it (no depth test), row-major, with
 // the same clipping, snapping and fill rule as rasterize(). A closed mesh wholly in front of the

@@ -90,9 +90,8 @@ ShadowMap cube_shadow_map(const Scene& scene, const glm::dvec3& position,
     for (int f = 0; f < 6; ++f) {
         glm::vec3 r, u, fw;
         cube_face_axes(f, r, u, fw);
-        const std::vector<float> d = rasterize_depth(scene, view_of(m, r, u, fw), options);
-        std::copy(d.begin(), d.end(),
-                  m.depth.begin() + static_cast<std::ptrdiff_t>(f * face_texels));
+        rasterize_depth_into(scene, view_of(m, r, u, fw), m.depth.data() + f * face_texels,
+                             options);
     }
     cube_face_axes(0, m.right, m.up, m.forward);
     return m;
