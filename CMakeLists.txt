@@ -18,11 +18,15 @@ if(CLSHADE_SANITIZE)
   add_compile_options(-fsanitize=${CLSHADE_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${CLSHADE_SANITIZE})
-  # Linked into every executable: the runtimes' default options and suppression files.
-  set(CLSHADE_SANITIZER_SOURCES ${CMAKE_SOURCE_DIR}/cmake/sanitizer_options.cpp)
-  set_source_files_properties(
-    ${CLSHADE_SANITIZER_SOURCES} PROPERTIES COMPILE_DEFINITIONS
-    "CLSHADE_LSAN_SUPPRESSIONS=\"${CMAKE_SOURCE_DIR}/scripts/sanitizers/lsan.supp\";CLSHADE_TSAN_SUPPRESSIONS=\"${CMAKE_SOURCE_DIR}/scripts/sanitizers/tsan.supp\"")
+  # Linked into every executable: the runtimes' default options and suppression files. An object
+  # library, not a source file with properties: source properties hold only in the directory
+  # that sets them, so the executables of tests/ got the file without its definitions (no
+  # suppressions) until stop 20.
+  add_library(clshade_sanitizer_options OBJECT cmake/sanitizer_options.cpp)
+  target_compile_definitions(clshade_sanitizer_options PRIVATE
+    CLSHADE_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/scripts/sanitizers/lsan.supp"
+    CLSHADE_TSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/scripts/sanitizers/tsan.supp")
+  set(CLSHADE_SANITIZER_SOURCES $<TARGET_OBJECTS:clshade_sanitizer_options>)
 endif()
 # Fuzzing (preset `fuzz`, clang): builds only fuzz/'s libFuzzer targets and the loader sources they
 # read, nothing that needs OpenCL or Embree.

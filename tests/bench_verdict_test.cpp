@@ -25,7 +25,7 @@ using testing::TempDir;
 // One fast checked case: the shade kernel against the reference on 2^20 points and one light.
 const char* const kCase = "point/1/kernel";
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+[[maybe_unused]] std::string q(const std::string& s) { return "'" + s + "'"; }
 
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -120,7 +120,7 @@ TEST(BenchFormat, JsonFormatPrintsOnlyJsonOnStdout) {
     // Google Benchmark's compare.py reads `--benchmark_format=json` from stdout: the clshade
     // summary must not be mixed into it (it goes to stderr then).
 #ifndef CLSHADE_BENCH_BINARY
-    FAIL() << "clshade-bench was not built (CLSHADE_BUILD_BENCH=OFF)";
+    GTEST_SKIP() << "clshade-bench is not built (CLSHADE_BUILD_BENCH off)";
 #else
     const auto r = testing::run_command("'" + std::string(CLSHADE_BENCH_BINARY) +
                                         "' --benchmark_filter='^point/1/kernel/' "

@@ -146,10 +146,13 @@ TEST(Hostile, MoreThanSixtyFourMpixelsIsRefusedAtOnce) {
     EXPECT_EQ(c.status, 2) << c.err;
     EXPECT_NE(c.err.find("8192 x 8193 is more than 64 Mpixels"), std::string::npos) << c.err;
     EXPECT_FALSE(testing::file_exists(dir.file("x.png")));
-    EXPECT_LT(c.peak_mib, 300.0) << "refused before allocating the frame";
+    if (testing::kMemoryBoundsApply) {
+        EXPECT_LT(c.peak_mib, 300.0) << "refused before allocating the frame";
+    }
 }
 
 TEST(Hostile, FrameMemoryGrowsByTheVisibilityBufferOnly) {
+    CLSHADE_SKIP_WITHOUT_MEMORY_BOUNDS();
     // docs/limits.md: a render holds 4 bytes a pixel (the visibility buffer) plus what does not
     // grow with the frame (one band's buffers, the scene, OpenCL). 1 -> 8 Mpixels here; the
     // 64-Mpixel render (8192 x 8192) is the long command in docs/limits.md.
@@ -171,6 +174,7 @@ TEST(Hostile, FrameMemoryGrowsByTheVisibilityBufferOnly) {
 }
 
 TEST(Hostile, HundredThousandLightsLoadAndRenderWithinTheirBound) {
+    CLSHADE_SKIP_WITHOUT_MEMORY_BOUNDS();
     // A generated rig of 100 000 point lights (11 MB of JSON). The scene parser was quadratic in
     // the length of an array of objects (10 s to load this; a million lights never finished).
     TempDir dir;
@@ -234,7 +238,9 @@ TEST(Hostile, ASceneFileOverTheJsonCapIsRefusedUnread) {
                          "JSON"),
               std::string::npos)
         << c.err;
-    EXPECT_LT(c.peak_mib, 250.0) << "read the file before checking its size";
+    if (testing::kMemoryBoundsApply) {
+        EXPECT_LT(c.peak_mib, 250.0) << "read the file before checking its size";
+    }
 }
 
 TEST(Hostile, ATwoGigabyteObjOfZerosFailsAtOnceWithoutReadingItWhole) {
@@ -249,7 +255,9 @@ TEST(Hostile, ATwoGigabyteObjOfZerosFailsAtOnceWithoutReadingItWhole) {
     EXPECT_NE(c.err.find("huge.obj: line 5: binary (non-text) content: byte 0x00 at offset 32"),
               std::string::npos)
         << c.err;
-    EXPECT_LT(c.peak_mib, 300.0) << "read far more than one window of the file";
+    if (testing::kMemoryBoundsApply) {
+        EXPECT_LT(c.peak_mib, 300.0) << "read far more than one window of the file";
+    }
 }
 
 TEST(Hostile, ASixteenKEnvironmentIsRefusedBeforeItIsDecoded) {
@@ -282,7 +290,9 @@ TEST(Hostile, ASixteenKEnvironmentIsRefusedBeforeItIsDecoded) {
         << c.err;
     EXPECT_NE(c.err.find("--resize 8192x4096"), std::string::npos) << c.err;
     EXPECT_FALSE(testing::file_exists(dir.file("env.png")));
-    EXPECT_LT(c.peak_mib, 400.0) << "decoded the image before checking its size";
+    if (testing::kMemoryBoundsApply) {
+        EXPECT_LT(c.peak_mib, 400.0) << "decoded the image before checking its size";
+    }
 }
 
 // ---- environments ------------------------------------------------------------------------------

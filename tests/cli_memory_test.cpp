@@ -32,6 +32,7 @@ std::pair<int, double> run_measured(const std::vector<std::string>& args) {
 }
 
 TEST(CliMemory, A4kRenderWithEveryAovStaysUnder800MiB) {
+    CLSHADE_SKIP_WITHOUT_MEMORY_BOUNDS();
     // Round 1 held the whole frame several times over: 2.4 GB peak for this command.
     testing::TempDir dir;
     const auto [status, mib] = run_measured(

@@ -29,6 +29,20 @@ private:
     std::string path_;
 };
 
+// False in an AddressSanitizer build (CMakePresets.json asan-ubsan): there a process's peak
+// resident set holds ASan's shadow memory, redzones and quarantine, so the tests that bound the
+// release build's memory skip those bounds (docs/reliability.md, "Sanitizer builds").
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kMemoryBoundsApply = false;
+#else
+constexpr bool kMemoryBoundsApply = true;
+#endif
+#define CLSHADE_SKIP_WITHOUT_MEMORY_BOUNDS()                                                 \
+    do {                                                                                     \
+        if (!::clshade::testing::kMemoryBoundsApply)                                         \
+            GTEST_SKIP() << "peak memory under AddressSanitizer is not the release build's"; \
+    } while (0)
+
 std::string read_file(const std::string& path);
 bool file_exists(const std::string& path);
 
