@@ -45,7 +45,16 @@ foreach(src IN LISTS CLSHADE_TEST_SOURCES)
                              CLSHADE_BINARY="$<TARGET_FILE:clshade>")
   target_compile_options(${name} PRIVATE ${CLSHADE_WARNINGS})
   add_dependencies(${name} clshade)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(name STREQUAL "kernel_texture_oiio_test" AND CLSHADE_SANITIZE MATCHES "address")
+    # OpenImageIO 2.4's TextureSystem::destroy deletes its TextureSystemImpl (184 bytes) through
+    # a pointer of another type, which ASan reports as new-delete-type-mismatch inside
+    # libOpenImageIO (stop 20's asan-ubsan run). Only this test makes a TextureSystem (as the
+    # external check of issue 14); the check is off for it alone.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 
 # bench_verdict_test runs clshade-bench with a deliberately broken kernel. bench/ is added after
