@@ -56,8 +56,8 @@ INSTANTIATE_TEST_SUITE_P(Examples, AreaExamples,
                          ::testing::Values(Example{"area_spheres.json", "ltc", 0.3, 2.0},
                                            Example{"area_polygon_two_sided.json", "ltc", 0.12,
                                                    0.7}),
-                         [](const ::testing::TestParamInfo<Example>& info) {
-                             std::string name = info.param.file;
+                         [](const ::testing::TestParamInfo<Example>& param_info) {
+                             std::string name = param_info.param.file;
                              name = name.substr(0, name.find('.'));
                              return name;
                          });

@@ -174,7 +174,6 @@ TEST(Hostile, FrameMemoryGrowsByTheVisibilityBufferOnly) {
 }
 
 TEST(Hostile, HundredThousandLightsLoadAndRenderWithinTheirBound) {
-    CLSHADE_SKIP_WITHOUT_MEMORY_BOUNDS();
     // A generated rig of 100 000 point lights (11 MB of JSON). The scene parser was quadratic in
     // the length of an array of objects (10 s to load this; a million lights never finished).
     TempDir dir;
@@ -201,8 +200,10 @@ TEST(Hostile, HundredThousandLightsLoadAndRenderWithinTheirBound) {
     ASSERT_EQ(base.status, 0) << base.err;
     ASSERT_EQ(c.status, 0) << c.err;
     const double per_light = (c.peak_mib - base.peak_mib) * 1048576.0 / 100000;
-    EXPECT_LT(per_light, 1500.0) << base.peak_mib << " MiB with 2 lights, " << c.peak_mib
-                                 << " MiB with 100 000";
+    if (testing::kMemoryBoundsApply) {
+        EXPECT_LT(per_light, 1500.0)
+            << base.peak_mib << " MiB with 2 lights, " << c.peak_mib << " MiB with 100 000";
+    }
     const auto info = testing::run_command(kBin + " info --json '" + scene + "'");
     ASSERT_EQ(info.status, 0) << info.err;
     EXPECT_EQ(nlohmann::json::parse(info.out)["lights"].get<size_t>(), 100000u);
