@@ -776,23 +776,17 @@ VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options) {
     return rasterize(scene, make_camera_frame(scene.camera), options);
 }
 
-std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
-                                   const RasterOptions& options, RasterStats* stats) {
-    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution);
-    rasterize_depth_into(scene, view, depth.data(), options, stats);
-    return depth;
-}
+namespace {
 
-void rasterize_depth_into(const Scene& scene, const DepthView& view, float* depth,
-                          const RasterOptions& options, RasterStats* stats) {
+// The depth-only pass into `depth`, which already holds kDepthEmpty everywhere.
+void depth_pass(const Scene& scene, const DepthView& view, float* depth,
+                const RasterOptions& options, RasterStats* stats) {
     CameraFrame f;
     f.eye = view.eye;
     f.forward = view.forward;
     f.right = view.right;
     f.up = view.up;
     f.width = f.height = view.resolution;
-    std::fill(depth, depth + static_cast<std::size_t>(view.resolution) * view.resolution,
-              kDepthEmpty);
     DepthOut out;
     out.depth = depth;
     out.ortho = view.orthographic;
@@ -810,6 +804,23 @@ void rasterize_depth_into(const Scene& scene, const DepthView& view, float* dept
         run_pipeline<false>(scene, f, options.threads, stats,
                             options.coverage ? options.coverage : &cutout, &out, nullptr);
     }
+}
+
+}  // namespace
+
+std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
+                                   const RasterOptions& options, RasterStats* stats) {
+    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution,
+                             kDepthEmpty);
+    depth_pass(scene, view, depth.data(), options, stats);
+    return depth;
+}
+
+void rasterize_depth_into(const Scene& scene, const DepthView& view, float* depth,
+                          const RasterOptions& options, RasterStats* stats) {
+    std::fill(depth, depth + static_cast<std::size_t>(view.resolution) * view.resolution,
+              kDepthEmpty);
+    depth_pass(scene, view, depth, options, stats);
 }
 
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,
