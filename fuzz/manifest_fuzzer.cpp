@@ -5,6 +5,10 @@
 // read_manifest checks the manifest only). read_manifest must return a flattened batch that keeps
 // batch_manifest.h's promises — outputs numbered in order, each written once, inside the output
 // folder, a frames job with its frame count of poses — or throw a one-line InputError.
+// A manifest that expands to more than kCorpusOutputs images is checked like any other but kept
+// out of the corpus (libFuzzer's return -1): a few bytes can ask for up to a million frames
+// (kMaxOutputs), each such input takes seconds under ASan, and a corpus left to drift toward them
+// slowed the long run from 1,500 executions a second to a few (docs/reliability.md, "Fuzzing").
 #include <cmath>
 #include <set>
 #include <string>
@@ -17,6 +21,7 @@ using namespace clshade::fuzz;
 
 namespace {
 std::string g_path;
+constexpr size_t kCorpusOutputs = 10000;
 
 bool finite(const glm::dvec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -72,5 +77,5 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         check(std::isfinite(job.exposure) && std::abs(job.exposure) <= 64,
               "read_manifest: exposure outside [-64, 64]");
     }
-    return 0;
+    return m.outputs.size() > kCorpusOutputs ? -1 : 0;
 }
