@@ -49,10 +49,9 @@ inline float poly_pow(float x, float n) {
     float log2x = float(e) + t * (2.8853900818f + t2 * (0.9617966939f + t2 * 0.5770780164f));
     float y = fmaxf(n * log2x, -126.0f);
     float k = nearbyintf(y);
-    float f = (y - k) * 0.6931471806f;
+    float f = y - k;  // 2^f, |f| ≤ ½: the kernel's degree-4 fit (scripts/fit_exp2.py)
     float p =
-        1.0f +
-        f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
+        1.0f + f * (0.693124193f + f * (0.240240986f + f * (0.0559064301f + f * 0.00958285318f)));
     std::int32_t sbits = (std::int32_t(k) + 127) << 23;
     float scale;
     std::memcpy(&scale, &sbits, 4);

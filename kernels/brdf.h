@@ -9,7 +9,9 @@
  *   log2: x = 2^e·m with m in [√½, √2) taken from the float's bits; log2(m) = 2/ln2·atanh(t),
  *     t = (m−1)/(m+1), |t| ≤ 0.1716, odd series to t^5 (next term 0.32·t^7 ≤ 1.4e-6 absolute,
  *     relative to log2(m) at most 5e-6; at m = 1, where Ns = 1000 lives, it vanishes as t^6).
- *   exp2: y = k + f, k = round(y), |f| ≤ ½: Taylor series of e^(f·ln2) to f^5 (error 2.5e-6).
+ *   exp2: y = k + f, k = round(y), |f| ≤ ½: 2^f by a degree-4 polynomial with p(0) = 1 fitted
+ *     for the least maximum relative error (scripts/fit_exp2.py: 2.9e-6 as float evaluates it;
+ *     the degree-5 Taylor series of e^(f·ln2) it replaced had 2.5e-6 for two more operations).
  * x ≤ 0 gives 0 for every n, n = 0 included: S is 0 wherever its base max(0, ·) is 0; so does a
  * result below 2^-64 (see below). */
 inline floatW spec_pow(floatW x0, floatW n) {
@@ -33,10 +35,9 @@ inline floatW spec_pow(floatW x0, floatW n) {
     /* k = round-to-nearest(y) by adding 1.5·2^23: the sum's low mantissa bits then hold k
      * (PoCL 3.1's rint() on floatW is a ~15-instruction software sequence, not vrndscaleps) */
     floatW shifted = y + 12582912.0f;
-    floatW f = (y - (shifted - 12582912.0f)) * 0.6931471806f; /* f·ln2 */
+    floatW f = y - (shifted - 12582912.0f);
     floatW p =
-        1.0f +
-        f * (1.0f + f * (0.5f + f * (0.1666666667f + f * (0.0416666667f + f * 0.0083333333f))));
+        1.0f + f * (0.693124193f + f * (0.240240986f + f * (0.0559064301f + f * 0.00958285318f)));
     /* 2^k: k + 127 in the exponent field; as_int(shifted) = 0x4b400000 + k */
     floatW two_k = as_floatW((as_intW(shifted) - (0x4b400000 - 127)) << 23);
     return select(p * two_k, (floatW)0.0f, (x0 <= 0.0f) | negligible);

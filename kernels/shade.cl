@@ -25,6 +25,16 @@ typedef struct {
  * the float sign is the answer. */
 #define CLS_SIGN_BAND 1e-5f
 
+/* The main loop visits each light type's records in blocks of CLS_NEAR_BLOCK and notes, up to
+ * CLS_NEAR_MAX of them, the blocks where some lane's N·vL fell inside CLS_SIGN_BAND; the second
+ * pass visits only those blocks, or, past CLS_NEAR_MAX, every record again. With thousands of
+ * lights most work-items have such a light (16 lanes × 4096 lights × ~1e-5), and a second pass
+ * over every light cost 16% of the point/4096 benchmark (docs/performance.md, "Round 2 on an AMD
+ * Zen 2"). A block, not a light: the test (a reduction across the lanes) once a block costs
+ * nothing; once a light it cost 10%. */
+#define CLS_NEAR_BLOCK 32
+#define CLS_NEAR_MAX 8
+
 /* Adds one light's E·max(0,N·vL) and E·S, E = attenuation · colour (colour uniform); `lit` holds
  * the lanes taken as N·vL > 0 (the float sign; correct_sign fixes the rare lane it gets wrong). */
 inline void add_light(LightSums* sum, Incident in, floatW NoL, intW lit, float4 colour, float3W V,
@@ -68,21 +78,35 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
     __global const Record *name##_lights, uint name##_count, uint name##_culled, \
         __global const uint *name##_index, __global const uint2 *name##_ranges,
 
-/* The records a type's loop visits: every one, or work-item g's culled list. `body` sees the
- * record as `light`. */
-#define CLS_FOR_EACH_LIGHT(name, Record, body)               \
-    if (name##_culled) {                                     \
-        const uint2 range = name##_ranges[g];                \
-        for (uint k = range.x; k < range.x + range.y; ++k) { \
-            Record light = name##_lights[name##_index[k]];   \
-            body                                             \
-        }                                                    \
-    } else {                                                 \
-        for (uint l = 0; l < name##_count; ++l) {            \
-            Record light = name##_lights[l];                 \
-            body                                             \
-        }                                                    \
+/* The visits of work-item g: positions [CLS_VISITS_BEGIN, CLS_VISITS_END) of its culled list,
+ * or of the records. */
+#define CLS_VISITS_BEGIN(name) (name##_culled ? name##_ranges[g].x : 0u)
+#define CLS_VISITS_END(name) \
+    (name##_culled ? name##_ranges[g].x + name##_ranges[g].y : name##_count)
+
+/* The visits at positions [from, to): `body` sees the position as `at`, the record as `light`.
+ * The brute-force loop is unrolled twice: two lights' work side by side gives the out-of-order
+ * core independent chains (+7% to +23% on the light-loop benchmarks on an AMD Zen 2); the order
+ * of the sums is unchanged. */
+#define CLS_FOR_LIGHTS_IN(name, Record, from, to, body)                     \
+    {                                                                       \
+        const uint at_end = (to);                                           \
+        if (name##_culled) {                                                \
+            for (uint at = (from); at < at_end; ++at) {                     \
+                Record light = name##_lights[name##_index[at]];             \
+                body                                                        \
+            }                                                               \
+        } else {                                                            \
+            _Pragma("unroll 2") for (uint at = (from); at < at_end; ++at) { \
+                Record light = name##_lights[at];                           \
+                body                                                        \
+            }                                                               \
+        }                                                                   \
     }
+
+/* Every visit of work-item g. */
+#define CLS_FOR_EACH_LIGHT(name, Record, body) \
+    CLS_FOR_LIGHTS_IN(name, Record, CLS_VISITS_BEGIN(name), CLS_VISITS_END(name), body)
 
 /* A shadowed light's visibility (kernels/shadow.h) multiplies its attenuation; the slot is
  * uniform across the lanes, so an unshadowed light pays one compare. */
@@ -92,16 +116,30 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
         if (slot != 0.0f) in.attenuation *= shadow_visibility(sh, slot, in.vL); \
     }
 
-/* One light's part of the main loop: its E·max(0,N·vL) and E·S added to the sums. */
+/* One light's part of the main loop: its E·max(0,N·vL) and E·S added to the sums; `near` gains
+ * the lanes where its N·vL is within CLS_SIGN_BAND of 0. */
 #define CLS_LIGHT_BODY(name)                 \
     Incident in = name##_incident(light, P); \
     CLS_APPLY_SHADOW(name, light, in)        \
     floatW NoL = dot3W(N, in.vL);            \
-    near_any |= fabs(NoL) < CLS_SIGN_BAND;   \
+    near |= fabs(NoL) < CLS_SIGN_BAND;       \
     add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns);
 
-/* One light type's loop: every record it visits adds its E·max(0,N·vL) and E·S to the sums. */
-#define CLS_LIGHT_LOOP(name, Record) CLS_FOR_EACH_LIGHT(name, Record, CLS_LIGHT_BODY(name))
+/* One light type's loop: every record it visits adds its E·max(0,N·vL) and E·S to the sums, a
+ * block at a time; a block where some lane was near is noted (its first position). */
+#define CLS_LIGHT_LOOP(name, Record)                                                      \
+    {                                                                                     \
+        const uint end = CLS_VISITS_END(name);                                            \
+        for (uint block = CLS_VISITS_BEGIN(name); block < end; block += CLS_NEAR_BLOCK) { \
+            intW near = (intW)0;                                                          \
+            CLS_FOR_LIGHTS_IN(name, Record, block, min(block + CLS_NEAR_BLOCK, end),      \
+                              CLS_LIGHT_BODY(name))                                       \
+            if (anyW(near)) {                                                             \
+                if (name##_near_n < CLS_NEAR_MAX) name##_near_at[name##_near_n] = block;  \
+                ++name##_near_n;                                                          \
+            }                                                                             \
+        }                                                                                 \
+    }
 
 /* An area type's loop (CLS_AREA_LIGHT_TYPES): what every light of the type shares at a pixel
  * (name##_pixel: the shading frame and the LTC entry) once, then each light's diffuse and specular
@@ -133,9 +171,33 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
         correct_sign(&sum, in, NoL, near, name##_lit_precise(light, pts), name##_colour(light), V, \
                      NoV, Ns);
 
-/* The same type's correction loop, over the same records as its main loop. */
-#define CLS_LIGHT_CORRECTION_LOOP(name, Record) \
-    CLS_FOR_EACH_LIGHT(name, Record, CLS_LIGHT_CORRECTION_BODY(name))
+/* The same type's correction loop: over the blocks its main loop noted, in order, or, past
+ * CLS_NEAR_MAX of them, over every record it visited. A block it did not note has no lane near,
+ * where correct_sign adds nothing: either way the same sums, bit for bit. */
+#define CLS_LIGHT_CORRECTION_LOOP(name, Record)                                      \
+    if (st->name##_near_n > CLS_NEAR_MAX) {                                          \
+        CLS_FOR_EACH_LIGHT(name, Record, CLS_LIGHT_CORRECTION_BODY(name))            \
+    } else {                                                                         \
+        const uint end = CLS_VISITS_END(name);                                       \
+        for (uint i = 0; i < min(st->name##_near_n, (uint)CLS_NEAR_MAX); ++i) {      \
+            const uint noted = st->name##_near_at[i];                                \
+            CLS_FOR_LIGHTS_IN(name, Record, noted, min(noted + CLS_NEAR_BLOCK, end), \
+                              CLS_LIGHT_CORRECTION_BODY(name))                       \
+        }                                                                            \
+    }
+
+/* A type's near blocks: how many (may exceed CLS_NEAR_MAX) and the first CLS_NEAR_MAX. */
+#define CLS_NEAR_FIELDS(name, Record) \
+    uint name##_near_n;               \
+    uint name##_near_at[CLS_NEAR_MAX];
+#define CLS_NEAR_LOCALS(name, Record) \
+    uint name##_near_n = 0;           \
+    uint name##_near_at[CLS_NEAR_MAX];
+#define CLS_NEAR_STORE(name, Record)                                  \
+    st->name##_near_n = name##_near_n;                                \
+    for (uint i = 0; i < min(name##_near_n, (uint)CLS_NEAR_MAX); ++i) \
+        st->name##_near_at[i] = name##_near_at[i];
+#define CLS_NEAR_COUNT(name, Record) +st->name##_near_n
 
 /* Arguments that pass each type's records, count and lists on to the shading steps. */
 #define CLS_LIGHT_PASS(name, Record) \
@@ -146,7 +208,7 @@ typedef struct {
     float3W P, N, V;
     floatW Ns, NoV;
     LightSums sum;
-    intW near_any; /* lanes where some light's N·vL fell inside CLS_SIGN_BAND */
+    CLS_DIRECTION_LIGHT_TYPES(CLS_NEAR_FIELDS) /* blocks where some lane's N·vL came near 0 */
 } ShadeState;
 
 #define PLANE(p) vloadW(0, pts + (p)*CLS_W)
@@ -162,12 +224,12 @@ inline void shade_lights(const float* pts, uint g,
     floatW NoV = dot3W(N, V);
     LightSums sum = {{(floatW)0.0f, (floatW)0.0f, (floatW)0.0f},
                      {(floatW)0.0f, (floatW)0.0f, (floatW)0.0f}};
-    intW near_any = (intW)0;
+    CLS_DIRECTION_LIGHT_TYPES(CLS_NEAR_LOCALS)
     CLS_DIRECTION_LIGHT_TYPES(CLS_LIGHT_LOOP)
     CLS_AREA_LIGHT_TYPES(CLS_AREA_LIGHT_LOOP)
     st->P = P, st->N = N, st->V = V, st->Ns = Ns, st->NoV = NoV;
     st->sum = sum;
-    st->near_any = near_any;
+    CLS_DIRECTION_LIGHT_TYPES(CLS_NEAR_STORE)
 }
 
 /* The rare second pass (CLS_FP64; a work-item whose lanes came within rounding of a
@@ -180,7 +242,7 @@ inline void shade_finish(const float* pts, uint g,
     floatW Ns = st->Ns, NoV = st->NoV;
     LightSums sum = st->sum;
 #ifdef CLS_FP64
-    if (anyW(st->near_any)) {
+    if (0 CLS_DIRECTION_LIGHT_TYPES(CLS_NEAR_COUNT) > 0) {
         CLS_DIRECTION_LIGHT_TYPES(CLS_LIGHT_CORRECTION_LOOP)
     }
 #endif

@@ -198,22 +198,59 @@ std::vector<GPoint> above_and_below() {
 }
 
 // The correction pass runs when any light of the pixel was near its terminator, not only the
-// last one visited (point lights are visited before directional ones). The directional light
-// here is far from its terminator (N·vL = −1) and adds nothing. Every lane of the work-item holds
-// a real point: a padding lane (N = 0, so N·vL = 0 for every light) would trigger the pass on
-// its own.
-// Kills: near-any-overwritten.
+// last one visited (point lights are visited before directional ones, each type in blocks of
+// CLS_NEAR_BLOCK = 32 records). The lights after the near one, a point light in its block and a
+// directional light, are far from their terminators (N·vL = −1) and add nothing. Every lane of
+// the work-item holds a real point: a padding lane (N = 0, so N·vL = 0 for every light) would
+// trigger the pass on its own.
+// Kills: near-any-overwritten, correction-disabled.
 TEST(KernelSignDecision, AnEarlierLightsNearnessIsNotForgotten) {
     ASSERT_TRUE(testing::test_shader().uses_fp64());
     ASSERT_EQ(testing::test_shader().lanes(), 16);
     Scene s;
-    s.lights = {point_light({0, 1, 0}, 1), directional({1, 0, 0})};
+    s.lights = {point_light({0, 1, 0}, 1), point_light({-1, 0, 0}, 1), directional({1, 0, 0})};
     std::vector<GPoint> pts = above_and_below();
     pts.resize(16, pts[0]);  // the whole first work-item
     const auto L = testing::shade_points(pts, s);
     EXPECT_NEAR(L[0].x, 0.70710678f, 1e-5f);
     EXPECT_EQ(L[1].x, 0.0f);
     for (size_t i = 2; i < pts.size(); ++i) EXPECT_EQ(L[i].x, L[0].x) << "lane " << i;
+}
+
+// 16 points of one work-item and `count` point lights: the `near` ones at (0, 1, 0) (N·vL = 0 in
+// float, ±1e-9 in double: above_and_below's pair), every other one at (−1, 0, 0) (N·vL = −1: it
+// adds nothing). Lane 0 is lit in double by each near light (E = 1, S = 1/√2), lane 1 by none.
+std::vector<glm::vec3> shade_near_lights(size_t count, const std::vector<size_t>& near) {
+    Scene s;
+    s.lights.assign(count, point_light({-1, 0, 0}, 1));
+    for (size_t i : near) s.lights[i] = point_light({0, 1, 0}, 1);
+    std::vector<GPoint> pts = above_and_below();
+    pts.resize(16, pts[0]);
+    return testing::shade_points(pts, s);
+}
+
+// The second pass visits the blocks the main loop noted: all of a block, not only its first
+// light (here the near light is the 38th record, the 6th of the second block).
+// Kills: near-block-first-only.
+TEST(KernelSignDecision, ANearLightInsideItsBlockIsCorrected) {
+    ASSERT_TRUE(testing::test_shader().uses_fp64());
+    const auto L = shade_near_lights(64, {37});
+    EXPECT_NEAR(L[0].x, 0.70710678f, 1e-5f);
+    EXPECT_EQ(L[1].x, 0.0f);
+}
+
+// Past CLS_NEAR_MAX = 8 noted blocks the second pass visits every light again: ten blocks of 32
+// with a near light each (the last one in the tenth), so lane 0 takes ten lights' S.
+// Kills: near-overflow-ignored.
+TEST(KernelSignDecision, MoreNearBlocksThanNotedTakeTheFullPass) {
+    ASSERT_TRUE(testing::test_shader().uses_fp64());
+    std::vector<size_t> near;
+    for (size_t b = 0; b < 10; ++b) near.push_back(b * 32 + (b * 7) % 32);
+    const auto L = shade_near_lights(320, near);
+    EXPECT_NEAR(L[0].x, 10 * 0.70710678f, 1e-4f);
+    // Lane 1 is lit in float: ten S added in the main loop, ten taken away again (to rounding).
+    EXPECT_NEAR(L[1].x, 0.0f, 1e-5f);
+    for (size_t i = 2; i < L.size(); ++i) EXPECT_EQ(L[i].x, L[0].x) << "lane " << i;
 }
 
 // The GPU layout (one lane a work-item, kernels/simd.h's CLS_W == 1 branch) makes the same
