@@ -231,20 +231,32 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     parallel_run(n_threads, [&](int t) {
         std::vector<std::uint32_t> group_list, scratch;
         std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays
+        std::vector<std::int32_t> keep;      // 1 where a sphere meets the work-item's box
+        std::vector<float> item_box;         // lo xyz, hi xyz of each work-item of the group
         for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
             const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
             std::vector<std::uint32_t>& list = lists[ch];
             for (size_t q = q0; q < q1; ++q) {
                 const size_t g0 = start[q], g1 = start[q + 1];
-                const size_t gp0 = g0 * lanes, gp1 = std::min(count, g1 * lanes);
-                group_list.clear();
-                if (gp0 < gp1) {
-                    float lo[3], hi[3];
-                    box_of(px, py, pz, gp0, gp1, lo, hi);
-                    grid.query(lo, hi, group_list, scratch);
+                // The work-items' boxes, and the group's as their union: one pass over the points.
+                item_box.resize(6 * (g1 - g0));
+                float glo[3], ghi[3];
+                bool any_points = false;
+                for (size_t g = g0; g < g1; ++g) {
+                    const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
+                    if (p0 >= p1) continue;  // all padding
+                    float* b = &item_box[6 * (g - g0)];
+                    box_of(px, py, pz, p0, p1, b, b + 3);
+                    for (int a = 0; a < 3; ++a) {
+                        glo[a] = any_points ? std::min(glo[a], b[a]) : b[a];
+                        ghi[a] = any_points ? std::max(ghi[a], b[3 + a]) : b[3 + a];
+                    }
+                    any_points = true;
                 }
+                group_list.clear();
+                if (any_points) grid.query(glo, ghi, group_list, scratch);
                 const size_t m = group_list.size();
-                gx.resize(m), gy.resize(m), gz.resize(m), grr.resize(m);
+                gx.resize(m), gy.resize(m), gz.resize(m), grr.resize(m), keep.resize(m);
                 for (size_t j = 0; j < m; ++j) {
                     const LightGrid::Entry& e = grid.entry(group_list[j]);
                     gx[j] = e.x, gy[j] = e.y, gz[j] = e.z, grr[j] = e.rr;
@@ -253,18 +265,29 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                     out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());  // rebased below
                     const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
                     if (p0 >= p1) continue;  // all padding: an empty list
-                    float lo[3], hi[3];
-                    box_of(px, py, pz, p0, p1, lo, hi);
+                    const float* lo = &item_box[6 * (g - g0)];
+                    const float* hi = lo + 3;
+                    // The test as one loop the compiler vectorises, the compaction as another.
+                    const float* __restrict sx = gx.data();
+                    const float* __restrict sy = gy.data();
+                    const float* __restrict sz = gz.data();
+                    const float* __restrict srr = grr.data();
+                    std::int32_t* __restrict k = keep.data();
+                    const float lx = lo[0], ly = lo[1], lz = lo[2];
+                    const float hx = hi[0], hy = hi[1], hz = hi[2];
+                    for (size_t j = 0; j < m; ++j) {
+                        const float dx = std::max(std::max(lx - sx[j], sx[j] - hx), 0.0f);
+                        const float dy = std::max(std::max(ly - sy[j], sy[j] - hy), 0.0f);
+                        const float dz = std::max(std::max(lz - sz[j], sz[j] - hz), 0.0f);
+                        k[j] = dx * dx + dy * dy + dz * dz <= srr[j] ? 1 : 0;
+                    }
                     const size_t before = list.size();
                     list.resize(before + m);  // at most every sphere of the group
                     std::uint32_t* dst = list.data() + before;
                     size_t n = 0;
                     for (size_t j = 0; j < m; ++j) {
-                        const float dx = std::max(std::max(lo[0] - gx[j], gx[j] - hi[0]), 0.0f);
-                        const float dy = std::max(std::max(lo[1] - gy[j], gy[j] - hi[1]), 0.0f);
-                        const float dz = std::max(std::max(lo[2] - gz[j], gz[j] - hi[2]), 0.0f);
                         dst[n] = group_list[j];
-                        n += dx * dx + dy * dy + dz * dz <= grr[j] ? 1 : 0;
+                        n += size_t(k[j]);
                     }
                     list.resize(before + n);
                     out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
