@@ -85,14 +85,15 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
     (name##_culled ? name##_ranges[g].x + name##_ranges[g].y : name##_count)
 
 /* The visits at positions [from, to): `body` sees the position as `at`, the record as `light`.
- * The brute-force loop is unrolled twice: two lights' work side by side gives the out-of-order
- * core independent chains (+7% to +23% on the light-loop benchmarks on an AMD Zen 2); the order
- * of the sums is unchanged. */
+ * Both loops are unrolled twice: two lights' work side by side gives the out-of-order core
+ * independent chains (brute force: +7% to +23% on the light-loop benchmarks on an AMD Zen 2;
+ * culled lists: within the noise, −3% to −6% of lights/<n>/culled's shade_ms); the order of the
+ * sums is unchanged. */
 #define CLS_FOR_LIGHTS_IN(name, Record, from, to, body)                     \
     {                                                                       \
         const uint at_end = (to);                                           \
         if (name##_culled) {                                                \
-            for (uint at = (from); at < at_end; ++at) {                     \
+            _Pragma("unroll 2") for (uint at = (from); at < at_end; ++at) { \
                 Record light = name##_lights[name##_index[at]];             \
                 body                                                        \
             }                                                               \
