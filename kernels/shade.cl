@@ -85,29 +85,34 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
     (name##_culled ? name##_ranges[g].x + name##_ranges[g].y : name##_count)
 
 /* The visits at positions [from, to): `body` sees the position as `at`, the record as `light`.
- * Both loops are unrolled twice: two lights' work side by side gives the out-of-order core
- * independent chains (brute force: +7% to +23% on the light-loop benchmarks on an AMD Zen 2;
+ * `unroll` is CLS_UNROLL_2 or CLS_UNROLL_NONE, for the brute-force records and the culled lists
+ * alike. The main loop is unrolled twice: two lights' work side by side gives the out-of-order
+ * core independent chains (brute force: +7% to +23% on the light-loop benchmarks on an AMD Zen 2;
  * culled lists: within the noise, −3% to −6% of lights/<n>/culled's shade_ms); the order of the
- * sums is unchanged. */
-#define CLS_FOR_LIGHTS_IN(name, Record, from, to, body)                     \
-    {                                                                       \
-        const uint at_end = (to);                                           \
-        if (name##_culled) {                                                \
-            _Pragma("unroll 2") for (uint at = (from); at < at_end; ++at) { \
-                Record light = name##_lights[name##_index[at]];             \
-                body                                                        \
-            }                                                               \
-        } else {                                                            \
-            _Pragma("unroll 2") for (uint at = (from); at < at_end; ++at) { \
-                Record light = name##_lights[at];                           \
-                body                                                        \
-            }                                                               \
-        }                                                                   \
+ * sums is unchanged. The rare correction loop is not: unrolled, it added a third to the kernel's
+ * build time and nothing to its speed. */
+#define CLS_UNROLL_2 _Pragma("unroll 2")
+#define CLS_UNROLL_NONE
+#define CLS_FOR_LIGHTS_IN(name, Record, from, to, unroll, body) \
+    {                                                           \
+        const uint at_end = (to);                               \
+        if (name##_culled) {                                    \
+            unroll for (uint at = (from); at < at_end; ++at) {  \
+                Record light = name##_lights[name##_index[at]]; \
+                body                                            \
+            }                                                   \
+        } else {                                                \
+            unroll for (uint at = (from); at < at_end; ++at) {  \
+                Record light = name##_lights[at];               \
+                body                                            \
+            }                                                   \
+        }                                                       \
     }
 
 /* Every visit of work-item g. */
-#define CLS_FOR_EACH_LIGHT(name, Record, body) \
-    CLS_FOR_LIGHTS_IN(name, Record, CLS_VISITS_BEGIN(name), CLS_VISITS_END(name), body)
+#define CLS_FOR_EACH_LIGHT(name, Record, body)                                                     \
+    CLS_FOR_LIGHTS_IN(name, Record, CLS_VISITS_BEGIN(name), CLS_VISITS_END(name), CLS_UNROLL_NONE, \
+                      body)
 
 /* A shadowed light's visibility (kernels/shadow.h) multiplies its attenuation; the slot is
  * uniform across the lanes, so an unshadowed light pays one compare. */
@@ -128,18 +133,18 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
 
 /* One light type's loop: every record it visits adds its E·max(0,N·vL) and E·S to the sums, a
  * block at a time; a block where some lane was near is noted (its first position). */
-#define CLS_LIGHT_LOOP(name, Record)                                                      \
-    {                                                                                     \
-        const uint end = CLS_VISITS_END(name);                                            \
-        for (uint block = CLS_VISITS_BEGIN(name); block < end; block += CLS_NEAR_BLOCK) { \
-            intW near = (intW)0;                                                          \
-            CLS_FOR_LIGHTS_IN(name, Record, block, min(block + CLS_NEAR_BLOCK, end),      \
-                              CLS_LIGHT_BODY(name))                                       \
-            if (anyW(near)) {                                                             \
-                if (name##_near_n < CLS_NEAR_MAX) name##_near_at[name##_near_n] = block;  \
-                ++name##_near_n;                                                          \
-            }                                                                             \
-        }                                                                                 \
+#define CLS_LIGHT_LOOP(name, Record)                                                               \
+    {                                                                                              \
+        const uint end = CLS_VISITS_END(name);                                                     \
+        for (uint block = CLS_VISITS_BEGIN(name); block < end; block += CLS_NEAR_BLOCK) {          \
+            intW near = (intW)0;                                                                   \
+            CLS_FOR_LIGHTS_IN(name, Record, block, min(block + CLS_NEAR_BLOCK, end), CLS_UNROLL_2, \
+                              CLS_LIGHT_BODY(name))                                                \
+            if (anyW(near)) {                                                                      \
+                if (name##_near_n < CLS_NEAR_MAX) name##_near_at[name##_near_n] = block;           \
+                ++name##_near_n;                                                                   \
+            }                                                                                      \
+        }                                                                                          \
     }
 
 /* An area type's loop (CLS_AREA_LIGHT_TYPES): what every light of the type shares at a pixel
@@ -183,7 +188,7 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
         for (uint i = 0; i < min(st->name##_near_n, (uint)CLS_NEAR_MAX); ++i) {      \
             const uint noted = st->name##_near_at[i];                                \
             CLS_FOR_LIGHTS_IN(name, Record, noted, min(noted + CLS_NEAR_BLOCK, end), \
-                              CLS_LIGHT_CORRECTION_BODY(name))                       \
+                              CLS_UNROLL_NONE, CLS_LIGHT_CORRECTION_BODY(name))      \
         }                                                                            \
     }
 
