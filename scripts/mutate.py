@@ -40,6 +40,11 @@ cannot rot silently when the code changes); `new` may be empty (the text is dele
 taken as written after "key:" with surrounding whitespace stripped. A block may carry its own
 `tests:` line, which replaces the global one for that mutant.
 
+A block may also carry `killed-by: EXECUTABLE TEST` (written by --update-hints from a run's
+kills): that one GoogleTest test runs first, alone. If it fails, the mutant is killed at the cost
+of the programs that test builds; if it passes (a stale hint), the executables run as if there
+were no hint. So a hint changes only how fast a verdict comes, never the verdict.
+
 Exit status: 0 every mutant killed; 1 some mutant survived; 2 the list is broken (a missing or
 ambiguous `old`, a mutant that does not even compile), a test executable is missing, or the
 unmutated sources fail.
@@ -77,6 +82,7 @@ class Mutant:
         self.new = None
         self.why = ""
         self.tests = None  # None: the list's global tests
+        self.killed_by = None  # (executable, GoogleTest name) that killed it last time, or None
 
 
 def parse_list(path):
@@ -98,7 +104,7 @@ def parse_list(path):
             current = Mutant(m.group(1), number)
             mutants.append(current)
             continue
-        m = re.match(r"([a-z]+):(.*)$", raw.lstrip())
+        m = re.match(r"([a-z]+(?:-[a-z]+)?):(.*)$", raw.lstrip())
         if not m:
             raise ListError(f"{path}:{number}: expected '[name]' or 'key: value', got: {raw!r}")
         key, value = m.group(1), m.group(2).strip()
@@ -110,11 +116,17 @@ def parse_list(path):
             else:
                 raise ListError(f"{path}:{number}: unknown global key '{key}' (tests, root)")
             continue
-        if key not in ("file", "old", "new", "why", "tests"):
+        if key not in ("file", "old", "new", "why", "tests", "killed-by"):
             raise ListError(f"{path}:{number}: mutant [{current.name}]: unknown key '{key}' "
-                            "(file, old, new, why, tests)")
+                            "(file, old, new, why, tests, killed-by)")
         if key == "tests":
             current.tests = value.split()
+        elif key == "killed-by":
+            parts = value.split()
+            if len(parts) != 2:
+                raise ListError(f"{path}:{number}: mutant [{current.name}]: 'killed-by' takes an "
+                                f"executable and a test name, got: {value!r}")
+            current.killed_by = (parts[0], parts[1])
         else:
             if getattr(current, key) not in (None, "") and key != "why":
                 raise ListError(f"{path}:{number}: mutant [{current.name}]: '{key}' given twice")
@@ -132,6 +144,10 @@ def parse_list(path):
                             "(write 'new:' with nothing after it to delete the text)")
         if mu.new == mu.old:
             raise ListError(f"{path}:{mu.line}: mutant [{mu.name}]: 'new' equals 'old'")
+        if mu.killed_by and not any(fnmatch.fnmatchcase(mu.killed_by[0], t)
+                                    for t in (mu.tests or settings["tests"])):
+            raise ListError(f"{path}:{mu.line}: mutant [{mu.name}]: killed-by names "
+                            f"{mu.killed_by[0]}, which is not one of its tests")
     if not settings["tests"]:
         raise ListError(f"{path}: no global 'tests:' line naming the executables to run")
     return settings, mutants
@@ -168,7 +184,17 @@ def apply_mutant(mu, root):
 
 # --- running tests ----------------------------------------------------------------------------
 
-GTEST_ARGS = ["--gtest_fail_fast", "--gtest_brief=1"]  # + --gtest_filter from --exclude
+GTEST_ARGS = ["--gtest_fail_fast", "--gtest_brief=1"]
+EXCLUDED = []  # GoogleTest filter patterns from --exclude
+
+
+def gtest_args(only=None):
+    """The executable's arguments: fail fast, brief, and a filter of `only` (one test's name,
+    or every test) less --exclude's patterns."""
+    if not only and not EXCLUDED:
+        return list(GTEST_ARGS)
+    return GTEST_ARGS + ["--gtest_filter=" + (only or "*")
+                         + ("-" + ":".join(EXCLUDED) if EXCLUDED else "")]
 
 _children = set()
 _children_lock = threading.Lock()
@@ -246,10 +272,10 @@ class TestRun:
         return "\n".join(self.output.rstrip().splitlines()[-lines:])
 
 
-def run_test(exe, env, timeout):
+def run_test(exe, env, timeout, only=None):
     start = time.monotonic()
     # --gtest_fail_fast: the first failing test ends the executable (a mutant needs one).
-    rc, out, timed_out = run_process([exe] + GTEST_ARGS, env, timeout)
+    rc, out, timed_out = run_process([exe] + gtest_args(only), env, timeout)
     return TestRun(exe, rc, out, timed_out, time.monotonic() - start)
 
 
@@ -278,7 +304,7 @@ def run_tests_parallel(exes, env, timeout, jobs):
         if _stopping.is_set():
             raise KeyboardInterrupt
         start = time.monotonic()
-        proc = subprocess.Popen([exe] + GTEST_ARGS, env=env,
+        proc = subprocess.Popen([exe] + gtest_args(), env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 start_new_session=True)
         with _children_lock:
@@ -312,6 +338,22 @@ def run_tests_parallel(exes, env, timeout, jobs):
     order = {exe: i for i, exe in enumerate(exes)}
     runs.sort(key=lambda r: (r.passed, order[r.exe]))  # the failure first
     return runs
+
+
+def run_hint_first(mu, exes, env, timeout, run_all):
+    """The test that killed `mu` last time (its `killed-by:` line), alone, before anything else:
+    if it fails, that is the kill, at the cost of the programs that one test builds. If it
+    passes (the hint is stale: the test was renamed, or no longer catches this mutant), every
+    executable runs as without a hint, so the verdict never depends on the hint. Returns
+    (runs, "hit" | "stale" | None)."""
+    if mu.killed_by:
+        exe = next((e for e in exes if os.path.basename(e) == mu.killed_by[0]), None)
+        if exe is not None:
+            first = run_test(exe, env, timeout, only=mu.killed_by[1])
+            if not first.passed:
+                return [first], "hit"
+            return run_all(exes), "stale"
+    return run_all(exes), None
 
 
 def resolve_tests(names, tests_dir):
@@ -351,6 +393,14 @@ class Result:
     def __init__(self, mutant, status, detail, seconds, runs, build_seconds=0.0):
         self.mutant, self.status, self.detail = mutant, status, detail
         self.seconds, self.runs, self.build_seconds = seconds, runs, build_seconds
+        self.hint = None  # "hit", "stale" or None (no killed-by line)
+
+    def killer(self):
+        """(executable, test name) of the kill, when a named test failed; else None."""
+        if self.status != "killed":
+            return None
+        m = re.fullmatch(r"([\w.+-]+): ([^\s:]+\.[^\s]+)", self.detail.splitlines()[0])
+        return (m.group(1), m.group(2)) if m else None
 
 
 def judge(mutant, runs, seconds, build_seconds=0.0):
@@ -370,6 +420,8 @@ def report_line(i, total, r):
     if r.build_seconds:
         timing = f"{r.build_seconds:5.1f} s build + {r.seconds - r.build_seconds:5.1f} s tests"
     detail = r.detail.splitlines()[0] if r.detail else ""
+    if r.hint == "stale":
+        detail += "  (its killed-by test passed: stale hint)"
     return f"[{i:>2}/{total}] {r.status:<9} {timing}  {r.mutant.name:<34} {detail}"
 
 
@@ -387,9 +439,47 @@ def summarize(results, total_seconds):
     for r in stillborn:
         say(f"  STILLBORN {r.mutant.name}: {r.mutant.file}: does not compile; fix the list")
         say("            " + r.detail.replace("\n", "\n            "))
+    hits = sum(1 for r in results if r.hint == "hit")
+    stale = [r for r in results if r.hint == "stale" or (r.hint is None and r.killer())]
+    if hits or stale:
+        say(f"killed-by hints: {hits} killed at the first try; {len(stale)} mutants without a "
+            "current hint (run with --update-hints to write them into the list)")
     if stillborn:
         return 2
     return 1 if survived else 0
+
+
+def write_hints(list_path, results):
+    """--update-hints: each mutant that ran gets `killed-by: EXE TEST` from this run's kill (the
+    line replaced if it had one, else added after the block's last key), or loses the line if
+    no named test killed it."""
+    killers = {r.mutant.name: r.killer() for r in results}
+    with open(list_path, encoding="utf-8") as f:
+        lines = f.read().splitlines()
+    out, block, last_key = [], None, None
+
+    def close_block():
+        if block in killers and killers[block] and last_key is not None:
+            out.insert(last_key + 1, "killed-by: " + " ".join(killers[block]))
+
+    for raw in lines:
+        stripped = raw.strip()
+        header = re.fullmatch(r"\[([A-Za-z0-9_.+-]+)\]", stripped)
+        if header:
+            close_block()
+            block, last_key = header.group(1), None
+        elif block in killers and stripped.startswith("killed-by:"):
+            continue  # replaced (or dropped) at the block's end
+        out.append(raw)
+        if block is not None and not header and re.match(r"[a-z]+(?:-[a-z]+)?:", stripped):
+            last_key = len(out) - 1
+    close_block()
+    tmp = list_path + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write("\n".join(out) + "\n")
+    os.replace(tmp, list_path)
+    written = sum(1 for k in killers.values() if k)
+    say(f"wrote {written} killed-by hints into {list_path}")
 
 
 # --- kernel mode ------------------------------------------------------------------------------
@@ -474,9 +564,12 @@ def run_kernel_mode(args, settings, mutants, list_path):
                 shutil.copytree(kernels, os.path.join(scratch, "kernels"))
                 apply_mutant(mu, os.path.join(scratch, "kernels"))
                 exes_m, _ = resolve_tests(mu.tests or settings["tests"], tests_dir)
-                runs_m = run_tests_sequential(exes_m, kernel_env(os.path.join(scratch, "kernels"),
-                                                                 scratch), args.timeout)
+                env_m = kernel_env(os.path.join(scratch, "kernels"), scratch)
+                runs_m, hint = run_hint_first(
+                    mu, exes_m, env_m, args.timeout,
+                    lambda exes: run_tests_sequential(exes, env_m, args.timeout))
                 r = judge(mu, runs_m, time.monotonic() - t0)
+                r.hint = hint
             finally:
                 shutil.rmtree(scratch, ignore_errors=True)
             results[index] = r
@@ -487,7 +580,10 @@ def run_kernel_mode(args, settings, mutants, list_path):
         with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
             for f in [pool.submit(one, i) for i in range(len(mutants))]:
                 f.result()
-        return summarize(results, time.monotonic() - start)
+        code = summarize(results, time.monotonic() - start)
+        if args.update_hints:
+            write_hints(list_path, results)
+        return code
     finally:
         shutil.rmtree(scratch_root, ignore_errors=True)
 
@@ -608,14 +704,20 @@ def run_rebuild_mode(args, settings, mutants, list_path):
                     l for l in out.splitlines() if "error" in l)[:2000], build_s, [], build_s)
             else:
                 exes_m, _ = resolve_tests(mu.tests or settings["tests"], tests_dir)
-                runs_m = run_tests_parallel(exes_m, env, args.timeout, args.jobs)
+                runs_m, hint = run_hint_first(
+                    mu, exes_m, env, args.timeout,
+                    lambda exes: run_tests_parallel(exes, env, args.timeout, args.jobs))
                 r = judge(mu, runs_m, time.monotonic() - t0, build_s)
+                r.hint = hint
             results.append(r)
             say(report_line(i, len(mutants), r))
         if previous is not None:
             shutil.copy2(os.path.join(pristine, previous.file),
                          os.path.join(tree, settings["root"], previous.file))
-        return summarize(results, time.monotonic() - start)
+        code = summarize(results, time.monotonic() - start)
+        if args.update_hints:
+            write_hints(list_path, results)
+        return code
     finally:
         if args.keep:
             say(f"kept {scratch_root}")
@@ -643,6 +745,9 @@ def main():
     parser.add_argument("--check", action="store_true",
                         help="only check that every mutant's 'old' text occurs exactly once")
     parser.add_argument("--keep", action="store_true", help="--rebuild: keep the temporary tree")
+    parser.add_argument("--update-hints", action="store_true",
+                        help="write each mutant's killing test into the list as 'killed-by:', "
+                        "so the next run tries that test first")
     parser.add_argument("--commit", metavar="REV", help="--rebuild: mutate the committed tree of "
                         "REV (e.g. HEAD) instead of the working tree (others' unfinished edits)")
     parser.add_argument("--exclude", action="append", default=[], metavar="TEST",
@@ -651,7 +756,7 @@ def main():
     args = parser.parse_args()
     args.jobs = max(1, args.jobs)
     if args.exclude:
-        GTEST_ARGS.append("--gtest_filter=-" + ":".join(args.exclude))
+        EXCLUDED.extend(args.exclude)
     default = "host.txt" if args.rebuild else "kernels.txt"
     list_path = args.list or os.path.join(SCRIPT_DIR, "mutants", default)
 

@@ -69,9 +69,10 @@ endif()
 # Mutation testing of the kernels (scripts/mutate.py, docs/testing.md): every mutant in
 # scripts/mutants/kernels.txt must make one of the kernel test executables above fail. It loads
 # the mutants through CLSHADE_KERNEL_DIR, so it needs no build of its own; each mutant gets its
-# own temporary caches. 9 to 14 minutes beside the rest of the suite on 2 cores (96 mutants; 552 s
-# on the idle Intel Xeon of stop 19, 820 s on the AMD Zen 3 of stop 20): the timeout leaves room
-# for a slower or busier machine.
+# own temporary caches. Each mutant first runs the one test that killed it last time (its
+# `killed-by:` line), and the full list only if that passes: 98 mutants in 417 s alone on the
+# idle AMD Zen 3 of stop 22 (911 s without the hints); the timeout leaves room for a slower or
+# busier machine.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME KernelMutants.AllKilled
@@ -79,6 +80,13 @@ if(Python3_Interpreter_FOUND)
                    --build ${CMAKE_BINARY_DIR} --jobs 2)
   # COST: ctest -j starts it first, so the rest of the suite runs beside it instead of after it.
   set_tests_properties(KernelMutants.AllKilled PROPERTIES TIMEOUT 1800 COST 10000 LABELS mutation)
+  # The killed-by hints (scripts/mutate.py) change only the speed: a stale one still ends in the
+  # full run's verdict, and --update-hints rewrites it.
+  add_test(NAME KernelMutants.HintsNeverDecideTheVerdict
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mutate_hints_test.py
+                   ${CMAKE_BINARY_DIR})
+  set_tests_properties(KernelMutants.HintsNeverDecideTheVerdict PROPERTIES TIMEOUT 300
+                       LABELS mutation)
 endif()
 
 # Formatting (.clang-format): every C++ and OpenCL source as clang-format writes it
