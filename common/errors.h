@@ -27,7 +27,31 @@ private:
         std::string s = file;
         if (!place.empty()) s += (s.empty() ? "" : ": ") + place;
         if (!s.empty()) s += ": ";
-        return s + what;
+        return one_line(s + what);
+    }
+    // The message is one line whatever the user's bytes were (a value such as a light type,
+    // a path, a key quoted into it): each control character as its escape, \n \t \r or \u00XX.
+    // scene_fuzzer found a light type "envg\nttrnt" that split the message in two.
+    static std::string one_line(const std::string& m) {
+        std::string out;
+        out.reserve(m.size());
+        for (unsigned char c : m) {
+            if (c >= 0x20 && c != 0x7f) {
+                out += static_cast<char>(c);
+            } else if (c == '\n') {
+                out += "\\n";
+            } else if (c == '\t') {
+                out += "\\t";
+            } else if (c == '\r') {
+                out += "\\r";
+            } else {
+                static const char* hex = "0123456789abcdef";
+                out += "\\u00";
+                out += hex[c >> 4];
+                out += hex[c & 15];
+            }
+        }
+        return out;
     }
     std::string file_, place_;
 };

@@ -48,6 +48,25 @@ TEST(FuzzRegression, AnUnknownKeyWithAControlCharacterIsNamedOnOneLine) {
     EXPECT_NE(e2.find(R"(meshes[0]."x\u0001": unknown key)"), std::string::npos) << e2;
 }
 
+// scene_fuzzer, stop 22's long run (4.2 M executions in): a string *value* with a JSON escape for
+// a control character, `"type": "envg\nttrnt"`, was quoted into the message as it was, which
+// then ran over two lines. Now every InputError's message escapes control characters, whatever
+// the reader or the value.
+TEST(FuzzRegression, AValueWithAControlCharacterIsQuotedOnOneLine) {
+    ScratchDir dir;
+    dir.write("m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const std::string path = dir.write(
+        "s.json", R"({"meshes": [{"obj": "m.obj"}], "lights": [{"type": "envg\nttrnt"}]})");
+    const std::string e = input_error_of([&] { load_scene(path); });
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    EXPECT_NE(e.find(R"(lights[0].type: unknown light type "envg\nttrnt")"), std::string::npos)
+        << e;
+    // Any reader's message, any control character: the escape, never the byte.
+    const InputError direct("a\tb.obj", "line 3", std::string("bad \x01 value\r\n"));
+    EXPECT_STREQ(direct.what(), R"(a\tb.obj: line 3: bad \u0001 value\r\n)");
+    EXPECT_EQ(direct.file(), "a\tb.obj");  // the file itself is kept as given
+}
+
 // Found with the scene target's checks (fuzz/scene_fuzzer.cpp) on hand-written boundary inputs:
 // a JSON number is read as a finite double, then stored as a float, so `1e39` became an
 // infinite camera, ambient or light intensity. Now every number a scene (or a manifest) gives
