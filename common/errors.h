@@ -9,6 +9,32 @@
 
 namespace clshade {
 
+// `m` with each control character as its escape (\n \t \r, else \u00XX), so that whatever the
+// user's bytes were (a light type, a path, a key quoted into a message) it prints as one line.
+// InputError applies it to every message: scene_fuzzer found a light type "envg\nttrnt" that
+// split one in two.
+inline std::string escape_control_characters(const std::string& m) {
+    std::string out;
+    out.reserve(m.size());
+    for (unsigned char c : m) {
+        if (c >= 0x20 && c != 0x7f) {
+            out += static_cast<char>(c);
+        } else if (c == '\n') {
+            out += "\\n";
+        } else if (c == '\t') {
+            out += "\\t";
+        } else if (c == '\r') {
+            out += "\\r";
+        } else {
+            static const char* hex = "0123456789abcdef";
+            out += "\\u00";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        }
+    }
+    return out;
+}
+
 class InputError : public std::runtime_error {
 public:
     // file: the path as the user named it (or resolved); place: "line 12", "lights[2].range",
@@ -27,32 +53,9 @@ private:
         std::string s = file;
         if (!place.empty()) s += (s.empty() ? "" : ": ") + place;
         if (!s.empty()) s += ": ";
-        return one_line(s + what);
+        return escape_control_characters(s + what);
     }
-    // The message is one line whatever the user's bytes were (a value such as a light type,
-    // a path, a key quoted into it): each control character as its escape, \n \t \r or \u00XX.
-    // scene_fuzzer found a light type "envg\nttrnt" that split the message in two.
-    static std::string one_line(const std::string& m) {
-        std::string out;
-        out.reserve(m.size());
-        for (unsigned char c : m) {
-            if (c >= 0x20 && c != 0x7f) {
-                out += static_cast<char>(c);
-            } else if (c == '\n') {
-                out += "\\n";
-            } else if (c == '\t') {
-                out += "\\t";
-            } else if (c == '\r') {
-                out += "\\r";
-            } else {
-                static const char* hex = "0123456789abcdef";
-                out += "\\u00";
-                out += hex[c >> 4];
-                out += hex[c & 15];
-            }
-        }
-        return out;
-    }
+
     std::string file_, place_;
 };
 

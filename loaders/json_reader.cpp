@@ -38,27 +38,8 @@ namespace {
 // A key as an error message shows it: as written, or JSON-quoted with its control characters
 // escaped ("ambi\nt") when it has any, so the message stays one line (SPEC §5).
 std::string printable_key(const std::string& key) {
-    bool plain = true;
-    for (unsigned char c : key) plain = plain && c >= 0x20 && c != 0x7f;
-    if (plain) return key;
-    std::string out = "\"";
-    for (unsigned char c : key) {
-        if (c == '\n') {
-            out += "\\n";
-        } else if (c == '\t') {
-            out += "\\t";
-        } else if (c == '\r') {
-            out += "\\r";
-        } else if (c < 0x20 || c == 0x7f) {
-            static const char* hex = "0123456789abcdef";
-            out += "\\u00";
-            out += hex[c >> 4];
-            out += hex[c & 15];
-        } else {
-            out += static_cast<char>(c);
-        }
-    }
-    return out + "\"";
+    const std::string escaped = escape_control_characters(key);
+    return escaped == key ? key : "\"" + escaped + "\"";
 }
 
 }  // namespace
