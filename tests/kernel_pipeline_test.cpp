@@ -8,6 +8,7 @@
 
 #include "host/app/pipeline.h"
 #include "host/raster/raster.h"
+#include "host/raster/shadow_maps.h"
 #include "host/validate/approximations.h"
 #include "loaders/environment.h"
 #include "loaders/image_io.h"
@@ -52,6 +53,67 @@ TEST(FrameBands, AnyBandSizeGivesTheSameBits) {
         KernelShader banded(testing::test_runtime(), layout);
         expect_same_bits(banded.shade(scene, vis, true), ref, "band " + std::to_string(band));
     }
+}
+
+// Bands handed to the sink one by one (copied into its image) and bands written in place into
+// an ImageAccumulator's frame (ImageSink::band_in_place) are the same bits: background, visible
+// environment, culled rows padded to whole work-items, any band size.
+class CopyingSink : public ImageSink {
+public:
+    CopyingSink(int w, int h) { image.allocate(w, h, false); }
+    void write_band(int y0, const ShadedImage& band) override {
+        image.paste(y0, band);
+        ++bands;
+    }
+    ShadedImage image;
+    size_t bands = 0;
+};
+
+class CountingAccumulator : public ImageAccumulator {
+public:
+    using ImageAccumulator::ImageAccumulator;
+    void write_band(int y0, const ShadedImage& band) override {
+        ImageAccumulator::write_band(y0, band);
+        ++bands;
+    }
+    size_t bands = 0;
+};
+
+TEST(FrameBands, BandsWrittenInPlaceEqualBandsHandedToTheSink) {
+    for (const char* name : {"env_sunset_median_cut.json", "showroom.json", "many_lights_1k.json"}) {
+        const Scene scene = example(name, 97, 61);
+        const VisibilityBuffer vis = rasterize(scene);
+        for (size_t band : {size_t(97), size_t(97 * 7 + 5), size_t(97 * 61)}) {
+            ShaderLayout layout;
+            layout.band_pixels = band;
+            KernelShader sh(testing::test_runtime(), layout);
+            DeviceScene device(testing::test_runtime(), scene);
+            const DeviceLights shadowed = [&] {
+                if (!scene_has_shadows(scene)) return DeviceLights{};
+                const ShadowMaps maps = build_shadow_maps(scene);
+                return upload_lights(testing::test_runtime(), pack_lights(scene, &maps));
+            }();
+            const DeviceLights& lights = scene_has_shadows(scene) ? shadowed : device.lights;
+            CopyingSink copied(97, 61);
+            const FrameStats a = sh.shade_frame(scene, device, lights, vis, false, copied);
+            CountingAccumulator in_place(97, 61, false);
+            const FrameStats b = sh.shade_frame(scene, device, lights, vis, false, in_place);
+            const std::string what = std::string(name) + ", band " + std::to_string(band);
+            EXPECT_EQ(copied.bands, a.bands) << what;
+            EXPECT_EQ(in_place.bands, 0u) << what << ": the accumulator's bands were copied";
+            EXPECT_EQ(a.culled, b.culled) << what;
+            EXPECT_EQ(a.points, b.points) << what;
+            expect_same_bits(in_place.image, copied.image, what);
+            if (std::string(name) == "many_lights_1k.json") EXPECT_TRUE(a.culled) << what;
+        }
+    }
+    // With AOV planes the accumulator's frame is not handed out (they would stay unwritten).
+    ImageAccumulator aov(8, 4, true);
+    EXPECT_EQ(aov.band_in_place(0, 4).rgb, nullptr);
+    ImageAccumulator plain(8, 4, false);
+    EXPECT_EQ(plain.band_in_place(1, 3).rgb, plain.image.rgb.data() + 8 * 3);
+    EXPECT_EQ(plain.band_in_place(1, 3).covered, plain.image.covered.data() + 8);
+    EXPECT_EQ(plain.band_in_place(2, 3).rgb, nullptr) << "rows past the frame";
 }
 
 TEST(FrameBands, StatsCountBandsAndPoints) {

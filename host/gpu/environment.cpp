@@ -36,22 +36,23 @@ glm::dvec3 lookup(const EnvironmentMap& map, double rotation, const glm::dvec3& 
 
 }  // namespace
 
-void fill_environment_background(const Scene& scene, ShadedImage& band, int y0) {
+void fill_environment_background(const Scene& scene, int width, int rows,
+                                 const unsigned char* covered, float* rgb, int y0) {
     std::vector<const EnvironmentLight*> visible;
     for (const Light& light : scene.lights)
         if (const auto* l = light.as<EnvironmentLight>(); l && l->visible && l->map)
             visible.push_back(l);
     if (visible.empty()) return;
     const CameraFrame cf = make_camera_frame(scene.camera);
-    for (int y = 0; y < band.height; ++y)
-        for (int x = 0; x < band.width; ++x) {
-            const size_t p = static_cast<size_t>(y) * band.width + x;
-            if (band.covered[p]) continue;
+    for (int y = 0; y < rows; ++y)
+        for (int x = 0; x < width; ++x) {
+            const size_t p = static_cast<size_t>(y) * static_cast<size_t>(width) + size_t(x);
+            if (covered[p]) continue;
             const glm::dvec3 d = cf.ray_direction(x + 0.5, y0 + y + 0.5);
             glm::dvec3 L(0.0);
             for (const EnvironmentLight* l : visible)
                 L += double(l->scale) * lookup(*l->map, glm::radians(double(l->rotation_deg)), d);
-            for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = static_cast<float>(L[c]);
+            for (int c = 0; c < 3; ++c) rgb[p * 3 + c] = static_cast<float>(L[c]);
         }
 }
 

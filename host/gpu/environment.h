@@ -8,9 +8,11 @@
 
 namespace clshade {
 
-// Fills the uncovered pixels of `band` (rows y0 … of the scene's frame) with what the camera sees
-// of the visible environment lights (bilinear in the view direction; their sum when several are
-// visible). Leaves the background colour where no environment light is visible.
-void fill_environment_background(const Scene& scene, ShadedImage& band, int y0);
+// Fills the uncovered pixels of a band (`rows` rows of `width` pixels, rows y0 … of the scene's
+// frame; `covered` one byte a pixel, `rgb` three floats) with what the camera sees of the visible
+// environment lights (bilinear in the view direction; their sum when several are visible).
+// Leaves the background colour where no environment light is visible.
+void fill_environment_background(const Scene& scene, int width, int rows,
+                                 const unsigned char* covered, float* rgb, int y0);
 
 }  // namespace clshade

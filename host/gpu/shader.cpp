@@ -181,21 +181,31 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     // points' P (its lists are built from them), then with its lists.
     const bool fused = fused_ && scene.textures.empty() && !(want_aov && !scene.texcoords.empty());
     ShadedImage band;
+    const std::uint32_t* const frame_prim = vis.prim.data();
+    const float background[3] = {scene.background[0], scene.background[1], scene.background[2]};
     for (int y0 = 0; y0 < H; y0 += rows) {
         throw_if_interrupted();  // SIGINT/SIGTERM: stop between bands (common/interrupt.h)
         Stopwatch clock;
         const int band_rows = std::min(rows, H - y0);
         const size_t first = size_t(y0) * W;
-        // Every pixel of the band is written below (covered by the count, rgb by the colour or
-        // background pass), so without AOV planes the band's buffers are reused as they are, not
-        // zeroed first; the AOV planes need their zeros where nothing is hit.
-        if (want_aov) {
-            band.allocate(W, band_rows, true);
-        } else {
-            band.width = W, band.height = band_rows;
-            band.rgb.resize(size_t(W) * size_t(band_rows) * 3);
-            band.covered.resize(size_t(W) * size_t(band_rows));
+        const std::uint32_t* const prim = frame_prim + first;  // the band's visibility
+        // Where the band's colours and coverage go: straight into the sink's frame when it keeps
+        // one (no AOVs), else into `band`, handed to the sink at the end. Every pixel of the band
+        // is written below (covered by the count, rgb by the colour or background pass), so
+        // without AOV planes the band's buffers are reused as they are, not zeroed first; the
+        // AOV planes need their zeros where nothing is hit.
+        const BandSpan in_place = want_aov ? BandSpan{} : sink.band_in_place(y0, band_rows);
+        if (!in_place.rgb) {
+            if (want_aov) {
+                band.allocate(W, band_rows, true);
+            } else {
+                band.width = W, band.height = band_rows;
+                band.rgb.resize(size_t(W) * size_t(band_rows) * 3);
+                band.covered.resize(size_t(W) * size_t(band_rows));
+            }
         }
+        float* const rgb = in_place.rgb ? in_place.rgb : band.rgb.data();
+        unsigned char* const covered = in_place.rgb ? in_place.covered : band.covered.data();
         auto slice = [&](int t) {  // pixels [begin, end) of the band, whole rows
             const size_t r0 = size_t(band_rows) * size_t(t) / size_t(threads);
             const size_t r1 = size_t(band_rows) * size_t(t + 1) / size_t(threads);
@@ -204,17 +214,22 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         // With culling, each row's points fill whole work-items (copies of its last point pad
         // the last one; they shade to the same value and land on the same pixel), so that no
         // work-item's box spans two rows, from one side of the image to the other.
+        const bool culled = st.culled;
+        // The loops below copy what they use into locals first: captured by reference, every
+        // pointer would be reloaded after each store (a byte store may alias anything).
         parallel_run(threads, [&](int t) {
+            const std::uint32_t* const vp = prim;
+            unsigned char* const cov = covered;
             size_t n = 0;
             const auto [begin, end] = slice(t);
             for (size_t r = begin; r < end; r += size_t(W)) {
                 size_t in_row = 0;
                 for (size_t p = r; p < r + size_t(W); ++p) {
-                    const bool hit = vis.prim[first + p] != VisibilityBuffer::kMiss;
-                    band.covered[p] = hit;
+                    const unsigned char hit = vp[p] != VisibilityBuffer::kMiss;
+                    cov[p] = hit;
                     in_row += hit;
                 }
-                n += st.culled ? round_up(in_row, lanes) : in_row;
+                n += culled ? round_up(in_row, lanes) : in_row;
             }
             slice_start[size_t(t) + 1] = n;
         });
@@ -234,25 +249,37 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
                     prims_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, count * sizeof(cl_uint)));
                 st.transfer_ms += clock.ms();
                 clock.restart();
-                if (st.culled) item_rows_.assign(stride / lanes, ~0u);
+                if (culled) item_rows_.assign(stride / lanes, ~0u);
+                cl_uint* const item_rows = item_rows_.data();
                 parallel_run(threads, [&](int t) {
+                    const std::uint32_t* const vp = prim;
+                    cl_uint* const ids = pixel_ids;
+                    cl_uint* const ps = prims;
+                    cl_uint* const rows_of = item_rows;
                     size_t i = slice_start[size_t(t)];
+                    const size_t limit = slice_start[size_t(t) + 1];  // the next slice's first
                     const auto [begin, end] = slice(t);
                     for (size_t r = begin; r < end; r += size_t(W)) {
                         const size_t row_first = i;
-                        for (size_t p = r; p < r + size_t(W); ++p)
-                            if (const std::uint32_t prim = vis.prim[first + p];
-                                prim != VisibilityBuffer::kMiss) {
-                                pixel_ids[i] = static_cast<cl_uint>(first + p);
-                                prims[i++] = prim;
+                        for (size_t p = r; p < r + size_t(W); ++p) {
+                            const std::uint32_t pr = vp[p];
+                            // Without a branch on coverage: every pixel is written at i, kept by
+                            // advancing i only where covered (a later point, or a row's padding,
+                            // overwrites the others). Only past the slice's last point (i ==
+                            // limit) would that write land in the next slice's first.
+                            if (i < limit) {
+                                ids[i] = static_cast<cl_uint>(first + p);
+                                ps[i] = pr;
                             }
-                        if (!st.culled || i == row_first) continue;
+                            i += pr != VisibilityBuffer::kMiss;
+                        }
+                        if (!culled || i == row_first) continue;
                         for (; i % lanes != 0; ++i) {  // row_first is a multiple of lanes
-                            pixel_ids[i] = pixel_ids[i - 1];
-                            prims[i] = prims[i - 1];
+                            ids[i] = ids[i - 1];
+                            ps[i] = ps[i - 1];
                         }
                         for (size_t k = row_first; k < i; k += lanes)
-                            item_rows_[k / lanes] = cl_uint(y0 + int(r / size_t(W)));
+                            rows_of[k / lanes] = cl_uint(y0 + int(r / size_t(W)));
                     }
                 });
                 st.host_ms += clock.ms();
@@ -319,30 +346,39 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
             size_t i = slice_start[size_t(t)];
             const auto [begin, end] = slice(t);
             const GBufferView g{aov_planes, stride};
-            for (size_t p = begin; p < end; ++p) {
-                if (st.culled && p % size_t(W) == 0) i = round_up(i, lanes);  // row padding
-                if (!band.covered[p]) {
-                    for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = scene.background[c];
-                    continue;
-                }
-                for (int c = 0; c < 3; ++c) band.rgb[p * 3 + c] = colours[c * stride + i];
-                if (want_aov) {
-                    for (int c = 0; c < 3; ++c) {
-                        band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
-                        band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
-                        band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
-                        band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
-                        band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+            const float* const red = colours;
+            const float* const green = colours ? colours + stride : nullptr;
+            const float* const blue = colours ? colours + 2 * stride : nullptr;
+            float* const out = rgb;
+            const unsigned char* const cov = covered;
+            const float bg0 = background[0], bg1 = background[1], bg2 = background[2];
+            for (size_t r = begin; r < end; r += size_t(W)) {
+                if (culled) i = round_up(i, lanes);  // row padding
+                for (size_t p = r; p < r + size_t(W); ++p) {
+                    float* const o = out + p * 3;
+                    if (!cov[p]) {
+                        o[0] = bg0, o[1] = bg1, o[2] = bg2;
+                        continue;
                     }
-                    band.Ns[p] = g.at(CLS_PLANE_NS, i);
-                    band.uv[p * 2 + 0] = g.at(CLS_PLANE_U, i);
-                    band.uv[p * 2 + 1] = g.at(CLS_PLANE_V, i);
-                    band.primid[p] = static_cast<std::int32_t>(vis.prim[first + p]);
+                    o[0] = red[i], o[1] = green[i], o[2] = blue[i];
+                    if (want_aov) {
+                        for (int c = 0; c < 3; ++c) {
+                            band.P[p * 3 + c] = g.at(CLS_PLANE_PX + c, i);
+                            band.N[p * 3 + c] = g.at(CLS_PLANE_NX + c, i);
+                            band.Ka[p * 3 + c] = g.at(CLS_PLANE_KAR + c, i);
+                            band.Kd[p * 3 + c] = g.at(CLS_PLANE_KDR + c, i);
+                            band.Ks[p * 3 + c] = g.at(CLS_PLANE_KSR + c, i);
+                        }
+                        band.Ns[p] = g.at(CLS_PLANE_NS, i);
+                        band.uv[p * 2 + 0] = g.at(CLS_PLANE_U, i);
+                        band.uv[p * 2 + 1] = g.at(CLS_PLANE_V, i);
+                        band.primid[p] = static_cast<std::int32_t>(prim[p]);
+                    }
+                    ++i;
                 }
-                ++i;
             }
         });
-        fill_environment_background(scene, band, y0);
+        fill_environment_background(scene, W, band_rows, covered, rgb, y0);
         st.host_ms += clock.ms();
         try {
             clock.restart();
@@ -353,17 +389,19 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
         } catch (const cl::Error& e) {
             throw ClError(std::string(e.what()) + " (frame band read-back)", e.err());
         }
-        clock.restart();
-        sink.write_band(y0, band);
-        st.sink_ms += clock.ms();
-        size_t covered = count;
-        if (st.culled) {
-            covered = 0;
-            for (size_t p = 0; p < size_t(band_rows) * W; ++p) covered += band.covered[p];
+        if (!in_place.rgb) {
+            clock.restart();
+            sink.write_band(y0, band);
+            st.sink_ms += clock.ms();
+        }
+        size_t points = count;
+        if (culled) {
+            points = 0;
+            for (size_t p = 0; p < size_t(band_rows) * W; ++p) points += covered[p];
         } else {
             st.light_visits += records_culled_types * count;
         }
-        st.points += covered;
+        st.points += points;
         st.shaded += count;
         ++st.bands;
     }
