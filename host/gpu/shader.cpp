@@ -147,6 +147,9 @@ std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, 
 FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& device,
                                      const DeviceLights& lights, const VisibilityBuffer& vis,
                                      bool want_aov, ImageSink& sink) {
+    // The program is built (or loaded from the binary cache) before the clock starts: its time
+    // is the runtime's build_ms, reported apart from the frame's (render's "build").
+    Passes& pass = passes(scene.specular);
     const Stopwatch total;
     FrameStats st;
     const int W = vis.width, H = vis.height;
@@ -166,7 +169,6 @@ FrameStats KernelShader::shade_frame(const Scene& scene, const DeviceScene& devi
     const size_t band_capacity =
         std::max(round_up(size_t(rows) * row_points, padding()), padding());
     ensure_capacity(band_capacity);
-    Passes& pass = passes(scene.specular);
     const ClsCamera camera = pack_camera(scene.camera, W, H);
 
     // The host's share of a band (compaction, background, scatter) runs on every core: while it
