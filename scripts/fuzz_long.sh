@@ -46,7 +46,7 @@ if [ "$MERGE" = 1 ]; then
         nice -n 19 "$BUILD/${t}_fuzzer" -merge=1 -max_len=4096 -timeout=25 "$merged" \
             "$ROOT/fuzz/corpus/$t" "$OUT/corpus/$t" > "$OUT/logs/merge-$t.log" 2>&1
         rm -rf "$ROOT/fuzz/corpus/$t" && mv "$merged" "$ROOT/fuzz/corpus/$t"
-        echo "$t: $(ls "$ROOT/fuzz/corpus/$t" | wc -l) inputs, $(du -sh "$ROOT/fuzz/corpus/$t" | cut -f1)"
+        echo "$t: $(ls "$ROOT/fuzz/corpus/$t" | wc -l) inputs, $(du -sh --apparent-size "$ROOT/fuzz/corpus/$t" | cut -f1)"
     done
     exit 0
 fi
