@@ -7,7 +7,8 @@
 //                    peer_omp_frame); scenes with unshadowed point, spot and directional lights
 //                    and untextured materials only
 // A scene with shadows is timed as render shades it: its maps rasterized each frame
-// (shadow_maps_ms) and looked up.
+// (shadow_maps_ms) and looked up. frame/showroom-local is the showroom with every light's
+// shadows off (local illumination), which the peer shades too.
 //   reference        reference::shade alone, one thread, every 8th row
 // kernel and kernel_unfused report where the frame's time went (counters, ms a frame, averaged
 // over the timed runs): raster_ms, resolve_ms, shade_ms, transfer_ms, host_ms.
@@ -40,11 +41,17 @@ VisibilityBuffer every_kth_row(VisibilityBuffer vis, int k) {
     return vis;
 }
 
-std::shared_ptr<Scene> load(const std::string& path) {
+// `local`: every light's shadows off (local illumination), for a like-for-like frame peer.
+std::shared_ptr<Scene> load(const std::string& path, bool local = false) {
     SceneLoadOptions opts;
     opts.width = kWidth;
     opts.height = kHeight;
-    return std::make_shared<Scene>(load_scene(path, opts));
+    auto scene = std::make_shared<Scene>(load_scene(path, opts));
+    if (local)
+        for (Light& l : scene->lights)
+            if (const ShadowSettings* s = l.shadow_settings())
+                const_cast<ShadowSettings*>(s)->enabled = false;  // the light's own settings
+    return scene;
 }
 
 std::string check_kernel(const Scene& scene, KernelShader& sh) {
@@ -65,9 +72,9 @@ std::string check_kernel(const Scene& scene, KernelShader& sh) {
 }
 
 // kernel or kernel_unfused: the scene uploaded once; each run rasterizes and shades the frame.
-std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, double pixels,
+std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, bool local, double pixels,
                                               KernelShader& sh) {
-    auto scene = load(path);
+    auto scene = load(path, local);
     auto device = std::make_shared<DeviceScene>(runtime(), *scene);
     auto impl = std::make_shared<CheckedImpl>();
     auto sums = std::make_shared<std::vector<double>>(7, 0.0);  // stages, run count, maps
@@ -154,15 +161,17 @@ bool peer_handles(const Scene& scene) {
     return true;
 }
 
-void register_frame(const std::string& name, const std::string& path) {
+void register_frame(const std::string& name, const std::string& path, bool local = false) {
     const double pixels = double(kWidth) * kHeight;
     register_checked(name, "kernel",
-                     [path, pixels] { return make_kernel_impl(path, pixels, shader()); });
+                     [path, local, pixels] { return make_kernel_impl(path, local, pixels, shader()); });
     register_checked(name, "kernel_unfused",
-                     [path, pixels] { return make_kernel_impl(path, pixels, unfused_shader()); });
-    if (peer_handles(*load(path)))
-        register_checked(name, "peer_omp", [path, pixels] {
-            auto scene = load(path);
+                     [path, local, pixels] {
+                         return make_kernel_impl(path, local, pixels, unfused_shader());
+                     });
+    if (peer_handles(*load(path, local)))
+        register_checked(name, "peer_omp", [path, local, pixels] {
+            auto scene = load(path, local);
             auto peer = std::make_shared<PeerFrameScene>(peer_frame_scene(*scene));
             auto impl = std::make_shared<CheckedImpl>();
             impl->run = [scene, peer] {
@@ -191,8 +200,8 @@ void register_frame(const std::string& name, const std::string& path) {
         });
     // reference: reference::shade alone (the raster is done before), one thread, every
     // kRowStep-th row; items = the pixels of those rows.
-    register_checked(name, "reference", [path, pixels] {
-        auto scene = load(path);
+    register_checked(name, "reference", [path, local, pixels] {
+        auto scene = load(path, local);
         auto vis = std::make_shared<VisibilityBuffer>(every_kth_row(rasterize(*scene), kRowStep));
         auto impl = std::make_shared<CheckedImpl>();
         impl->run = [scene, vis] {
@@ -221,6 +230,10 @@ const bool registered = [] {
             scenes.push_back(e.path());
     std::sort(scenes.begin(), scenes.end());
     for (const auto& p : scenes) register_frame("frame/" + p.stem().string(), p.string());
+    // The showroom as issue 9 set its 45 ms goal, before issue 13 gave it shadows: its lights'
+    // own terms only, where the frame peer shades it too.
+    register_frame("frame/showroom-local", std::string(CLSHADE_SOURCE_DIR) + "/examples/showroom.json",
+                   true);
     return true;
 }();
 
