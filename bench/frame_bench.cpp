@@ -163,12 +163,12 @@ bool peer_handles(const Scene& scene) {
 
 void register_frame(const std::string& name, const std::string& path, bool local = false) {
     const double pixels = double(kWidth) * kHeight;
-    register_checked(name, "kernel",
-                     [path, local, pixels] { return make_kernel_impl(path, local, pixels, shader()); });
-    register_checked(name, "kernel_unfused",
-                     [path, local, pixels] {
-                         return make_kernel_impl(path, local, pixels, unfused_shader());
-                     });
+    register_checked(name, "kernel", [path, local, pixels] {
+        return make_kernel_impl(path, local, pixels, shader());
+    });
+    register_checked(name, "kernel_unfused", [path, local, pixels] {
+        return make_kernel_impl(path, local, pixels, unfused_shader());
+    });
     if (peer_handles(*load(path, local)))
         register_checked(name, "peer_omp", [path, local, pixels] {
             auto scene = load(path, local);
@@ -232,8 +232,8 @@ const bool registered = [] {
     for (const auto& p : scenes) register_frame("frame/" + p.stem().string(), p.string());
     // The showroom as issue 9 set its 45 ms goal, before issue 13 gave it shadows: its lights'
     // own terms only, where the frame peer shades it too.
-    register_frame("frame/showroom-local", std::string(CLSHADE_SOURCE_DIR) + "/examples/showroom.json",
-                   true);
+    register_frame("frame/showroom-local",
+                   std::string(CLSHADE_SOURCE_DIR) + "/examples/showroom.json", true);
     return true;
 }();
 

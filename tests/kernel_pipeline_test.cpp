@@ -80,7 +80,8 @@ public:
 };
 
 TEST(FrameBands, BandsWrittenInPlaceEqualBandsHandedToTheSink) {
-    for (const char* name : {"env_sunset_median_cut.json", "showroom.json", "many_lights_1k.json"}) {
+    for (const char* name :
+         {"env_sunset_median_cut.json", "showroom.json", "many_lights_1k.json"}) {
         const Scene scene = example(name, 97, 61);
         const VisibilityBuffer vis = rasterize(scene);
         for (size_t band : {size_t(97), size_t(97 * 7 + 5), size_t(97 * 61)}) {
