@@ -373,21 +373,35 @@ __kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W 
     if (g * CLS_W >= stride) return;
     float pts[CLS_PLANE_COUNT * CLS_W];
     /* Gathered per lane: the pixel centre, the triangle's vertices and normals. */
-    float cx[CLS_W], cy[CLS_W], v[9][CLS_W], n[9][CLS_W], has_normals[CLS_W];
-    uint width = (uint)camera.eye.w;
+    float v[9][CLS_W], n[9][CLS_W], has_normals[CLS_W];
+    int width = (int)camera.eye.w;
     float inv_width = 1.0f / camera.eye.w;
+    /* The lanes' pixels: one vector load where the work-item's points are all real, else each
+     * lane's (padding lanes repeat the last point). */
+    intW pixel;
+#if CLS_W == 1
+    pixel = (int)pixels[min(g, count - 1)];
+#else
+    if ((g + 1) * CLS_W <= count) {
+        pixel = as_intW(vloadW(g, pixels));
+    } else {
+        int lane_pixels[CLS_W];
+        for (int k = 0; k < CLS_W; ++k) lane_pixels[k] = (int)pixels[min(g * CLS_W + k, count - 1)];
+        pixel = vloadW(0, lane_pixels);
+    }
+#endif
+    /* pixel = y·width + x without an integer divide, as vectors: y from the float quotient, then
+     * one step either way (it is off by at most one: a pixel index ≥ 2^24, where float rounds it,
+     * comes with width ≥ 1024 by SPEC §2's 64 Mpixel limit). */
+    intW py = convert_intW(convert_floatW(pixel) * inv_width);
+    intW px = pixel - py * width;
+    py = select(py, py - 1, px < 0);
+    px = select(px, px + width, px < 0);
+    py = select(py, py + 1, px >= width);
+    px = select(px, px - width, px >= width);
+    floatW cxW = convert_floatW(px) + 0.5f, cyW = convert_floatW(py) + 0.5f;
     for (int k = 0; k < CLS_W; ++k) {
         uint i = min(g * CLS_W + k, count - 1);
-        /* pixel = y·width + x without an integer divide (tens of cycles a lane): y from the
-         * float quotient, then one step either way (it is off by at most one: a pixel index
-         * ≥ 2^24, where float rounds it, comes with width ≥ 1024 by SPEC §2's 64 Mpixel limit). */
-        int pixel = (int)pixels[i];
-        int y = (int)((float)pixel * inv_width);
-        int x = pixel - y * (int)width;
-        if (x < 0) --y, x += (int)width;
-        if (x >= (int)width) ++y, x -= (int)width;
-        cx[k] = (float)x + 0.5f;
-        cy[k] = (float)y + 0.5f;
         __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
         for (int c = 0; c < 3; ++c) {
             uint vi = tri[CLS_TRI_V0 + c];
@@ -430,8 +444,8 @@ __kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W 
     real3 up = real3_of(camera.up, camera.up_lo);
     real tan_x = REAL(camera.right.w, camera.right_lo.w);
     real tan_y = REAL(camera.up.w, camera.up_lo.w);
-    realW sx = (LANES(cx) / (real)camera.eye.w * (real)2 - (real)1) * tan_x;
-    realW sy = ((real)1 - LANES(cy) / (real)camera.forward.w * (real)2) * tan_y;
+    realW sx = (convert_realW(cxW) / (real)camera.eye.w * (real)2 - (real)1) * tan_x;
+    realW sy = ((real)1 - convert_realW(cyW) / (real)camera.forward.w * (real)2) * tan_y;
     real3W dir = {fwd.x + sx * right.x + sy * up.x, fwd.y + sx * right.y + sy * up.y,
                   fwd.z + sx * right.z + sy * up.z};
     dir = normalize3R(dir);
