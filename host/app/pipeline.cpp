@@ -29,11 +29,22 @@ public:
         : inner_(inner), depth_(depth), worker_([this] { run(); }) {}
     ~AsyncSink() override { stop(); }
 
+    // The band is copied into a buffer the writer has finished with, where there is one (its
+    // vectors keep their capacity: no new pages to fault in for every band), outside the lock.
     void write_band(int y0, const ShadedImage& band) override {
-        std::unique_lock<std::mutex> lock(mutex_);
-        room_.wait(lock, [&] { return error_ || queue_.size() < depth_; });
-        if (error_) std::rethrow_exception(error_);
-        queue_.push_back({y0, band});
+        Item item{y0, {}};
+        {
+            std::unique_lock<std::mutex> lock(mutex_);
+            room_.wait(lock, [&] { return error_ || queue_.size() < depth_; });
+            if (error_) std::rethrow_exception(error_);
+            if (!spare_.empty()) {
+                item.band = std::move(spare_.back());
+                spare_.pop_back();
+            }
+        }
+        item.band = band;
+        std::lock_guard<std::mutex> lock(mutex_);
+        queue_.push_back(std::move(item));
         ready_.notify_one();
     }
     // Waits until every band has reached `inner`; rethrows its error.
@@ -63,6 +74,10 @@ private:
                 std::lock_guard<std::mutex> lock(mutex_);
                 error_ = std::current_exception();
             }
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                spare_.push_back(std::move(item.band));
+            }
             room_.notify_one();
         }
     }
@@ -80,6 +95,7 @@ private:
     std::mutex mutex_;
     std::condition_variable ready_, room_;
     std::deque<Item> queue_;
+    std::vector<ShadedImage> spare_;  // bands written, their buffers kept for the next ones
     bool done_ = false;
     std::exception_ptr error_;
     std::thread worker_;
