@@ -29,7 +29,7 @@ struct Block {
     const float *Px, *Py, *Pz, *Nx, *Ny, *Nz;
     // the LTC frame (x, y; z = N) and the table entry of every pixel, made once a block
     float Tx[kBlock], Ty[kBlock], Tz[kBlock], Bx[kBlock], By[kBlock], Bz[kBlock];
-    float a[kBlock], b[kBlock], c[kBlock], norm[kBlock], w[kBlock];
+    float a[kBlock], b[kBlock], c[kBlock], d[kBlock], norm[kBlock], w[kBlock];
     float dr[kBlock], dg[kBlock], db[kBlock];  // Σ L_e · ∫ max(0, N·ω) dω
     float sr[kBlock], sg[kBlock], sb[kBlock];  // Σ L_e · ∫ S dω (LTC)
 };
@@ -83,16 +83,20 @@ PEER_INLINE float solid_edge(float ax, float ay, float az, float bx, float by, f
 // left. Every term is computed and then selected (no call under a condition: GCC if-converts
 // only straight-line code), and the state is scalars (a struct local in an `omp simd` loop is
 // privatised as an array of structs, which GCC 12 does not vectorise).
+// The edge's part above the horizon goes out as (ox0, oy0, oz0) → (ox1, oy1, oz1); where it
+// has none, both are the same point (an empty edge: no term, no crossing).
 template <bool kPoly, bool kSolid>
 PEER_INLINE void clip_edge(float& sum, float& solid, float& ex, float& ey, float& ez, float& fx,
                            float& fy, float& fz, float& crossed, float ax, float ay, float az,
-                           float bx, float by, float bz) {
+                           float bx, float by, float bz, float& ox0, float& oy0, float& oz0,
+                           float& ox1, float& oy1, float& oz1) {
     const bool ina = az > 0.0f, inb = bz > 0.0f;
     const float t = az / (ina != inb ? az - bz : 1.0f);
     const float hx = ax + t * (bx - ax), hy = ay + t * (by - ay), hz = az + t * (bz - az);
     const float x0 = ina ? ax : hx, y0 = ina ? ay : hy, z0 = ina ? az : hz;
     const float x1 = inb ? bx : hx, y1 = inb ? by : hy, z1 = inb ? bz : hz;
     const bool any = fmaxf(az, bz) > 0.0f;
+    ox0 = x0, oy0 = y0, oz0 = z0, ox1 = x1, oy1 = y1, oz1 = z1;
     const float e = cosine_edge<kPoly>(x0, y0, z0, x1, y1, z1);
     sum += any ? e : 0.0f;
     if (kSolid) {
@@ -106,6 +110,14 @@ PEER_INLINE void clip_edge(float& sum, float& solid, float& ex, float& ey, float
     crossed = fmaxf(crossed, leaves);
 }
 
+// A point through M⁻¹ = [[a, 0, b], [0, c, 0], [d, 0, 1]]. Outputs by reference, as
+// clip_edge's (a lambda capturing the loop's locals, or a select on a mask made from a float,
+// kept GCC 12 from vectorising the loop: 6.6× slower).
+PEER_INLINE void ltc_point(float a, float b, float c, float d, float x, float y, float z, float& sx,
+                           float& sy, float& sz) {
+    sx = a * x + b * z, sy = c * y, sz = d * x + z;
+}
+
 // Pixels [0, n) of a block under one light of N vertices.
 template <int N, bool kPoly>
 void light_block(Block& bk, int n, const PeerAreaLight& L) {
@@ -114,6 +126,7 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
     const float* __restrict Tx = bk.Tx, * __restrict Ty = bk.Ty, * __restrict Tz = bk.Tz;
     const float* __restrict Bx = bk.Bx, * __restrict By = bk.By, * __restrict Bz = bk.Bz;
     const float* __restrict A = bk.a, * __restrict Bm = bk.b, * __restrict C = bk.c;
+    const float* __restrict Dm = bk.d;
     const float* __restrict Norm = bk.norm, * __restrict W = bk.w;
     float* __restrict dr = bk.dr, * __restrict dg = bk.dg, * __restrict db = bk.db;
     float* __restrict sr = bk.sr, * __restrict sg = bk.sg, * __restrict sb = bk.sb;
@@ -128,12 +141,12 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
         // select of one mask width into another)
         const float orient = side > 0.0f ? 1.0f : -1.0f;
         const float seen = fmaxf(side > 0.0f ? 1.0f : 0.0f, two_sided * side < 0.0f ? 1.0f : 0.0f);
-        const float a = A[i], b = Bm[i], c = C[i];
+        const float a = A[i], b = Bm[i], c = C[i], dd = Dm[i];
         float d_sum = 0, d_unused = 0, d_ex = 0, d_ey = 0, d_ez = 0, d_fx = 0, d_fy = 0, d_fz = 0,
               d_crossed = 0;
         float s_sum = 0, s_solid = 0, s_ex = 0, s_ey = 0, s_ez = 0, s_fx = 0, s_fy = 0, s_fz = 0,
               s_crossed = 0;
-        float lx0 = 0, ly0 = 0, lz0 = 0, sx0 = 0, sy0 = 0;
+        float lx0 = 0, ly0 = 0, lz0 = 0;
 #pragma GCC unroll 17
         for (int k = 0; k <= N; ++k) {
             const int v = k < N ? k : 0;
@@ -141,14 +154,31 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
             const float lx = Tx[i] * dx + Ty[i] * dy + Tz[i] * dz;
             const float ly = Bx[i] * dx + By[i] * dy + Bz[i] * dz;
             const float lz = Nx[i] * dx + Ny[i] * dy + Nz[i] * dz;
-            const float sx = a * lx + b * lz, sy = c * ly;
             if (k > 0) {
+                // clipped to N's horizon; its part above, through M⁻¹, clipped again to the
+                // distribution's own horizon
+                float x0, y0, z0, x1, y1, z1;
                 clip_edge<kPoly, false>(d_sum, d_unused, d_ex, d_ey, d_ez, d_fx, d_fy, d_fz,
-                                        d_crossed, lx0, ly0, lz0, lx, ly, lz);
+                                        d_crossed, lx0, ly0, lz0, lx, ly, lz, x0, y0, z0, x1, y1,
+                                        z1);
+                float ax, ay, az, bx, by, bz;
+                ltc_point(a, b, c, dd, x0, y0, z0, ax, ay, az);
+                ltc_point(a, b, c, dd, x1, y1, z1, bx, by, bz);
                 clip_edge<kPoly, true>(s_sum, s_solid, s_ex, s_ey, s_ez, s_fx, s_fy, s_fz,
-                                       s_crossed, sx0, sy0, lz0, sx, sy, lz);
+                                       s_crossed, ax, ay, az, bx, by, bz, x0, y0, z0, x1, y1, z1);
             }
-            lx0 = lx, ly0 = ly, lz0 = lz, sx0 = sx, sy0 = sy;
+            lx0 = lx, ly0 = ly, lz0 = lz;
+        }
+        {  // the first clip's horizon segment, exit → entry, closes its polygon (where it did
+           // not cross, both ends are the origin: an empty edge)
+            float ax, ay, az, bx, by, bz;
+            ltc_point(a, b, c, dd, d_ex * d_crossed, d_ey * d_crossed, d_ez * d_crossed, ax, ay,
+                      az);
+            ltc_point(a, b, c, dd, d_fx * d_crossed, d_fy * d_crossed, d_fz * d_crossed, bx, by,
+                      bz);
+            float x0, y0, z0, x1, y1, z1;
+            clip_edge<kPoly, true>(s_sum, s_solid, s_ex, s_ey, s_ez, s_fx, s_fy, s_fz, s_crossed,
+                                   ax, ay, az, bx, by, bz, x0, y0, z0, x1, y1, z1);
         }
         // the horizon segments exit → entry close the clipped polygons
         const float d_close = cosine_edge<kPoly>(d_ex, d_ey, d_ez, d_fx, d_fy, d_fz);
@@ -240,7 +270,7 @@ void prepare_block(Block& bk, int n, const float* Vx, const float* Vy, const flo
                    u * ((1.0f - v) * table[e10 + k] + v * table[e11 + k]);
         };
         bk.a[i] = lerp(0), bk.b[i] = lerp(1), bk.c[i] = lerp(2), bk.norm[i] = lerp(3);
-        bk.w[i] = lerp(4);
+        bk.w[i] = lerp(4), bk.d[i] = lerp(5);
         bk.dr[i] = bk.dg[i] = bk.db[i] = bk.sr[i] = bk.sg[i] = bk.sb[i] = 0.0f;
     }
 }

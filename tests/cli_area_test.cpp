@@ -53,9 +53,12 @@ TEST_P(AreaExamples, ValidatesAndReportsTheMethodsErrorAgainstTheExactIntegral) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, AreaExamples,
-                         ::testing::Values(Example{"area_spheres.json", "ltc", 0.3, 2.0},
-                                           Example{"area_polygon_two_sided.json", "ltc", 0.12,
-                                                   0.7}),
+                         // area_room: issue 12's goals themselves (mean ≤ 2 %, p99 ≤ 10 %);
+                         // the other two: where stop 23's table leaves them, not yet the goals
+                         // (docs/area_lights.md, "Measured on the example").
+                         ::testing::Values(Example{"area_spheres.json", "ltc", 0.07, 0.8},
+                                           Example{"area_polygon_two_sided.json", "ltc", 0.07, 0.7},
+                                           Example{"area_room.json", "ltc", 0.02, 0.10}),
                          [](const ::testing::TestParamInfo<Example>& param_info) {
                              std::string name = param_info.param.file;
                              name = name.substr(0, name.find('.'));

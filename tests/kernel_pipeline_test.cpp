@@ -105,7 +105,9 @@ TEST(FrameBands, BandsWrittenInPlaceEqualBandsHandedToTheSink) {
             EXPECT_EQ(a.culled, b.culled) << what;
             EXPECT_EQ(a.points, b.points) << what;
             expect_same_bits(in_place.image, copied.image, what);
-            if (std::string(name) == "many_lights_1k.json") EXPECT_TRUE(a.culled) << what;
+            if (std::string(name) == "many_lights_1k.json") {
+                EXPECT_TRUE(a.culled) << what;
+            }
         }
     }
     // With AOV planes the accumulator's frame is not handed out (they would stay unwritten).

@@ -196,5 +196,23 @@ TEST(AreaLight, LtcMatchesTheTableNormUnderAHemisphereLight) {
     EXPECT_NEAR(ltc / exact, 1.0, 1e-3);
 }
 
+TEST(AreaLight, LtcWithATiltedHorizonStillGivesTheLobesIntegralUnderAHemisphereLight) {
+    // At an oblique view the table's d tilts the distribution's horizon: part of it falls below
+    // N's and is clipped away, and the table's norm carries 1 / (the part above). A light
+    // filling N's hemisphere must still give ∫ S. Row 5 (Ns ≈ 3.4, a wide lobe cut by the
+    // horizon), column 20 (N·V = 1 − (20/31)²): a node, no interpolation.
+    const double Ns = std::exp2(5.0 / 31.0 * std::log2(10001.0)) - 1.0;
+    const double u = 20.0 / 31.0, NoV = 1.0 - u * u;
+    AreaLight l = rectangle({0, 1, 0}, {1e4, 0, 0}, {0, 0, 1e4}, 1.0, "ltc");
+    SurfacePoint s = point_at_origin({0, 1, 0}, {std::sqrt(1.0 - NoV * NoV), NoV, 0.0});
+    s.Kd = glm::dvec3(0);
+    s.Ks = glm::dvec3(1);
+    s.Ns = Ns;
+    const double ltc = shade(s, l).r;
+    l.method = "exact";
+    const double exact = shade(s, l).r;
+    EXPECT_NEAR(ltc / exact, 1.0, 1e-3);
+}
+
 }  // namespace
 }  // namespace clshade::reference

@@ -2,10 +2,10 @@
 // this project's own specular lobes (SPEC §3.2), and writes kernels/ltc_table.h, the table that
 // the kernels and the reference both read for area lights' method "ltc" (SPEC §3.4).
 //
-//   build/ltc_fit kernels/ltc_table.h docs/ltc_fit_quality.csv
+//   build/ltc_fit kernels/ltc_table.h docs/data/ltc_fit_quality.csv
 //
-// Built by CMake, not run by the tests (it takes about a minute). docs/area_lights.md explains
-// the fit; what follows is the exact procedure.
+// Built by CMake, not run by the tests (it takes about four minutes on two cores).
+// docs/area_lights.md explains the fit; what follows is the exact procedure.
 //
 // The lobe. In the shading frame (N = +z, V = (sin θv, 0, cos θv)) the specular integrand of an
 // area light is f(ω) = S(ω) for ω.z > 0 and 0 below (SPEC §3.4: ∫ L_e Ks S(ω) dω — S is not
@@ -16,21 +16,26 @@
 // D_o = w · max(0, ω_o.z)/π + (1 − w) · [ω_o.z > 0]/(2π) (a clamped cosine and the uniform
 // hemisphere: both have closed-form polygon integrals, and the uniform part fits the flat
 // Blinn-Phong lobes of small Ns that a cosine cannot; w = 1 is Heitz's LTC), and
-//   M⁻¹ = [[a, 0, b], [0, c, 0], [0, 0, 1]],   a, c > 0,
-// so that z is preserved: the LTC's horizon is N's horizon, and clipping a polygon to z > 0 in
-// either space is the same clip. f ≈ norm · D.
+//   M⁻¹ = [[a, 0, b], [0, c, 0], [d, 0, 1]],   a, c > 0, a − b·d > 0,
+// Heitz's four entries: d tilts the distribution's horizon away from N's (the lobes are cut by
+// N's horizon while still large), so a polygon is clipped twice, to N's horizon and, through
+// M⁻¹, to the distribution's. Only ω.z > 0 is ever integrated: f ≈ norm · scale · D there, with
+// scale = 1 / ∫_{ω.z > 0} D (1 where d = 0).
 //
-// The fit. For each cell, minimise the L1 distance ∫ |f/norm − D| dω (twice the total-variation
-// distance: every polygon's integral of f/norm and of D differ by at most half of it) over
-// (ln a, b/a, ln c) by Nelder-Mead, warm-started from the neighbouring cell (the previous θv,
-// its peak turned by the change of θv; the first column from the previous Ns). The integral is a
-// midpoint rule on a 64 × 128 grid uniform in (1 − z_o, φ_o) of a reference LTC's original space
-// mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o), so the samples follow the lobe at any Ns;
-// the reference LTC is the previous round's fit (two rounds). `norm` and the reported error use a
-// 256 × 512 grid of the final fit.
+// The fit. For each cell, minimise the L1 distance ∫_{ω.z > 0} |f/norm − scale·D| dω (twice the
+// total-variation distance: every polygon's integral of f/norm and of scale·D differ by at most
+// half of it) over (ln a, b/a, ln c, w, d) by Nelder-Mead, warm-started from the neighbouring
+// cell (the previous θv, its peak turned by the change of θv; the first column from the previous
+// Ns), from its d and from d = 0, the better kept. The integral combines, by the balance
+// heuristic, a midpoint grid of 64 × 128 uniform in (1 − z_o, φ_o) of a reference LTC's original
+// space mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o: the samples follow the lobe at any
+// Ns) and one of N's hemisphere (it covers what a tilted distribution leaves out); the reference
+// LTC is the previous round's fit (two rounds). `norm`, `scale` and the reported error use
+// 256 × 512 grids of the final fit.
 //
 // The table. Rows: x = log2(1 + Ns) uniform in [0, log2(1 + 10000)] (kNs rows, Ns = 0 … 10000);
-// columns: u = sqrt(1 − cos θv) uniform in [0, 1] (kNv columns). Entry: (a, b, c, norm, w).
+// columns: u = sqrt(1 − cos θv) uniform in [0, 1] (kNv columns). Entry:
+// (a, b, c, norm · scale, w, d).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -67,25 +72,39 @@ double lobe(bool phong, double Ns, V3 w, V3 V) {
 }
 
 struct Ltc {
-    double a = 1, b = 0, c = 1;  // M⁻¹ = [[a,0,b],[0,c,0],[0,0,1]]
-    double w = 1;                // the clamped cosine's weight; 1 − w: the uniform hemisphere's
-    // D(ω) for unit ω with ω.z > 0: ω_o = M⁻¹ω, l = ‖ω_o‖, |det M⁻¹| = a·c, and
-    // D = w · ω.z·a·c / (π l⁴) + (1 − w) · a·c / (2π l³).
+    double a = 1, b = 0, c = 1;  // M⁻¹ = [[a,0,b],[0,c,0],[d,0,1]], det M⁻¹ = c (a − b d) > 0
+    double d = 0;
+    double w = 1;      // the clamped cosine's weight; 1 − w: the uniform hemisphere's
+    double scale = 1;  // 1 / ∫ D over ω.z > 0 (set by normalise)
+    double det() const { return c * (a - b * d); }
+    // D(ω): ω_o = M⁻¹ω, l = ‖ω_o‖, and for ω_o.z > 0
+    // D = w · ω_o.z·det / (π l⁴) + (1 − w) · det / (2π l³) (0 elsewhere), times `scale`.
     double eval(V3 v) const {
-        const V3 o{a * v.x + b * v.z, c * v.y, v.z};
-        const double l2 = dot(o, o), l = std::sqrt(l2);
-        return w * v.z * a * c / (kPi * l2 * l2) + (1 - w) * a * c / (2 * kPi * l2 * l);
+        const V3 o{a * v.x + b * v.z, c * v.y, d * v.x + v.z};
+        if (!(o.z > 0)) return 0.0;
+        const double l2 = dot(o, o), l = std::sqrt(l2), k = det();
+        return scale * (w * o.z * k / (kPi * l2 * l2) + (1 - w) * k / (2 * kPi * l2 * l));
     }
-    // ω = M ω_o / ‖M ω_o‖ and the Jacobian dω/dω_o = |det M| / ‖M ω_o‖³, det M = 1/(a c).
+    // ω = M ω_o / ‖M ω_o‖ and the Jacobian dω/dω_o = |det M| / ‖M ω_o‖³, det M = 1/det M⁻¹;
+    // M = [[1/(a − bd), 0, −b/(a − bd)], [0, 1/c, 0], [−d/(a − bd), 0, a/(a − bd)]].
     V3 map(V3 o, double& jac) const {
-        const V3 m{(o.x - b * o.z) / a, o.y / c, o.z};
+        const double e = a - b * d;
+        const V3 m{(o.x - b * o.z) / e, o.y / c, (a * o.z - d * o.x) / e};
         const double l = len(m);
-        jac = 1.0 / (a * c * l * l * l);
+        jac = 1.0 / (det() * l * l * l);
         return {m.x / l, m.y / l, m.z / l};
+    }
+    // The density the ω_o-uniform samples of this LTC have at ω (per unit solid angle, for
+    // one sample of a set of one): (1/2π) · dω_o/dω where ω_o.z > 0, else 0.
+    double sample_density(V3 v) const {
+        const V3 o{a * v.x + b * v.z, c * v.y, d * v.x + v.z};
+        if (!(o.z > 0)) return 0.0;
+        const double l = len(o);
+        return det() / (l * l * l) / (2 * kPi);
     }
 };
 
-constexpr int kParams = 4;  // ln a, b/a, ln c, w
+constexpr int kParams = 5;  // ln a, b/a, ln c, w, d
 using Params = std::array<double, kParams>;
 
 struct Samples {
@@ -93,24 +112,46 @@ struct Samples {
     std::vector<double> weight;  // dω of each sample
 };
 
-// The midpoint grid of the hemisphere in the original space of `ref`, mapped through its M.
+// Two midpoint grids of nz × nphi points, combined by the balance heuristic: the hemisphere in
+// the original space of `ref` mapped through its M (they follow the lobe at any Ns), and N's
+// upper hemisphere itself (they cover what ref's distribution leaves out once d tilts its
+// horizon). Only samples above N's horizon are kept: the polygon is clipped there, so D below
+// it never counts.
 Samples make_samples(const Ltc& ref, int nz, int nphi) {
     Samples s;
-    s.w.reserve(size_t(nz) * nphi);
-    s.weight.reserve(size_t(nz) * nphi);
-    const double dw0 = 2.0 * kPi / (double(nz) * nphi);  // uniform in solid angle
-    for (int i = 0; i < nz; ++i) {
-        const double z = 1.0 - (i + 0.5) / nz;
-        const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-        for (int j = 0; j < nphi; ++j) {
-            const double phi = 2.0 * kPi * (j + 0.5) / nphi;
-            double jac;
-            const V3 w = ref.map({r * std::cos(phi), r * std::sin(phi), z}, jac);
-            s.w.push_back(w);
-            s.weight.push_back(dw0 * jac);
+    const double n = double(nz) * nphi;
+    auto grid = [&](auto&& add) {
+        for (int i = 0; i < nz; ++i) {
+            const double z = 1.0 - (i + 0.5) / nz;
+            const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+            for (int j = 0; j < nphi; ++j) {
+                const double phi = 2.0 * kPi * (j + 0.5) / nphi;
+                add(V3{r * std::cos(phi), r * std::sin(phi), z});
+            }
         }
-    }
+    };
+    auto keep = [&](V3 w) {
+        if (!(w.z > 0)) return;
+        // 1 / (n·p_ref + n·p_uniform), p_uniform = 1/(2π) over N's hemisphere
+        const double density = n * ref.sample_density(w) + n / (2 * kPi);
+        s.w.push_back(w);
+        s.weight.push_back(1.0 / density);
+    };
+    grid([&](V3 o) {
+        double jac;
+        keep(ref.map(o, jac));
+    });
+    grid(keep);
     return s;
+}
+
+// `scale` = 1 / ∫ D over ω.z > 0 (the part of the distribution that N's horizon keeps), by the
+// same samples.
+void normalise(Ltc& l, const Samples& s) {
+    l.scale = 1.0;
+    double up = 0;
+    for (size_t k = 0; k < s.w.size(); ++k) up += l.eval(s.w[k]) * s.weight[k];
+    l.scale = up > 0 ? 1.0 / up : 1.0;
 }
 
 struct Cell {
@@ -133,7 +174,8 @@ Target target(const Samples& s, bool phong, double Ns, V3 V) {
     return t;
 }
 
-double l1_error(const Ltc& l, const Samples& s, const Target& t) {
+double l1_error(Ltc l, const Samples& s, const Target& t) {
+    normalise(l, s);
     double e = 0;
     const double inv = t.norm > 0 ? 1.0 / t.norm : 0.0;
     for (size_t k = 0; k < s.w.size(); ++k)
@@ -147,9 +189,10 @@ Ltc from_params(const Params& p) {
     l.b = p[1] * l.a;
     l.c = std::exp(p[2]);
     l.w = p[3];
+    l.d = p[4];
     return l;
 }
-Params to_params(const Ltc& l) { return {std::log(l.a), l.b / l.a, std::log(l.c), l.w}; }
+Params to_params(const Ltc& l) { return {std::log(l.a), l.b / l.a, std::log(l.c), l.w, l.d}; }
 
 // Nelder-Mead (reflection 1, expansion 2, contraction ½, shrink ½).
 Params nelder_mead(const std::function<double(const Params&)>& fn, Params start, double step,
@@ -159,7 +202,7 @@ Params nelder_mead(const std::function<double(const Params&)>& fn, Params start,
     std::array<double, n + 1> fx;
     for (int i = 0; i <= n; ++i) {
         x[i] = start;
-        if (i > 0) x[i][i - 1] += i == 4 ? -step : step;  // w starts at its upper bound 1
+        if (i > 0) x[i][i - 1] += i >= 4 ? -step : step;  // w starts at its upper bound 1; d < 0
         fx[i] = fn(x[i]);
     }
     for (int it = 0; it < iterations; ++it) {
@@ -227,7 +270,8 @@ Cell evaluate_cell(bool phong, double Ns, double cos_v, const Ltc& ltc) {
     c.ltc = ltc;
     const Samples s = make_samples(ltc, 256, 512);
     const Target t = target(s, phong, Ns, V);
-    c.norm = t.norm;
+    normalise(c.ltc, s);
+    c.norm = t.norm;  // ∫ S over the hemisphere; the table holds norm · scale
     c.l1 = l1_error(ltc, s, t);
     return c;
 }
@@ -241,8 +285,9 @@ Cell fit_cell(bool phong, double Ns, double cos_v, const Ltc& start) {
         // Bounded: a, c in [1e-3, 1e4], |b/a| ≤ 1e3 (outside, or where the error is not a
         // number, the objective is 1e9), and a round that does not improve keeps its start.
         auto fn = [&](const Params& p) {
+            // d: |d| ≤ 10 and det M⁻¹ = c (a − b d) > 0 (a − b d ≥ a/100, so M stays tame)
             if (!(std::abs(p[0]) < 9.2 && std::abs(p[2]) < 9.2 && std::abs(p[1]) < 1e3 &&
-                  p[3] >= 0 && p[3] <= 1))
+                  p[3] >= 0 && p[3] <= 1 && std::abs(p[4]) <= 10 && 1.0 - p[1] * p[4] >= 0.01))
                 return 1e9;
             const double e = l1_error(from_params(p), s, t);
             return std::isfinite(e) ? e : 1e9;
@@ -276,6 +321,15 @@ std::vector<Cell> fit_table(bool phong) {
                     const double peak = std::atan(start_j.b / start_j.a) + turn;
                     start_j.b = start_j.a * std::tan(std::min(peak, 1.5));
                     cells[i * kNv + j] = fit_cell(phong, row_ns(i), col_cos(j), start_j);
+                    // And from the same start with the horizon untilted (d = 0): where the lobe
+                    // is a sliver at a grazing horizon, the tilted start can lead the search
+                    // astray; the better of the two fits stays.
+                    if (start_j.d != 0.0) {
+                        Ltc flat = start_j;
+                        flat.d = 0.0;
+                        const Cell other = fit_cell(phong, row_ns(i), col_cos(j), flat);
+                        if (other.l1 < cells[i * kNv + j].l1) cells[i * kNv + j] = other;
+                    }
                     // Lost (at grazing V and Ns in the thousands the lobe is a sliver at the
                     // horizon that the samples can miss): the previous column's fit, evaluated
                     // here.
@@ -294,8 +348,8 @@ void write_table(FILE* f, const char* name, const std::vector<Cell>& cells) {
         std::fprintf(f, "    /* Ns = %.6g */\n", row_ns(i));
         for (int j = 0; j < kNv; ++j) {
             const Cell& c = cells[i * kNv + j];
-            std::fprintf(f, "    %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, 0.0f, 0.0f, 0.0f,\n",
-                         c.ltc.a, c.ltc.b, c.ltc.c, c.norm, c.ltc.w);
+            std::fprintf(f, "    %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, 0.0f, 0.0f,\n",
+                         c.ltc.a, c.ltc.b, c.ltc.c, c.norm * c.ltc.scale, c.ltc.w, c.ltc.d);
         }
     }
     std::fprintf(f, "};\n\n");
@@ -321,14 +375,15 @@ int main(int argc, char** argv) {
                  " *\n"
                  " * Row i: x = log2(1 + Ns) = i / (CLS_LTC_NS - 1) * log2(1 + CLS_LTC_NS_MAX); "
                  "column j:\n"
-                 " * u = sqrt(1 - N.V) = j / (CLS_LTC_NV - 1). Entry (a, b, c, norm, w, 0, 0, 0):\n"
-                 " * M^-1 = [[a,0,b],[0,c,0],[0,0,1]] in the frame (x toward V's tangent part, "
+                 " * u = sqrt(1 - N.V) = j / (CLS_LTC_NV - 1). Entry (a, b, c, norm, w, d, 0, 0):\n"
+                 " * M^-1 = [[a,0,b],[0,c,0],[d,0,1]] in the frame (x toward V's tangent part, "
                  "y = N x x,\n"
                  " * z = N); the distribution w * (clamped cosine) + (1 - w) * (uniform "
                  "hemisphere) through M;\n"
-                 " * norm = the lobe's hemisphere integral of S. Looked up bilinearly in (x, u), "
-                 "clamped at\n"
-                 " * the edges (docs/area_lights.md). */\n"
+                 " * norm = the lobe's hemisphere integral of S over the distribution's integral "
+                 "above N's\n"
+                 " * horizon. Looked up bilinearly in (x, u), clamped at the edges "
+                 "(docs/area_lights.md). */\n"
                  "#ifndef CLS_LTC_TABLE_H\n#define CLS_LTC_TABLE_H\n\n/* clang-format off */\n"
                  "#ifdef __OPENCL_C_VERSION__\n#define CLS_LTC_CONST __constant\n#else\n"
                  "#define CLS_LTC_CONST static const\n#endif\n\n"
@@ -340,14 +395,14 @@ int main(int argc, char** argv) {
     std::fclose(f);
     FILE* q = std::fopen(argv[2], "w");
     if (!q) return 3;
-    std::fprintf(q, "model,row,col,Ns,cos_theta_v,a,b,c,w,norm,l1\n");
+    std::fprintf(q, "model,row,col,Ns,cos_theta_v,a,b,c,w,d,norm,scale,l1\n");
     for (int m = 0; m < 2; ++m)
         for (int i = 0; i < kNs; ++i)
             for (int j = 0; j < kNv; ++j) {
                 const Cell& c = (m ? phong : blinn)[i * kNv + j];
-                std::fprintf(q, "%s,%d,%d,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n",
+                std::fprintf(q, "%s,%d,%d,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n",
                              m ? "phong" : "blinn-phong", i, j, row_ns(i), col_cos(j), c.ltc.a,
-                             c.ltc.b, c.ltc.c, c.ltc.w, c.norm, c.l1);
+                             c.ltc.b, c.ltc.c, c.ltc.w, c.ltc.d, c.norm, c.ltc.scale, c.l1);
             }
     std::fclose(q);
     return 0;

@@ -89,12 +89,17 @@ CLS_AREA_INLINE float3W area_select3(float3W a, float3W b, intW c) {
     return r;
 }
 
-CLS_AREA_INLINE void area_clip_edge(AreaClip* c, float3W a, float3W b) {
+/* The edge's part above the horizon is *e0 → *e1 where *kept (lanes with none: *kept clear). */
+CLS_AREA_INLINE void area_clip_edge(AreaClip* c, float3W a, float3W b, float3W* e0_out,
+                                    float3W* e1_out, intW* kept) {
     intW ina = a.z > 0.0f, inb = b.z > 0.0f;
     intW cross = ina ^ inb;
     floatW t = a.z / select((floatW)1.0f, a.z - b.z, cross); /* in [0, 1] where it crosses */
     float3W h = area_lerp3(a, b, t);
     float3W e0 = area_select3(h, a, ina), e1 = area_select3(h, b, inb);
+    *e0_out = e0;
+    *e1_out = e1;
+    *kept = ina | inb;
     c->sum += select((floatW)0.0f, area_edge(e0, e1), ina | inb);
     c->exit = area_select3(c->exit, h, ina & !inb);
     c->entry = area_select3(c->entry, h, inb & !ina);
@@ -119,8 +124,10 @@ CLS_AREA_INLINE floatW area_edge_solid_angle(float3W a, float3W b) {
     return 2.0f * area_atan2_signed(gz, den);
 }
 
-/* The LTC's clip: as area_clip_edge, summing the clamped cosine's and the solid angle's edge
- * terms (uniform = the second sum). */
+/* The LTC's clip, of the polygon already clipped to N's horizon and taken through M⁻¹, to the
+ * distribution's own horizon: as area_clip_edge, summing the clamped cosine's and the solid
+ * angle's edge terms (uniform = the second sum). Its edges may come in any order (the first
+ * clip's closing segment comes last): a convex polygon still leaves and re-enters once. */
 typedef struct {
     AreaClip cosine;
     floatW uniform;
@@ -154,11 +161,11 @@ CLS_AREA_INLINE AreaClip area_clip_start(void) {
 }
 
 /* What every area light of a pixel shares: the shading frame (x toward V's part perpendicular to
- * N, y = N × x, z = N) and the LTC table's entry for (Ns, N·V): M⁻¹ = [[a,0,b],[0,c,0],[0,0,1]]
- * and norm, bilinear in x = log2(1 + Ns) and u = sqrt(1 − N·V), clamped (kernels/ltc_table.h). */
+ * N, y = N × x, z = N) and the LTC table's entry for (Ns, N·V): M⁻¹ = [[a,0,b],[0,c,0],[d,0,1]],
+ * norm and w, bilinear in x = log2(1 + Ns) and u = sqrt(1 − N·V), clamped (kernels/ltc_table.h). */
 typedef struct {
     float3W x, y;
-    floatW a, b, c, norm, w;
+    floatW a, b, c, norm, w, d;
 } area_pixel_t;
 
 CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW Ns) {
@@ -189,7 +196,7 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
               0.0f, (float)(CLS_LTC_NS - 1));
     floatW fy = clamp(sqrt(fmax(1.0f - NoV, 0.0f)) * (float)(CLS_LTC_NV - 1), 0.0f,
                       (float)(CLS_LTC_NV - 1));
-    float lx[CLS_W], ly[CLS_W], oa[CLS_W], ob[CLS_W], oc[CLS_W], on[CLS_W], ow[CLS_W];
+    float lx[CLS_W], ly[CLS_W], oa[CLS_W], ob[CLS_W], oc[CLS_W], on[CLS_W], ow[CLS_W], od[CLS_W];
     vstoreW(fx, 0, lx);
     vstoreW(fy, 0, ly);
 #ifdef CLS_SPECULAR_PHONG
@@ -212,13 +219,24 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
         on[k] = e.w;
         ow[k] = (1.0f - tx) * ((1.0f - ty) * p00[4] + ty * p00[12]) +
                 tx * ((1.0f - ty) * p10[4] + ty * p10[12]);
+        od[k] = (1.0f - tx) * ((1.0f - ty) * p00[5] + ty * p00[13]) +
+                tx * ((1.0f - ty) * p10[5] + ty * p10[13]);
     }
     px.a = vloadW(0, oa);
     px.b = vloadW(0, ob);
     px.c = vloadW(0, oc);
     px.norm = vloadW(0, on);
     px.w = vloadW(0, ow);
+    px.d = vloadW(0, od);
     return px;
+}
+
+/* v through M⁻¹; lanes where `kept` is clear get a point below the distribution's horizon, so
+ * their (empty) edge adds nothing to the second clip and crosses nothing. */
+CLS_AREA_INLINE float3W area_ltc_point(area_pixel_t px, float3W v, intW kept) {
+    float3W s = {fma(px.a, v.x, px.b * v.z), px.c * v.y, fma(px.d, v.x, v.z)};
+    s.z = select((floatW)-1.0f, s.z, kept);
+    return s;
 }
 
 typedef struct {
@@ -291,20 +309,27 @@ CLS_AREA_INLINE AreaTerms area_terms(ClsAreaLight light, float3W P, float3W N, f
     AreaClip2 cs;
     cs.cosine = area_clip_start();
     cs.uniform = (floatW)0.0f;
-    float3W lp, sp;
+    float3W lp;
     for (int i = 0; i <= n; ++i) {
         float4 X = light.vertex[i < n ? i : 0];
         float3W d = {X.x - P.x, X.y - P.y, X.z - P.z};
-        /* the vertex in the shading frame (z = N), and through M⁻¹ */
+        /* the vertex in the shading frame (z = N) */
         float3W l = {dot3W(px.x, d), dot3W(px.y, d), dot3W(N, d)};
-        float3W s = {fma(px.a, l.x, px.b * l.z), px.c * l.y, l.z};
         if (i > 0) {
-            area_clip_edge(&cd, lp, l);
-            if (ltc) area_clip_edge2(&cs, sp, s);
+            /* clipped to N's horizon; its part above, through M⁻¹, to the LTC's own clip */
+            float3W e0, e1;
+            intW kept;
+            area_clip_edge(&cd, lp, l, &e0, &e1, &kept);
+            if (ltc)
+                area_clip_edge2(&cs, area_ltc_point(px, e0, kept), area_ltc_point(px, e1, kept));
         }
         lp = l;
-        sp = s;
     }
+    /* the first clip's horizon segment, exit → entry, closes its polygon (none where no lane's
+     * polygon crossed N's horizon: often the whole work-item, so the test is worth its branch) */
+    if (ltc && anyW(cd.crossed))
+        area_clip_edge2(&cs, area_ltc_point(px, cd.exit, cd.crossed),
+                        area_ltc_point(px, cd.entry, cd.crossed));
     AreaTerms t;
     t.diffuse = select((floatW)0.0f, fmax(0.5f * orient * area_clip_close(&cd), 0.0f), seen);
     if (ltc) {

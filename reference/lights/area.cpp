@@ -4,9 +4,9 @@
 // (kernels/ltc_table.h, data shared with the kernel) is interpolated by this file's own code.
 //
 //   diffuse   ∫ max(0, N·ω) dω = ½ Σ_e θ_e (N·γ_e) over the polygon clipped to N·ω > 0 (Lambert)
-//   "ltc"     ∫ S dω ≈ norm · ∫ D_o(ω_o) dω_o over M⁻¹(polygon) clipped to z > 0,
-//             = norm · (w · I/π + (1 − w) · Ω/2π), I the clamped-cosine integral and Ω the solid
-//             angle of the transformed polygon
+//   "ltc"     ∫ S dω ≈ norm · ∫ D_o(ω_o) dω_o over M⁻¹(polygon clipped to N·ω > 0) clipped
+//             to z > 0, = norm · (w · I/π + (1 − w) · Ω/2π), I the clamped-cosine integral and
+//             Ω the solid angle of the twice-clipped, transformed polygon
 //   "sampled" ∫ S dω ≈ Σ_j (A/K) S(ω_j) |n·(X_j − P)| / ‖X_j − P‖³ at the stratum centres X_j
 //   "exact"   ∫ S dω by adaptive quadrature over the clipped polygon (validate's exact scene)
 #include <algorithm>
@@ -71,7 +71,7 @@ double solid_angle(const Poly& p) {
 // The table entry (a, b, c, norm, w) for Ns and N·V: bilinear in x = log2(1 + Ns) and
 // u = sqrt(1 − N·V) over the grid's nodes, clamped to the grid (docs/area_lights.md).
 struct LtcEntry {
-    double a, b, c, norm, w;
+    double a, b, c, norm, w, d;
 };
 LtcEntry ltc_lookup(SpecularModel model, double Ns, double NoV) {
     const float* table = model == SpecularModel::Phong ? cls_ltc_phong : cls_ltc_blinn_phong;
@@ -82,13 +82,13 @@ LtcEntry ltc_lookup(SpecularModel model, double Ns, double NoV) {
                                  double(CLS_LTC_NV - 1));
     const int i0 = std::min(int(fx), CLS_LTC_NS - 2), j0 = std::min(int(fy), CLS_LTC_NV - 2);
     const double tx = fx - i0, ty = fy - j0;
-    double e[5];
-    for (int k = 0; k < 5; ++k) {
+    double e[6];
+    for (int k = 0; k < 6; ++k) {
         auto at = [&](int i, int j) { return double(table[(i * CLS_LTC_NV + j) * 8 + k]); };
         e[k] = (1 - tx) * ((1 - ty) * at(i0, j0) + ty * at(i0, j0 + 1)) +
                tx * ((1 - ty) * at(i0 + 1, j0) + ty * at(i0 + 1, j0 + 1));
     }
-    return {e[0], e[1], e[2], e[3], e[4]};
+    return {e[0], e[1], e[2], e[3], e[4], e[5]};
 }
 
 // The shading frame of the LTC: z = N, x = V's part perpendicular to N (normalised), y = z × x.
@@ -241,10 +241,13 @@ glm::dvec3 AreaLight::reference_contribution(const reference::SurfacePoint& s,
             const LtcEntry e = ltc_lookup(sh.model, s.Ns, glm::dot(s.N, s.V));
             glm::dvec3 x, y;
             ltc_frame(s.N, s.V, x, y);
+            // The polygon already clipped to N's horizon, in the frame, through
+            // M⁻¹ = [[a, 0, b], [0, c, 0], [d, 0, 1]], then clipped to the distribution's own
+            // horizon (z > 0 there).
             Poly q;
-            for (const glm::dvec3& d : rel) {
-                const double lx = glm::dot(x, d), ly = glm::dot(y, d), lz = glm::dot(s.N, d);
-                q.push_back({e.a * lx + e.b * lz, e.c * ly, lz});
+            for (const glm::dvec3& p : clipped) {
+                const double lx = glm::dot(x, p), ly = glm::dot(y, p), lz = glm::dot(s.N, p);
+                q.push_back({e.a * lx + e.b * lz, e.c * ly, e.d * lx + lz});
             }
             const Poly qc = clip_above(q, glm::dvec3(0, 0, 1));
             // ∫ D = w · (∫ z dω)/π + (1 − w) · Ω/(2π) over the transformed, clipped polygon
