@@ -180,29 +180,11 @@ TEST(AreaLight, SampledConvergesToExact) {
     EXPECT_LT(previous, 1e-3);
 }
 
-TEST(AreaLight, LtcMatchesTheTableNormUnderAHemisphereLight) {
-    // A light filling the hemisphere: ∫ D = 1, so LTC's specular is the table's norm, which the
-    // fit computed as ∫ S over the hemisphere: the exact quadrature must agree. Ns = 2^x − 1 at
-    // row 20 of 32 (x = 20/31 · log2(10001)), N·V = 1: a table node, no interpolation.
-    const double Ns = std::exp2(20.0 / 31.0 * std::log2(10001.0)) - 1.0;
-    AreaLight l = rectangle({0, 1, 0}, {1e4, 0, 0}, {0, 0, 1e4}, 1.0, "ltc");
-    SurfacePoint s = point_at_origin();
-    s.Kd = glm::dvec3(0);
-    s.Ks = glm::dvec3(1);
-    s.Ns = Ns;
-    const double ltc = shade(s, l).r;
-    l.method = "exact";
-    const double exact = shade(s, l).r;
-    EXPECT_NEAR(ltc / exact, 1.0, 1e-3);
-}
-
-TEST(AreaLight, LtcWithATiltedHorizonStillGivesTheLobesIntegralUnderAHemisphereLight) {
-    // At an oblique view the table's d tilts the distribution's horizon: part of it falls below
-    // N's and is clipped away, and the table's norm carries 1 / (the part above). A light
-    // filling N's hemisphere must still give ∫ S. Row 5 (Ns ≈ 3.4, a wide lobe cut by the
-    // horizon), column 20 (N·V = 1 − (20/31)²): a node, no interpolation.
-    const double Ns = std::exp2(5.0 / 31.0 * std::log2(10001.0)) - 1.0;
-    const double u = 20.0 / 31.0, NoV = 1.0 - u * u;
+// LTC's specular over the exact quadrature's under a light filling N's hemisphere, at the table
+// node (row, col): Ns = 2^x − 1, x = row/31 · log2(10001); N·V = 1 − (col/31)². No interpolation.
+double ltc_over_exact_under_a_hemisphere_light(int row, int col) {
+    const double Ns = std::exp2(row / 31.0 * std::log2(10001.0)) - 1.0;
+    const double u = col / 31.0, NoV = 1.0 - u * u;
     AreaLight l = rectangle({0, 1, 0}, {1e4, 0, 0}, {0, 0, 1e4}, 1.0, "ltc");
     SurfacePoint s = point_at_origin({0, 1, 0}, {std::sqrt(1.0 - NoV * NoV), NoV, 0.0});
     s.Kd = glm::dvec3(0);
@@ -210,8 +192,21 @@ TEST(AreaLight, LtcWithATiltedHorizonStillGivesTheLobesIntegralUnderAHemisphereL
     s.Ns = Ns;
     const double ltc = shade(s, l).r;
     l.method = "exact";
-    const double exact = shade(s, l).r;
-    EXPECT_NEAR(ltc / exact, 1.0, 1e-3);
+    return ltc / shade(s, l).r;
+}
+
+TEST(AreaLight, LtcMatchesTheTableNormUnderAHemisphereLight) {
+    // A light filling the hemisphere: ∫ D = 1, so LTC's specular is the table's norm, which the
+    // fit computed as ∫ S over the hemisphere: the exact quadrature must agree. Row 20, N·V = 1.
+    EXPECT_NEAR(ltc_over_exact_under_a_hemisphere_light(20, 0), 1.0, 1e-3);
+}
+
+TEST(AreaLight, LtcWithATiltedHorizonStillGivesTheLobesIntegralUnderAHemisphereLight) {
+    // At an oblique view the table's d tilts the distribution's horizon: part of it falls below
+    // N's and is clipped away, and the table's norm carries 1 / (the part above). A light
+    // filling N's hemisphere must still give ∫ S. Row 5 (Ns ≈ 3.4, a wide lobe cut by the
+    // horizon), column 20 (N·V = 1 − (20/31)²).
+    EXPECT_NEAR(ltc_over_exact_under_a_hemisphere_light(5, 20), 1.0, 1e-3);
 }
 
 }  // namespace
