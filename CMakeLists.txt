@@ -116,6 +116,10 @@ target_include_directories(clshade_raster PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(clshade_raster PUBLIC clshade_loaders clshade_reference glm::glm embree
                       Threads::Threads)
 target_compile_options(clshade_raster PRIVATE ${CLSHADE_WARNINGS})
+# The rasterizer never unmasks floating-point exceptions, so the compiler may evaluate both sides
+# of a select (a division included) and vectorize the depth mode's span loop; no value changes.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/host/raster/raster.cpp PROPERTIES
+                            COMPILE_OPTIONS -fno-trapping-math)
 
 # --- host/validate: SPEC §6 metrics, approximation errors, heatmap, HTML report (no OpenCL) -----
 file(GLOB CLSHADE_VALIDATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/validate/*.cpp)

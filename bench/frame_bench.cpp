@@ -78,8 +78,9 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, bool loca
     auto device = std::make_shared<DeviceScene>(runtime(), *scene);
     auto impl = std::make_shared<CheckedImpl>();
     auto sums = std::make_shared<std::vector<double>>(7, 0.0);  // stages, run count, maps
+    auto spare = std::make_shared<ShadowMaps>();  // the last run's maps, as FramePipeline keeps
     CheckedImpl* self = impl.get();
-    impl->run = [scene, device, sums, self, &sh] {
+    impl->run = [scene, device, sums, spare, self, &sh] {
         Stopwatch clock;
         VisibilityBuffer vis = rasterize(*scene);
         const double raster_ms = clock.ms();
@@ -88,10 +89,11 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, bool loca
         std::unique_ptr<DeviceLights> shadowed;
         if (scene_has_shadows(*scene)) {
             clock.restart();
-            const ShadowMaps maps = build_shadow_maps(*scene);
+            ShadowMaps maps = build_shadow_maps(*scene, {}, spare.get());
             shadowed = std::make_unique<DeviceLights>(
                 upload_lights(runtime(), pack_lights(*scene, &maps)));
             maps_ms = clock.ms();
+            *spare = std::move(maps);
         }
         ImageAccumulator acc(vis.width, vis.height, false);
         const FrameStats st =

@@ -3,8 +3,10 @@
 //   shadow/<type>/raster   impl raster: the maps of one light of a ~1M-triangle UV sphere over a
 //                          floor, by the host's rasterizer in its depth-only mode, all cores —
 //                          spot: a 2048² perspective map; point: a cube map, all six 1024² faces;
-//                          directional: a 2048² orthographic map fitted to the view. items =
-//                          texels. Checked: the sphere covers ≥ 2% of the texels.
+//                          directional: a 2048² orthographic map fitted to the view. Each run
+//                          gets the previous run's maps as its spare, as a frame loop does
+//                          (FramePipeline). items = texels. Checked: the sphere covers ≥ 2% of
+//                          the texels.
 //   shadow/<type>/shade    impls shadowed and unshadowed: a 1920×1080 frame of that scene under
 //                          four lights of the type with and without their maps (the same maps,
 //                          built once), side by side; items = pixels (whole frames: resolve,
@@ -84,7 +86,7 @@ const bool registered = [] {
             auto impl = std::make_shared<CheckedImpl>();
             auto maps = std::make_shared<ShadowMaps>();
             impl->run = [scene, maps] {
-                *maps = build_shadow_maps(*scene);
+                *maps = build_shadow_maps(*scene, {}, maps.get());  // as a frame loop: recycled
                 benchmark::DoNotOptimize(maps->per_light[0][0].depth.data());
             };
             impl->check = [scene] {

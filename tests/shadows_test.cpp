@@ -4,7 +4,9 @@
 // reference's own lookup of the same maps with validate's approximations.shadows.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -431,6 +433,64 @@ TEST(KernelShadows, WideSpotUsesACubeMap) {
     const ShadowMaps maps = build_shadow_maps(s);
     EXPECT_EQ(maps.find(1, 0)->kind, ShadowMap::Kind::Cube);
     expect_validates(s, {}, "wide spot");
+}
+
+TEST(DepthRaster, IntoWritesEveryTexelWhateverTheArrayHeld) {
+    // rasterize_depth_into is given arrays with any contents (a previous frame's map): covered
+    // texels, empty ones and a scene with nothing to rasterize all overwrite the NaNs put there.
+    const Scene s = quad_at(-2.5f, 1.0f);
+    DepthView v;
+    v.orthographic = true;
+    v.eye = {0, 0, 1};
+    v.forward = {0, 0, -1};
+    v.right = {1, 0, 0};
+    v.up = {0, 1, 0};
+    v.resolution = 40;
+    v.scale = 8.0;
+    v.range = 10.0;
+    const std::vector<float> fresh = rasterize_depth(s, v);
+    for (const Scene& scene : {s, Scene{}}) {
+        std::vector<float> d(40 * 40, std::nanf(""));
+        rasterize_depth_into(scene, v, d.data());
+        for (size_t k = 0; k < d.size(); ++k)
+            ASSERT_EQ(d[k], scene.triangles.empty() ? kDepthEmpty : fresh[k]) << k;
+    }
+}
+
+TEST(ShadowMaps, ASpareFrameChangesNoTexelAndLendsItsMemory) {
+    // build_shadow_maps with a previous frame's maps as the spare (as FramePipeline passes them):
+    // the same bits as without, for lights of every kind, whether the spare's maps have the same
+    // size, another size, or none at a slot; where a size matches, the new map has the spare's
+    // memory (no fresh allocation a frame).
+    Scene s = plane_scene(true);
+    ShadowSettings st;
+    st.enabled = true;
+    st.resolution = 128;
+    s.lights = {light_at("spot", 30.0, st), light_at("point", 45.0, st),
+                light_at("directional", 60.0, st)};
+    const ShadowMaps fresh = build_shadow_maps(s);
+
+    Scene other = s;
+    ShadowSettings big = st;
+    big.resolution = 256;
+    other.lights = {light_at("spot", 50.0, st), light_at("point", 20.0, big)};  // no third light
+    ShadowMaps spare = build_shadow_maps(other);
+    for (auto& per_light : spare.per_light)
+        for (ShadowMap& m : per_light) std::fill(m.depth.begin(), m.depth.end(), std::nanf(""));
+    const float* spot_memory = spare.per_light[0][0].depth.data();
+
+    const ShadowMaps reused = build_shadow_maps(s, {}, &spare);
+    ASSERT_EQ(reused.per_light.size(), fresh.per_light.size());
+    for (size_t i = 0; i < fresh.per_light.size(); ++i) {
+        ASSERT_EQ(reused.per_light[i].size(), fresh.per_light[i].size()) << i;
+        for (size_t j = 0; j < fresh.per_light[i].size(); ++j) {
+            const std::vector<float>& a = fresh.per_light[i][j].depth;
+            const std::vector<float>& b = reused.per_light[i][j].depth;
+            ASSERT_EQ(a.size(), b.size()) << i;
+            EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << i;
+        }
+    }
+    EXPECT_EQ(reused.per_light[0][0].depth.data(), spot_memory);
 }
 
 }  // namespace

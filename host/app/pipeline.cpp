@@ -132,7 +132,7 @@ FrameLights FramePipeline::frame_lights(const Scene& scene, const DeviceScene& d
     if (!scene_has_shadows(scene)) return f;
     // The maps depend on the camera (a directional light's map is fitted to its view): built for
     // every frame, from the same rasterizer as the visibility buffer.
-    f.maps = build_shadow_maps(scene);
+    f.maps = build_shadow_maps(scene, {}, &spare_maps_);
     f.shadowed = upload_lights(*rt_, pack_lights(scene, &f.maps));
     f.lights = &f.shadowed;
     return f;
@@ -142,7 +142,7 @@ FrameStats FramePipeline::render(const Scene& scene, const VisibilityBuffer& vis
                                  const std::string& output, const WriteOptions& options,
                                  const void* key) {
     const DeviceScene& device = device_scene(scene, key);
-    const FrameLights fl = frame_lights(scene, device);
+    FrameLights fl = frame_lights(scene, device);
     ImageFileWriter writer(output, vis.width, vis.height, options);
     FrameStats st;
     {
@@ -154,6 +154,7 @@ FrameStats FramePipeline::render(const Scene& scene, const VisibilityBuffer& vis
         st.sink_ms += clock.ms();  // what the writer still had to do after the last band
         st.total_ms += clock.ms();
     }
+    recycle(std::move(fl));
     const Stopwatch clock;
     writer.commit();
     st.sink_ms += clock.ms();
@@ -165,7 +166,7 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
                                    const ValidateSettings& settings, const void* key) {
     Validation v;
     const DeviceScene& device = device_scene(scene, key);
-    const FrameLights fl = frame_lights(scene, device);
+    FrameLights fl = frame_lights(scene, device);
     ImageAccumulator kernel(vis.width, vis.height, true);
     const FrameStats ks = shader_->shade_frame(scene, device, *fl.lights, vis, true, kernel);
     v.kernel = std::move(kernel.image);
@@ -264,6 +265,7 @@ Validation FramePipeline::validate(const Scene& scene, const VisibilityBuffer& v
         in.summary = v.json;
         write_report(settings.report_dir, in);
     }
+    recycle(std::move(fl));
     return v;
 }
 

@@ -74,8 +74,11 @@ public:
     Validation validate(const Scene& scene, const VisibilityBuffer& vis,
                         const ValidateSettings& settings, const void* key = nullptr);
 
-    // The frame's lights: `device`'s, or with shadow maps rasterized for the scene's camera.
+    // The frame's lights: `device`'s, or with shadow maps rasterized for the scene's camera
+    // (into the memory of the maps last handed back by recycle()).
     FrameLights frame_lights(const Scene& scene, const DeviceScene& device);
+    // Hands a finished frame's maps back, for the next frame's to reuse.
+    void recycle(FrameLights&& used) { spare_maps_ = std::move(used.maps); }
 
 private:
     std::unique_ptr<ClRuntime> rt_;
@@ -83,6 +86,7 @@ private:
     const void* device_key_ = nullptr;
     std::unique_ptr<DeviceScene> device_;
     size_t uploads_ = 0;
+    ShadowMaps spare_maps_;  // the last frame's shadow maps (frame_lights, recycle)
 };
 
 }  // namespace clshade

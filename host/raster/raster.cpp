@@ -17,7 +17,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
@@ -251,6 +253,74 @@ struct TileBin {
     std::vector<TriSetup> triangles;
 };
 
+// A depth-only pass's output: `depth` (W × H floats, any contents) gets each covered pixel's
+// depth from its winning key q, kDepthEmpty where nothing covers it (`written` says the band pass
+// wrote every pixel; a pass that returns before it leaves the filling to its caller): 1/q
+// (perspective) or (2 − q)·range (orthographic), kDepthEmpty where that is not a finite depth.
+// of_key is non-increasing in q (1/q and 2 − q are decreasing, and rounding to float keeps order),
+// so the depth of the nearest surface (the largest key) is the least of its fragments' depths:
+// the depth mode keeps the least depth per pixel and needs no triangle ids for its ties.
+struct DepthOut {
+    float* depth = nullptr;
+    bool ortho = false;
+    double range = 0;
+    mutable bool written = false;
+    float of_key(double q) const {
+        const double z = ortho ? (2.0 - q) * range : 1.0 / q;
+        return q > 0.0 && std::isfinite(z) && z < kDepthEmpty ? static_cast<float>(z) : kDepthEmpty;
+    }
+};
+
+// One covered pixel of a tiny triangle in the depth mode (the alpha cut-out already applied).
+struct DepthFragment {
+    double q;             // the depth key
+    std::uint32_t pixel;  // index inside its band, (y % band) * width + x
+};
+
+// One thread's share of one band (kRasterTileSize image rows) in the depth mode.
+struct BandBin {
+    std::vector<DepthFragment> fragments;
+    std::vector<TriSetup> triangles;
+};
+
+// Where triangle setup puts its work, per thread. TileBinner (coverage counting, the visibility
+// buffer): 32×32 tiles, each resolved whole in local buffers with the triangle ids. BandBinner
+// (the depth mode): 32-row bands of the output itself, fragments carrying their final depth (the
+// alpha cut-out already applied), so the band pass is a least-depth merge with no per-pixel
+// conversion and no ids; a band's rows (a 2048-wide map: 256 KB) stay in cache while it is merged,
+// and a thread appends to a few dozen band lists rather than thousands of tile lists.
+template <bool kCounting>
+struct TileBinnerOf {
+    static constexpr bool kCount = kCounting;
+    std::vector<TileBin>& bins;
+    const Image& img;
+    void fragment(int x, int y, double z, std::uint32_t prim) {
+        Fragment f;
+        f.z = z;
+        f.prim = prim;
+        f.pixel = static_cast<std::uint32_t>(((y & (kRasterTileSize - 1)) << kTileShift) |
+                                             (x & (kRasterTileSize - 1)));
+        bins[static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift)]
+            .fragments.push_back(f);
+    }
+    void triangle(const TriSetup& t);
+};
+using TileBinner = TileBinnerOf<false>;
+using CountBinner = TileBinnerOf<true>;
+struct BandBinner {
+    static constexpr bool kCount = false;
+    std::vector<BandBin>& bands;
+    const Image& img;
+    const DepthOut& out;
+    const CoverageTest* cov;
+    void fragment(int x, int y, double q, std::uint32_t prim) {
+        if (cov && cov->tested(prim) && !cov->keeps(prim, x, y)) return;
+        bands[static_cast<std::size_t>(y >> kTileShift)].fragments.push_back(
+            {q, static_cast<std::uint32_t>((y & (kRasterTileSize - 1)) * img.width + x)});
+    }
+    void triangle(const TriSetup& t);
+};
+
 // The depth plane of the triangle being set up, computed only once something needs it.
 struct LazyPlane {
     LazyPlane(const Hom* a, const Hom* b, const Hom* c, double inv_a, double inv_b, double inv_c)
@@ -278,42 +348,8 @@ struct LazyPlane {
     }
 };
 
-// Emits a set-up triangle: a tiny one as fragments, any other into the tiles it touches.
-template <bool kCount>
-void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<TileBin>& bins) {
-    if (t.xmax - t.xmin <= 1 && t.ymax - t.ymin <= 1) {
-        Edge e0 = make_edge(t.x[0], t.y[0], t.x[1], t.y[1], t.xmin, t.ymin);
-        Edge e1 = make_edge(t.x[1], t.y[1], t.x[2], t.y[2], t.xmin, t.ymin);
-        Edge e2 = make_edge(t.x[2], t.y[2], t.x[0], t.y[0], t.xmin, t.ymin);
-        for (int y = t.ymin; y <= t.ymax; ++y) {
-            std::int64_t w0 = e0.value, w1 = e1.value, w2 = e2.value;
-            for (int x = t.xmin; x <= t.xmax; ++x) {
-                if ((w0 | w1 | w2) >= 0) {
-                    Fragment f;
-                    if (!kCount) {
-                        if (!z.get(t.z)) return;
-                        f.z = t.z.at(x + 0.5, y + 0.5);
-                    } else {
-                        f.z = 0.0;
-                    }
-                    f.prim = t.prim;
-                    f.pixel = static_cast<std::uint32_t>(
-                        ((y & (kRasterTileSize - 1)) << kTileShift) | (x & (kRasterTileSize - 1)));
-                    std::size_t tile =
-                        static_cast<std::size_t>(y >> kTileShift) * img.tiles_x + (x >> kTileShift);
-                    bins[tile].fragments.push_back(f);
-                }
-                w0 += e0.step_x;
-                w1 += e1.step_x;
-                w2 += e2.step_x;
-            }
-            e0.value += e0.step_y;
-            e1.value += e1.step_y;
-            e2.value += e2.step_y;
-        }
-        return;
-    }
-    if (!kCount && !z.get(t.z)) return;
+template <bool kCounting>
+void TileBinnerOf<kCounting>::triangle(const TriSetup& t) {
     int tx0 = t.xmin >> kTileShift, tx1 = t.xmax >> kTileShift;
     int ty0 = t.ymin >> kTileShift, ty1 = t.ymax >> kTileShift;
     if (tx0 == tx1 && ty0 == ty1) {
@@ -333,6 +369,53 @@ void emit_triangle(TriSetup& t, LazyPlane& z, const Image& img, std::vector<Tile
     }
 }
 
+void BandBinner::triangle(const TriSetup& t) {
+    int ty0 = t.ymin >> kTileShift, ty1 = t.ymax >> kTileShift;
+    if (ty0 == ty1) {
+        bands[static_cast<std::size_t>(ty0)].triangles.push_back(t);
+        return;
+    }
+    for (int ty = ty0; ty <= ty1; ++ty) {
+        int py0 = std::max<int>(t.ymin, ty << kTileShift);
+        int py1 = std::min<int>(t.ymax, ((ty + 1) << kTileShift) - 1);
+        if (touches_rect(t, t.xmin, py0, t.xmax, py1))
+            bands[static_cast<std::size_t>(ty)].triangles.push_back(t);
+    }
+}
+
+// Emits a set-up triangle: a tiny one as fragments, any other into the tiles or bands it touches.
+template <class Binner>
+void emit_triangle(TriSetup& t, LazyPlane& z, Binner& out) {
+    constexpr bool kCount = Binner::kCount;
+    if (t.xmax - t.xmin <= 1 && t.ymax - t.ymin <= 1) {
+        Edge e0 = make_edge(t.x[0], t.y[0], t.x[1], t.y[1], t.xmin, t.ymin);
+        Edge e1 = make_edge(t.x[1], t.y[1], t.x[2], t.y[2], t.xmin, t.ymin);
+        Edge e2 = make_edge(t.x[2], t.y[2], t.x[0], t.y[0], t.xmin, t.ymin);
+        for (int y = t.ymin; y <= t.ymax; ++y) {
+            std::int64_t w0 = e0.value, w1 = e1.value, w2 = e2.value;
+            for (int x = t.xmin; x <= t.xmax; ++x) {
+                if ((w0 | w1 | w2) >= 0) {
+                    double zf = 0.0;
+                    if (!kCount) {
+                        if (!z.get(t.z)) return;
+                        zf = t.z.at(x + 0.5, y + 0.5);
+                    }
+                    out.fragment(x, y, zf, t.prim);
+                }
+                w0 += e0.step_x;
+                w1 += e1.step_x;
+                w2 += e2.step_x;
+            }
+            e0.value += e0.step_y;
+            e1.value += e1.step_y;
+            e2.value += e2.step_y;
+        }
+        return;
+    }
+    if (!kCount && !z.get(t.z)) return;
+    out.triangle(t);
+}
+
 // A clipped polygon's vertex: its homogeneous position and, for an original vertex, its index
 // (so it reuses the per-vertex snap that neighbouring triangles see).
 struct PolyVertex {
@@ -342,10 +425,10 @@ struct PolyVertex {
 
 // Clips the triangle against the planes in `planes` (Sutherland-Hodgman), then fans the convex
 // result into sub-triangles that all carry the original's depth plane and index.
-template <bool kCount>
+template <class Binner>
 void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom,
                    const Snapped* snapped, const ClipSpace& cs, LazyPlane& z, std::uint32_t prim,
-                   const Image& img, std::vector<TileBin>& bins) {
+                   const Image& img, Binner& sink) {
     constexpr int kMax = 3 + kClipPlaneCount + 1;
     PolyVertex buf[2][kMax];
     int n = 3;
@@ -393,7 +476,7 @@ void clip_and_emit(const std::uint32_t v[3], std::uint8_t planes, const Hom* hom
         TriSetup t;
         if (!setup_triangle(s[0], s[i], s[i + 1], img, t)) continue;
         t.prim = prim;
-        emit_triangle<kCount>(t, z, img, bins);
+        emit_triangle(t, z, sink);
     }
 }
 
@@ -438,6 +521,74 @@ inline void raster_tile_triangle(const TriSetup& t, int tile_x0, int tile_y0, in
     }
 }
 
+// The pixels x0 + k, k in [lo, hi), where edge e (its value at x0) is >= 0 on this row.
+inline void edge_span(const Edge& e, std::int64_t value, std::int64_t& lo, std::int64_t& hi) {
+    if (e.step_x > 0) {  // inside from the first k with value + k·step >= 0 on
+        if (value < 0) lo = std::max(lo, (-value + e.step_x - 1) / e.step_x);
+    } else if (e.step_x < 0) {  // inside up to the last k with value + k·step >= 0
+        hi = value < 0 ? lo : std::min(hi, value / -e.step_x + 1);
+    } else if (value < 0) {
+        hi = lo;
+    }
+}
+
+// min(current, DepthOut::of_key(q)) without branches, given z = of_key's depth of q.
+inline float least_depth(float current, double q, double z) {
+    const bool ok = (q > 0.0) & (z < double(kDepthEmpty)) & (z > -HUGE_VAL);
+    const float d = static_cast<float>(ok ? z : double(kDepthEmpty));
+    return d < current ? d : current;
+}
+
+// Rasterizes one set-up triangle into band rows [band_y0, band_y1] of the depth output (`rows`:
+// the band's first row, `width` floats a row), keeping the least depth. Each row's covered span
+// comes from the three edge functions exactly (the same pixels as testing each centre), and the
+// depth plane is walked from the start of each 32-pixel tile column the span crosses, as the
+// tile pass of the visibility buffer walks it, so both modes compute the same keys bit for bit.
+// The inner loop has no branch, so that the compiler vectorizes it.
+inline void raster_band_triangle(const TriSetup& t, int band_y0, int band_y1, float* rows,
+                                 int width, const DepthOut& out, const CoverageTest* cov) {
+    if (cov && !cov->tested(t.prim)) cov = nullptr;  // every fragment of it is kept
+    const int y0 = std::max<int>(t.ymin, band_y0), y1 = std::min<int>(t.ymax, band_y1);
+    if (y0 > y1) return;
+    const int x0 = t.xmin, x1 = t.xmax;
+    Edge e[3] = {make_edge(t.x[0], t.y[0], t.x[1], t.y[1], x0, y0),
+                 make_edge(t.x[1], t.y[1], t.x[2], t.y[2], x0, y0),
+                 make_edge(t.x[2], t.y[2], t.x[0], t.y[0], x0, y0)};
+    const double a = t.z.a, lo_z = t.z.lo, hi_z = t.z.hi;
+    const bool ortho = out.ortho;
+    const double range = out.range;
+    for (int y = y0; y <= y1; ++y) {
+        std::int64_t lo = 0, hi = x1 - x0 + 1;
+        for (int k = 0; k < 3; ++k) edge_span(e[k], e[k].value + (y - y0) * e[k].step_y, lo, hi);
+        float* row = rows + static_cast<std::ptrdiff_t>(y - band_y0) * width;
+        const double zy = t.z.b * (y + 0.5) + t.z.c;
+        for (int xs = x0 + static_cast<int>(lo); xs < x0 + hi;) {
+            // One tile column's part of the span: the plane walked from its first pixel.
+            const int seg_x0 = std::max(xs & ~(kRasterTileSize - 1), x0);
+            const int xe =
+                std::min<int>(x0 + static_cast<int>(hi), (xs | (kRasterTileSize - 1)) + 1);
+            const double zrow = a * (seg_x0 + 0.5) + zy;
+            if (cov) {
+                for (int x = xs; x < xe; ++x) {
+                    const float d = out.of_key(std::clamp(zrow + a * (x - seg_x0), lo_z, hi_z));
+                    if (d < row[x] && cov->keeps(t.prim, x, y)) row[x] = d;
+                }
+            } else if (ortho) {
+                for (int x = xs; x < xe; ++x) {
+                    const double q = std::min(std::max(zrow + a * (x - seg_x0), lo_z), hi_z);
+                    row[x] = least_depth(row[x], q, (2.0 - q) * range);
+                }
+            } else {
+                for (int x = xs; x < xe; ++x) {
+                    const double q = std::min(std::max(zrow + a * (x - seg_x0), lo_z), hi_z);
+                    row[x] = least_depth(row[x], q, 1.0 / q);
+                }
+            }
+            xs = xe;
+        }
+    }
+}
+
 // Per-vertex and per-tile buffers, kept by the calling thread from one call to the next: at a
 // million triangles, fresh allocations cost more in page faults and vector regrowth than the
 // work they hold. Only capacity is carried over; every call overwrites or clears what it uses.
@@ -446,7 +597,8 @@ struct Workspace {
     std::vector<Snapped> snapped;
     std::vector<std::uint8_t> code;
     std::vector<double> inv_w;
-    std::vector<std::vector<TileBin>> bins;  // [thread][tile]
+    std::vector<std::vector<TileBin>> bins;   // [thread][tile]
+    std::vector<std::vector<BandBin>> bands;  // [thread][band], the depth mode
 };
 
 Workspace& workspace() {
@@ -460,28 +612,18 @@ struct OrthoProjection {
     double scale, range;
 };
 
-// A depth-only pass's output: `depth` (W × H floats, filled with kDepthEmpty by the caller; tiles
-// nothing covers keep it) gets each covered pixel's depth from its winning key q: 1/q
-// (perspective) or (2 − q)·range (orthographic), kDepthEmpty where that is not a finite depth.
-struct DepthOut {
-    float* depth = nullptr;
-    bool ortho = false;
-    double range = 0;
-    float of_key(double q) const {
-        const double z = ortho ? (2.0 - q) * range : 1.0 / q;
-        return q > 0.0 && std::isfinite(z) && z < kDepthEmpty ? static_cast<float>(z) : kDepthEmpty;
-    }
-};
-
-// The whole pipeline. kCount selects coverage counting (no depth) over the visibility buffer.
-// depth_out (not with kCount): also every covered pixel's depth (DepthOut). ortho: the
-// orthographic projection instead of the frame's perspective.
-template <bool kCount>
+// The whole pipeline. Binner: TileBinner (the visibility buffer), CountBinner (coverage counting,
+// no depth) or BandBinner (the depth mode: depth_out gets every covered pixel's depth, no ids are
+// returned). ortho: the orthographic projection instead of the frame's perspective.
+template <class Binner>
 std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f,
                                         int requested_threads, RasterStats* stats,
                                         const CoverageTest* cov = nullptr,
                                         const DepthOut* depth_out = nullptr,
                                         const OrthoProjection* ortho = nullptr) {
+    constexpr bool kCount = Binner::kCount;
+    constexpr bool kDepth = std::is_same_v<Binner, BandBinner>;
+    if (kDepth != (depth_out != nullptr)) throw std::logic_error("run_pipeline: depth output");
     if (cov && !cov->any()) cov = nullptr;
     const int W = f.width, H = f.height;
     if (W <= 0 || H <= 0) return {};
@@ -489,7 +631,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     (H + kRasterTileSize - 1) >> kTileShift};
     const int threads = resolve_threads(requested_threads);
     // A depth-only pass returns no triangle ids (nothing reads them).
-    std::vector<std::uint32_t> result(depth_out ? 0 : static_cast<std::size_t>(W) * H,
+    std::vector<std::uint32_t> result(kDepth ? 0 : static_cast<std::size_t>(W) * H,
                                       kCount ? 0u : VisibilityBuffer::kMiss);
     if (scene.triangles.empty()) return result;
     Stopwatch clock;
@@ -570,7 +712,13 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     const std::size_t nt = scene.triangles.size();
     const std::size_t ntiles = static_cast<std::size_t>(img.tiles_x) * img.tiles_y;
     std::vector<std::vector<TileBin>>& bins = ws.bins;
-    bins.resize(static_cast<std::size_t>(threads));  // exactly: stage 3 reads every thread's bins
+    std::vector<std::vector<BandBin>>& bands = ws.bands;
+    // Exactly one list per thread: stage 3 reads every thread's bins.
+    if constexpr (kDepth) {
+        bands.resize(static_cast<std::size_t>(threads));
+    } else {
+        bins.resize(static_cast<std::size_t>(threads));
+    }
     // Triangles in chunks handed out dynamically (the result does not depend on which thread
     // bins which triangle: the depth test is a total order on (1/w, index)).
     constexpr std::size_t kChunk = 4096;
@@ -578,13 +726,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     const Triangle* tris = scene.triangles.data();
     const Snapped* snap = snapped;
     const std::uint8_t* codes = code;
-    parallel_run(threads, [&](int t) {
-        std::vector<TileBin>& b = bins[static_cast<std::size_t>(t)];
-        b.resize(ntiles);
-        for (TileBin& tb : b) {
-            tb.fragments.clear();
-            tb.triangles.clear();
-        }
+    auto setup = [&](auto& out) {
         for (;;) {
             const std::size_t begin = next_chunk.fetch_add(kChunk, std::memory_order_relaxed);
             if (begin >= nt) break;
@@ -654,19 +796,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                             const int bit = (mask & 1u) ? 0 : (mask & 2u) ? 1 : (mask & 4u) ? 2 : 3;
                             mask &= mask - 1;
                             const int x = px + (bit & 1), y = py + (bit >> 1);
-                            Fragment fr;
-                            if constexpr (!kCount) {
-                                fr.z = zp.at(x + 0.5, y + 0.5);
-                            } else {
-                                fr.z = 0.0;
-                            }
-                            fr.prim = prim;
-                            fr.pixel = static_cast<std::uint32_t>(
-                                ((y & (kRasterTileSize - 1)) << kTileShift) |
-                                (x & (kRasterTileSize - 1)));
-                            b[static_cast<std::size_t>(y >> kTileShift) * img.tiles_x +
-                              (x >> kTileShift)]
-                                .fragments.push_back(fr);
+                            out.fragment(x, y, kCount ? 0.0 : zp.at(x + 0.5, y + 0.5), prim);
                         } while (mask != 0);
                         continue;
                     }
@@ -675,29 +805,77 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     ts.prim = prim;
                     LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
                     z.ortho = ortho != nullptr;
-                    emit_triangle<kCount>(ts, z, img, b);
+                    emit_triangle(ts, z, out);
                     continue;
                 }
                 if ((c0 & c1 & c2) != 0 || ((c0 | c1 | c2) & kOutInvalid))
                     continue;  // wholly outside
                 LazyPlane z(&hom[v0], &hom[v1], &hom[v2], inv_w[v0], inv_w[v1], inv_w[v2]);
                 z.ortho = ortho != nullptr;
-                clip_and_emit<kCount>(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom, snapped, cs,
-                                      z, prim, img, b);
+                clip_and_emit(v, static_cast<std::uint8_t>(c0 | c1 | c2), hom, snapped, cs, z, prim,
+                              img, out);
             }
+        }
+    };
+    parallel_run(threads, [&](int t) {
+        const auto clear = [](auto& lists, std::size_t n) {
+            lists.resize(n);
+            for (auto& l : lists) {
+                l.fragments.clear();
+                l.triangles.clear();
+            }
+        };
+        if constexpr (kDepth) {
+            std::vector<BandBin>& b = bands[static_cast<std::size_t>(t)];
+            clear(b, static_cast<std::size_t>(img.tiles_y));
+            BandBinner out{b, img, *depth_out, cov};
+            setup(out);
+        } else {
+            std::vector<TileBin>& b = bins[static_cast<std::size_t>(t)];
+            clear(b, ntiles);
+            Binner out{b, img};
+            setup(out);
         }
     });
     if (stats) {
         stats->setup_ms = clock.ms();
         stats->fragments = stats->tile_triangles = 0;
-        for (const auto& per_thread : bins) {
-            for (const TileBin& tb : per_thread) {
-                stats->fragments += tb.fragments.size();
-                stats->tile_triangles += tb.triangles.size();
+        const auto add = [stats](const auto& per_thread_lists) {
+            for (const auto& per_thread : per_thread_lists) {
+                for (const auto& l : per_thread) {
+                    stats->fragments += l.fragments.size();
+                    stats->tile_triangles += l.triangles.size();
+                }
             }
-        }
+        };
+        kDepth ? add(bands) : add(bins);
     }
     clock.restart();
+
+    if constexpr (kDepth) {
+        // 3. Bands, handed out dynamically; each is merged whole by one thread into its rows.
+        std::atomic<std::size_t> next_band{0};
+        parallel_run(threads, [&](int) {
+            for (;;) {
+                const std::size_t band = next_band.fetch_add(1, std::memory_order_relaxed);
+                if (band >= static_cast<std::size_t>(img.tiles_y)) break;
+                const int y0 = static_cast<int>(band) << kTileShift;
+                const int y1 = std::min(y0 + kRasterTileSize, H) - 1;
+                float* rows = depth_out->depth + static_cast<std::ptrdiff_t>(y0) * W;
+                std::fill(rows, rows + static_cast<std::ptrdiff_t>(y1 - y0 + 1) * W, kDepthEmpty);
+                for (const auto& per_thread : bands) {
+                    const BandBin& bb = per_thread[band];
+                    for (const DepthFragment& fr : bb.fragments)
+                        rows[fr.pixel] = std::min(rows[fr.pixel], depth_out->of_key(fr.q));
+                    for (const TriSetup& t : bb.triangles)
+                        raster_band_triangle(t, y0, y1, rows, W, *depth_out, cov);
+                }
+            }
+        });
+        depth_out->written = true;
+        if (stats) stats->raster_ms = clock.ms();
+        return result;
+    }
 
     // 3. Tiles, handed out dynamically; each is resolved whole by one thread in local buffers.
     std::atomic<std::size_t> next_tile{0};
@@ -738,17 +916,10 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                     raster_tile_triangle<kCount>(t, x0, y0, x1, y1, zbuf, ids, cov);
                 }
             }
-            for (int y = y0; y <= y1 && !depth_out; ++y) {
+            for (int y = y0; y <= y1; ++y) {
                 const std::uint32_t* row = ids + ((y - y0) << kTileShift);
                 std::copy(row, row + (x1 - x0 + 1),
                           result.begin() + static_cast<std::ptrdiff_t>(y) * W + x0);
-            }
-            if (depth_out) {  // the keys as depths, in the tile's own thread
-                for (int y = y0; y <= y1; ++y) {
-                    const double* row = zbuf + ((y - y0) << kTileShift);
-                    float* out = depth_out->depth + static_cast<std::ptrdiff_t>(y) * W + x0;
-                    for (int x = 0; x <= x1 - x0; ++x) out[x] = depth_out->of_key(row[x]);
-                }
             }
         }
     });
@@ -764,10 +935,10 @@ VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
     vb.width = std::max(frame.width, 0);
     vb.height = std::max(frame.height, 0);
     if (options.coverage) {
-        vb.prim = run_pipeline<false>(scene, frame, options.threads, stats, options.coverage);
+        vb.prim = run_pipeline<TileBinner>(scene, frame, options.threads, stats, options.coverage);
     } else {
         const AlphaCutout cutout(scene, frame);  // tests nothing when the scene has no map_d
-        vb.prim = run_pipeline<false>(scene, frame, options.threads, stats, &cutout);
+        vb.prim = run_pipeline<TileBinner>(scene, frame, options.threads, stats, &cutout);
     }
     return vb;
 }
@@ -778,7 +949,7 @@ VisibilityBuffer rasterize(const Scene& scene, const RasterOptions& options) {
 
 namespace {
 
-// The depth-only pass into `depth`, which already holds kDepthEmpty everywhere.
+// The depth-only pass into `depth` (resolution² floats, any contents: every texel is written).
 void depth_pass(const Scene& scene, const DepthView& view, float* depth,
                 const RasterOptions& options, RasterStats* stats) {
     CameraFrame f;
@@ -796,36 +967,36 @@ void depth_pass(const Scene& scene, const DepthView& view, float* depth,
         const OrthoProjection o{view.scale, view.range};
         // Alpha cut-outs are tested from pinhole frames only: an orthographic map sees map_d
         // surfaces whole (docs/shadows.md).
-        run_pipeline<false>(scene, f, options.threads, stats, nullptr, &out, &o);
+        run_pipeline<BandBinner>(scene, f, options.threads, stats, nullptr, &out, &o);
     } else {
         // pixel = (x/z)·scale + R/2: the frame's tan_half = (R/2)/scale.
         f.tan_half_x = f.tan_half_y = 0.5 * view.resolution / view.scale;
         const AlphaCutout cutout(scene, f);  // the map sees the holes the camera sees
-        run_pipeline<false>(scene, f, options.threads, stats,
-                            options.coverage ? options.coverage : &cutout, &out, nullptr);
+        run_pipeline<BandBinner>(scene, f, options.threads, stats,
+                                 options.coverage ? options.coverage : &cutout, &out, nullptr);
     }
+    if (!out.written)  // nothing to rasterize (no triangles, or all at the eye)
+        std::fill(depth, depth + static_cast<std::size_t>(view.resolution) * view.resolution,
+                  kDepthEmpty);
 }
 
 }  // namespace
 
 std::vector<float> rasterize_depth(const Scene& scene, const DepthView& view,
                                    const RasterOptions& options, RasterStats* stats) {
-    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution,
-                             kDepthEmpty);
+    std::vector<float> depth(static_cast<std::size_t>(view.resolution) * view.resolution);
     depth_pass(scene, view, depth.data(), options, stats);
     return depth;
 }
 
 void rasterize_depth_into(const Scene& scene, const DepthView& view, float* depth,
                           const RasterOptions& options, RasterStats* stats) {
-    std::fill(depth, depth + static_cast<std::size_t>(view.resolution) * view.resolution,
-              kDepthEmpty);
     depth_pass(scene, view, depth, options, stats);
 }
 
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,
                                           const RasterOptions& options) {
-    return run_pipeline<true>(scene, frame, options.threads, nullptr);
+    return run_pipeline<CountBinner>(scene, frame, options.threads, nullptr);
 }
 
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const RasterOptions& options) {

@@ -50,6 +50,16 @@ DepthView view_of(const ShadowMap& m, const glm::vec3& right, const glm::vec3& u
     return v;
 }
 
+// The depth array of a map of n texels: `reuse`'s memory when there is one (a previous frame's
+// map of the same light: its pages are already mapped, so a frame does not fault in and clear
+// megabytes of fresh memory before the rasterizer overwrites every texel anyway), else new.
+std::vector<float> depth_storage(std::size_t n, std::vector<float>* reuse) {
+    std::vector<float> d;
+    if (reuse) d.swap(*reuse);
+    d.resize(n);
+    return d;
+}
+
 std::array<glm::dvec3, 8> corners(const Bounds& b) {
     std::array<glm::dvec3, 8> c;
     for (int k = 0; k < 8; ++k)
@@ -68,25 +78,28 @@ bool scene_has_shadows(const Scene& scene) {
 
 ShadowMap perspective_shadow_map(const Scene& scene, const glm::dvec3& position,
                                  const glm::dvec3& direction, double half_angle_deg,
-                                 const ShadowSettings& settings, const RasterOptions& options) {
+                                 const ShadowSettings& settings, const RasterOptions& options,
+                                 std::vector<float>* reuse) {
     ShadowMap m = with_settings(settings);
     m.kind = ShadowMap::Kind::Perspective;
     m.origin = glm::vec3(position);
     basis(glm::normalize(direction), m.forward, m.right, m.up);
     m.scale = static_cast<float>(0.5 * m.resolution / std::tan(glm::radians(half_angle_deg)));
-    m.depth = rasterize_depth(scene, view_of(m, m.right, m.up, m.forward), options);
+    m.depth = depth_storage(static_cast<std::size_t>(m.resolution) * m.resolution, reuse);
+    rasterize_depth_into(scene, view_of(m, m.right, m.up, m.forward), m.depth.data(), options);
     return m;
 }
 
 ShadowMap cube_shadow_map(const Scene& scene, const glm::dvec3& position,
-                          const ShadowSettings& settings, const RasterOptions& options) {
+                          const ShadowSettings& settings, const RasterOptions& options,
+                          std::vector<float>* reuse) {
     ShadowMap m = with_settings(settings);
     m.kind = ShadowMap::Kind::Cube;
     m.faces = 6;
     m.origin = glm::vec3(position);
     m.scale = 0.5f * static_cast<float>(m.resolution);  // 90° faces: tan(45°) = 1
     const size_t face_texels = static_cast<size_t>(m.resolution) * m.resolution;
-    m.depth.resize(6 * face_texels);
+    m.depth = depth_storage(6 * face_texels, reuse);
     for (int f = 0; f < 6; ++f) {
         glm::vec3 r, u, fw;
         cube_face_axes(f, r, u, fw);
@@ -102,7 +115,7 @@ ShadowMap cube_shadow_map(const Scene& scene, const glm::dvec3& position,
 // and along it the whole scene (every caster), with a margin of 2% and the filter's reach.
 ShadowMap orthographic_shadow_map(const Scene& scene, const glm::dvec3& direction,
                                   const ShadowSettings& settings, bool fit_camera,
-                                  const RasterOptions& options) {
+                                  const RasterOptions& options, std::vector<float>* reuse) {
     ShadowMap m = with_settings(settings);
     m.kind = ShadowMap::Kind::Orthographic;
     basis(glm::normalize(direction), m.forward, m.right, m.up);
@@ -158,11 +171,12 @@ ShadowMap orthographic_shadow_map(const Scene& scene, const glm::dvec3& directio
     v.orthographic = true;
     v.range =
         (hi.z - lo.z) + 2.0 * depth_margin + std::abs(glm::dot(glm::dvec3(m.origin) - centre, F));
-    m.depth = rasterize_depth(scene, v, options);
+    m.depth = depth_storage(static_cast<std::size_t>(m.resolution) * m.resolution, reuse);
+    rasterize_depth_into(scene, v, m.depth.data(), options);
     return m;
 }
 
-ShadowMaps build_shadow_maps(const Scene& scene, const RasterOptions& options) {
+ShadowMaps build_shadow_maps(const Scene& scene, const RasterOptions& options, ShadowMaps* spare) {
     const Stopwatch clock;
     ShadowMaps out;
     out.per_light.resize(scene.lights.size());
@@ -170,23 +184,31 @@ ShadowMaps build_shadow_maps(const Scene& scene, const RasterOptions& options) {
         const Light& light = scene.lights[i];
         if (!light.shadowed()) continue;
         std::vector<ShadowMap>& maps = out.per_light[i];
+        // The spare map at light i's next slot, if any.
+        const auto reuse = [&]() -> std::vector<float>* {
+            if (!spare || i >= spare->per_light.size()) return nullptr;
+            std::vector<ShadowMap>& old = spare->per_light[i];
+            return maps.size() < old.size() ? &old[maps.size()].depth : nullptr;
+        };
         if (const auto* p = light.as<PointLight>()) {
-            maps.push_back(cube_shadow_map(scene, glm::dvec3(p->position), p->shadow, options));
+            maps.push_back(
+                cube_shadow_map(scene, glm::dvec3(p->position), p->shadow, options, reuse()));
         } else if (const auto* s = light.as<SpotLight>()) {
             if (s->cube_shadow())
-                maps.push_back(cube_shadow_map(scene, glm::dvec3(s->position), s->shadow, options));
+                maps.push_back(
+                    cube_shadow_map(scene, glm::dvec3(s->position), s->shadow, options, reuse()));
             else
                 maps.push_back(perspective_shadow_map(
                     scene, glm::dvec3(s->position), glm::dvec3(s->direction),
-                    s->total_width_deg + kSpotMarginDeg, s->shadow, options));
+                    s->total_width_deg + kSpotMarginDeg, s->shadow, options, reuse()));
         } else if (const auto* d = light.as<DirectionalLight>()) {
-            maps.push_back(
-                orthographic_shadow_map(scene, glm::dvec3(d->direction), d->shadow, true, options));
+            maps.push_back(orthographic_shadow_map(scene, glm::dvec3(d->direction), d->shadow, true,
+                                                   options, reuse()));
         } else if (const auto* e = light.as<EnvironmentLight>()) {
             if (e->method == "median-cut" && e->median_cut && e->map && e->scale != 0.0f)
                 for (const MedianCutLight& l : *e->median_cut)
-                    maps.push_back(
-                        orthographic_shadow_map(scene, -l.direction, e->shadow, true, options));
+                    maps.push_back(orthographic_shadow_map(scene, -l.direction, e->shadow, true,
+                                                           options, reuse()));
         }
     }
     out.raster_ms = clock.ms();

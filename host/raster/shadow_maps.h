@@ -14,19 +14,27 @@ namespace clshade {
 // Whether any light of the scene has "shadows": true.
 bool scene_has_shadows(const Scene& scene);
 
-// Every shadowed light's maps, for the scene's camera. Threads: as RasterOptions.
-ShadowMaps build_shadow_maps(const Scene& scene, const RasterOptions& options = {});
+// Every shadowed light's maps, for the scene's camera. Threads: as RasterOptions. `spare`: the
+// maps of a previous frame (any scene), whose depth arrays the new maps take over where a light
+// index and map slot match (what a frame loop passes, so that it does not allocate megabytes of
+// fresh memory a frame); the result does not depend on it.
+ShadowMaps build_shadow_maps(const Scene& scene, const RasterOptions& options = {},
+                             ShadowMaps* spare = nullptr);
 
 // One map, for tests and benchmarks: a perspective map from `position` along `direction` with
 // half-angle `half_angle_deg`, a cube map around `position`, or an orthographic map along
-// `direction` fitted to the scene (and to its camera's view when `fit_camera`).
+// `direction` fitted to the scene (and to its camera's view when `fit_camera`). `reuse`: an
+// array whose memory the map's depth takes over (build_shadow_maps' spare).
 ShadowMap perspective_shadow_map(const Scene& scene, const glm::dvec3& position,
                                  const glm::dvec3& direction, double half_angle_deg,
-                                 const ShadowSettings& settings, const RasterOptions& options = {});
+                                 const ShadowSettings& settings, const RasterOptions& options = {},
+                                 std::vector<float>* reuse = nullptr);
 ShadowMap cube_shadow_map(const Scene& scene, const glm::dvec3& position,
-                          const ShadowSettings& settings, const RasterOptions& options = {});
+                          const ShadowSettings& settings, const RasterOptions& options = {},
+                          std::vector<float>* reuse = nullptr);
 ShadowMap orthographic_shadow_map(const Scene& scene, const glm::dvec3& direction,
                                   const ShadowSettings& settings, bool fit_camera = true,
-                                  const RasterOptions& options = {});
+                                  const RasterOptions& options = {},
+                                  std::vector<float>* reuse = nullptr);
 
 }  // namespace clshade
