@@ -539,12 +539,16 @@ inline float least_depth(float current, double q, double z) {
     return d < current ? d : current;
 }
 
+// Boxes narrower than this are rasterized centre by centre, wider ones span by span.
+constexpr int kSpanMinWidth = 8;
+
 // Rasterizes one set-up triangle into band rows [band_y0, band_y1] of the depth output (`rows`:
-// the band's first row, `width` floats a row), keeping the least depth. Each row's covered span
-// comes from the three edge functions exactly (the same pixels as testing each centre), and the
-// depth plane is walked from the start of each 32-pixel tile column the span crosses, as the
-// tile pass of the visibility buffer walks it, so both modes compute the same keys bit for bit.
-// The inner loop has no branch, so that the compiler vectorizes it.
+// the band's first row, `width` floats a row), keeping the least depth. A wide box's rows are
+// filled span by span, each row's covered span from the three edge functions exactly (the same
+// pixels as testing each centre), in an inner loop without branches that the compiler
+// vectorizes. Either way the depth plane is walked from the start of each 32-pixel tile column,
+// as the tile pass of the visibility buffer walks it, so both modes compute the same keys bit for
+// bit.
 inline void raster_band_triangle(const TriSetup& t, int band_y0, int band_y1, float* rows,
                                  int width, const DepthOut& out, const CoverageTest* cov) {
     if (cov && !cov->tested(t.prim)) cov = nullptr;  // every fragment of it is kept
@@ -557,17 +561,41 @@ inline void raster_band_triangle(const TriSetup& t, int band_y0, int band_y1, fl
     const double a = t.z.a, lo_z = t.z.lo, hi_z = t.z.hi;
     const bool ortho = out.ortho;
     const double range = out.range;
+    if (x1 - x0 < kSpanMinWidth) {
+        // Narrow: each centre tested (three divisions a row would cost more than the pixels).
+        for (int y = y0; y <= y1; ++y) {
+            std::int64_t w0 = e[0].value, w1 = e[1].value, w2 = e[2].value;
+            float* row = rows + static_cast<std::ptrdiff_t>(y - band_y0) * width;
+            int seg_x0 = x0;
+            double zrow = a * (seg_x0 + 0.5) + t.z.b * (y + 0.5) + t.z.c;
+            for (int x = x0; x <= x1; ++x) {
+                if ((x & (kRasterTileSize - 1)) == 0 && x != seg_x0) {  // a new tile column
+                    seg_x0 = x;
+                    zrow = a * (seg_x0 + 0.5) + t.z.b * (y + 0.5) + t.z.c;
+                }
+                if ((w0 | w1 | w2) >= 0) {
+                    const float d = out.of_key(std::clamp(zrow + a * (x - seg_x0), lo_z, hi_z));
+                    if (d < row[x] && (!cov || cov->keeps(t.prim, x, y))) row[x] = d;
+                }
+                w0 += e[0].step_x;
+                w1 += e[1].step_x;
+                w2 += e[2].step_x;
+            }
+            for (Edge& ed : e) ed.value += ed.step_y;
+        }
+        return;
+    }
     for (int y = y0; y <= y1; ++y) {
         std::int64_t lo = 0, hi = x1 - x0 + 1;
         for (int k = 0; k < 3; ++k) edge_span(e[k], e[k].value + (y - y0) * e[k].step_y, lo, hi);
         float* row = rows + static_cast<std::ptrdiff_t>(y - band_y0) * width;
-        const double zy = t.z.b * (y + 0.5) + t.z.c;
+        const double zy = t.z.b * (y + 0.5);
         for (int xs = x0 + static_cast<int>(lo); xs < x0 + hi;) {
             // One tile column's part of the span: the plane walked from its first pixel.
             const int seg_x0 = std::max(xs & ~(kRasterTileSize - 1), x0);
             const int xe =
                 std::min<int>(x0 + static_cast<int>(hi), (xs | (kRasterTileSize - 1)) + 1);
-            const double zrow = a * (seg_x0 + 0.5) + zy;
+            const double zrow = a * (seg_x0 + 0.5) + zy + t.z.c;  // as the tile pass adds it
             if (cov) {
                 for (int x = xs; x < xe; ++x) {
                     const float d = out.of_key(std::clamp(zrow + a * (x - seg_x0), lo_z, hi_z));
