@@ -285,10 +285,11 @@ struct BandBin {
 
 // Where triangle setup puts its work, per thread. TileBinner (coverage counting, the visibility
 // buffer): 32×32 tiles, each resolved whole in local buffers with the triangle ids. BandBinner
-// (the depth mode): 32-row bands of the output itself, fragments carrying their final depth (the
-// alpha cut-out already applied), so the band pass is a least-depth merge with no per-pixel
-// conversion and no ids; a band's rows (a 2048-wide map: 256 KB) stay in cache while it is merged,
-// and a thread appends to a few dozen band lists rather than thousands of tile lists.
+// (the depth mode): 32-row bands of the output itself, fragments carrying their depth key (the
+// alpha cut-out already applied), so the band pass is a least-depth merge straight into the map
+// with no ids and no conversion pass over it; a band's rows (a 2048-wide map: 256 KB) stay in
+// cache while it is merged, and a thread appends to a few dozen band lists rather than thousands
+// of tile lists.
 template <bool kCounting>
 struct TileBinnerOf {
     static constexpr bool kCount = kCounting;
