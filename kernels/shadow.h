@@ -23,9 +23,16 @@ typedef struct {
     CLS_FLOAT4 up;      /* xyz: unit up axis; w: resolution R (texels a side) */
     CLS_FLOAT4 forward; /* xyz: unit view axis; w: the PCF radius r in texels, 0 = hard */
     CLS_FLOAT4 bias;    /* x: constant bias, y: slope bias, z: normal offset (texels); w: 0 */
-    CLS_UINT offset;    /* the first texel of face 0 in the texel array; faces follow, R² each */
+    CLS_UINT offset;    /* the first texel of face 0 in the texel array; faces follow, each in
+                           tiles (shadow_texel_offset) */
     CLS_UINT pad[3];
 } ClsShadowMap;
+
+/* A face's texels on the device: R padded to Rp, a multiple of CLS_SHADOW_TILE, and stored in
+ * CLS_SHADOW_TILE × CLS_SHADOW_TILE tiles of 16 floats (one 64-byte cache line), tiles row-major,
+ * texels row-major within a tile (host/gpu/shadows.cpp writes them so): a 2 × 2 filter's taps
+ * and a row of lanes' lookups touch fewer lines than in a row-major map. */
+#define CLS_SHADOW_TILE 4
 
 #define CLS_SHADOW_PERSPECTIVE 0.0f
 #define CLS_SHADOW_ORTHOGRAPHIC 1.0f
@@ -64,6 +71,11 @@ inline floatW gather_texels(__global const float* texels, intW index) {
     return vloadW(0, v);
 #endif
 }
+
+/* Texel (i, j)'s offset in its face as x_part(i) + y_part(j) (see CLS_SHADOW_TILE): x_part(i) =
+ * 16·⌊i/4⌋ + i mod 4, y_part(j) = 4·Rp·⌊j/4⌋ + 4·(j mod 4). */
+inline intW shadow_x_part(intW i) { return ((i >> 2) << 4) + (i & 3); }
+inline intW shadow_y_part(intW j, int Rp) { return (j >> 2) * (Rp << 2) + ((j & 3) << 2); }
 
 /* The tent's weight of the tap whose centre is at c: max(0, r − |u − c|)/r² (a sum of 1 over the
  * 2r taps of an axis); r = 0 (hard): 1. */
@@ -136,32 +148,67 @@ inline floatW shadow_visibility(const ShadowInputs* in, float slot, float3W vL) 
     /* 5. The biased receiver depth. */
     shrealW zr = zp - t * (m.bias.x + m.bias.y * tan_theta);
     /* 6. The filter: taps (i, j) with weights w(i)·w(j); a tap is lit where zr ≤ depth. */
-    const int taps = r == 0.0f ? 1 : 2 * (int)r;
-    shrealW iu0 = r == 0.0f ? floor(u) : floor(u - 0.5f) - (r - 1.0f);
-    shrealW jv0 = r == 0.0f ? floor(v) : floor(v - 0.5f) - (r - 1.0f);
-    const int Ri = (int)R;
-    intW base = (intW)(int)m.offset + face * (Ri * Ri);
-    intW i0 = convert_intW(iu0), j0 = convert_intW(jv0);
-    shrealW V = (shrealW)0.0f;
-    for (int jb = 0; jb < taps; ++jb) {
-        intW j = clamp(j0 + jb, 0, Ri - 1);
-        shrealW wy = tent_weight(v, jv0 + (jb + 0.5f), r);
-        shrealW row = (shrealW)0.0f;
-        for (int ia = 0; ia < taps; ++ia) {
-            intW i = clamp(i0 + ia, 0, Ri - 1);
-            shrealW wx = tent_weight(u, iu0 + (ia + 0.5f), r);
-            shrealW depth = convert_shrealW(gather_texels(in->texels, base + j * Ri + i));
-            row += zr <= depth ? wx : (shrealW)0.0f;
+    const int Ri = (int)R, Rp = (Ri + CLS_SHADOW_TILE - 1) & -CLS_SHADOW_TILE;
+    intW base = (intW)(int)m.offset + face * (Rp * Rp);
+    floatW Vf;
+    if (r <= 1.0f) {
+        /* Hard and the 2 × 2 (bilinear) tent, straight-line: the compares in float against zr
+         * rounded up to a float (for a float depth, zr ≤ depth ⇔ ⌈zr⌉ ≤ depth: the same
+         * decisions as in double), the weights in float (continuous in u, v: float rounding
+         * moves V by ~1e-7). */
+        floatW zf = convert_floatW(zr);
+        zf = select(zf, nextafter(zf, (floatW)INFINITY), convert_intW(convert_shrealW(zf) < zr));
+        if (r == 0.0f) {
+            intW i = clamp(convert_intW(floor(u)), 0, Ri - 1);
+            intW j = clamp(convert_intW(floor(v)), 0, Ri - 1);
+            intW at = base + shadow_y_part(j, Rp) + shadow_x_part(i);
+            Vf = select((floatW)0.0f, (floatW)1.0f, zf <= gather_texels(in->texels, at));
+        } else {
+            shrealW iu0 = floor(u - 0.5f), jv0 = floor(v - 0.5f);
+            /* w(u, i₀ + ½) = 1 − fu, w(u, i₀ + 1½) = fu */
+            floatW fu = convert_floatW(u - 0.5f - iu0), fv = convert_floatW(v - 0.5f - jv0);
+            intW i0 = convert_intW(iu0), j0 = convert_intW(jv0);
+            intW ia = shadow_x_part(clamp(i0, 0, Ri - 1));
+            intW ib = shadow_x_part(clamp(i0 + 1, 0, Ri - 1));
+            intW ra = base + shadow_y_part(clamp(j0, 0, Ri - 1), Rp);
+            intW rb = base + shadow_y_part(clamp(j0 + 1, 0, Ri - 1), Rp);
+            floatW l00 =
+                select((floatW)0.0f, (floatW)1.0f, zf <= gather_texels(in->texels, ra + ia));
+            floatW l10 =
+                select((floatW)0.0f, (floatW)1.0f, zf <= gather_texels(in->texels, ra + ib));
+            floatW l01 =
+                select((floatW)0.0f, (floatW)1.0f, zf <= gather_texels(in->texels, rb + ia));
+            floatW l11 =
+                select((floatW)0.0f, (floatW)1.0f, zf <= gather_texels(in->texels, rb + ib));
+            Vf = (1.0f - fv) * ((1.0f - fu) * l00 + fu * l10) + fv * ((1.0f - fu) * l01 + fu * l11);
         }
-        V += wy * row;
+    } else {
+        const int taps = 2 * (int)r;
+        shrealW iu0 = floor(u - 0.5f) - (r - 1.0f);
+        shrealW jv0 = floor(v - 0.5f) - (r - 1.0f);
+        intW i0 = convert_intW(iu0), j0 = convert_intW(jv0);
+        shrealW V = (shrealW)0.0f;
+        for (int jb = 0; jb < taps; ++jb) {
+            intW row_at = base + shadow_y_part(clamp(j0 + jb, 0, Ri - 1), Rp);
+            shrealW wy = tent_weight(v, jv0 + (jb + 0.5f), r);
+            shrealW row = (shrealW)0.0f;
+            for (int ia = 0; ia < taps; ++ia) {
+                intW at = row_at + shadow_x_part(clamp(i0 + ia, 0, Ri - 1));
+                shrealW wx = tent_weight(u, iu0 + (ia + 0.5f), r);
+                shrealW depth = convert_shrealW(gather_texels(in->texels, at));
+                row += zr <= depth ? wx : (shrealW)0.0f;
+            }
+            V += wy * row;
+        }
+#ifdef CLS_FP64
+        Vf = convert_floatW(V);
+#else
+        Vf = V;
+#endif
     }
     /* Behind a perspective or cube map's eye (zp ≤ 0): lit. */
-    if (kind != CLS_SHADOW_ORTHOGRAPHIC) V = zp > 0.0f ? V : (shrealW)1.0f;
-#ifdef CLS_FP64
-    return convert_floatW(V);
-#else
-    return V;
-#endif
+    if (kind != CLS_SHADOW_ORTHOGRAPHIC) Vf = select((floatW)1.0f, Vf, convert_intW(zp > 0.0f));
+    return Vf;
 }
 #endif
 

@@ -12,6 +12,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "host/app/pipeline.h"
+#include "host/gpu/lights.h"
 #include "host/raster/raster.h"
 #include "host/raster/shadow_maps.h"
 #include "loaders/scene_loader.h"
@@ -341,7 +342,7 @@ TEST(ExactVisibility, SegmentsAndRaysWithTheirEndsMovedInward) {
 }
 
 // A floor, two spheres and a box under a spot, a point and a directional light, all shadowed.
-Scene shadowed_scene(ShadowSettings::Filter filter, int radius) {
+Scene shadowed_scene(ShadowSettings::Filter filter, int radius, int resolution = 1024) {
     Scene s;
     meshes::ensure_default_material(s);
     Material shiny;
@@ -369,7 +370,7 @@ Scene shadowed_scene(ShadowSettings::Filter filter, int radius) {
     s.ambient = glm::vec3(0.03f);
     ShadowSettings st;
     st.enabled = true;
-    st.resolution = 1024;
+    st.resolution = resolution;
     st.filter = filter;
     st.radius = radius;
     PointLight p;
@@ -417,6 +418,47 @@ TEST(KernelShadows, ValidateAgainstTheReferencesOwnLookup) {
     expect_validates(shadowed_scene(ShadowSettings::Filter::Pcf, 1), {}, "pcf 1");
     expect_validates(shadowed_scene(ShadowSettings::Filter::Pcf, 2), {}, "pcf 2");
     expect_validates(shadowed_scene(ShadowSettings::Filter::Hard, 1), {}, "hard");
+}
+
+TEST(KernelShadows, ResolutionsThatAreNoMultipleOfTheTileValidate) {
+    // The device stores each face padded to a multiple of CLS_SHADOW_TILE texels a side: the
+    // clamped taps at the right and bottom edges must still read the map's own last texels.
+    expect_validates(shadowed_scene(ShadowSettings::Filter::Pcf, 1, 1023), {}, "pcf 1, 1023²");
+    expect_validates(shadowed_scene(ShadowSettings::Filter::Hard, 1, 1022), {}, "hard, 1022²");
+    expect_validates(shadowed_scene(ShadowSettings::Filter::Pcf, 2, 1021), {}, "pcf 2, 1021²");
+}
+
+TEST(ShadowTexels, TilesHoldEveryTexelAtItsDocumentedOffset) {
+    // kernels/shadow.h: texel (i, j) of face f at f·Rp² + 16·⌊i/4⌋ + i mod 4 + 4·Rp·⌊j/4⌋ +
+    // 4·(j mod 4), Rp = R rounded up to a multiple of 4; the padding holds kEmpty.
+    for (const int R : {1, 4, 6, 9}) {
+        ShadowMap m;
+        m.resolution = R;
+        m.faces = 2;
+        m.depth.resize(size_t(R) * R * 2);
+        for (size_t k = 0; k < m.depth.size(); ++k) m.depth[k] = float(k);
+        const int Rp = (R + 3) / 4 * 4;
+        ASSERT_EQ(device_shadow_texels(m), size_t(Rp) * Rp * 2) << R;
+        std::vector<float> dst(device_shadow_texels(m), std::nanf(""));
+        const size_t rows = size_t(Rp / 4) * 2;          // rows of tiles, both faces
+        tile_shadow_texels(m, 0, rows / 2, dst.data());  // in two calls, as two threads would
+        tile_shadow_texels(m, rows / 2, rows, dst.data());
+        std::vector<bool> seen(dst.size(), false);
+        for (int f = 0; f < 2; ++f)
+            for (int j = 0; j < R; ++j)
+                for (int i = 0; i < R; ++i) {
+                    const size_t at = size_t(f) * Rp * Rp + 16 * (i / 4) + i % 4 +
+                                      4 * size_t(Rp) * (j / 4) + 4 * (j % 4);
+                    ASSERT_EQ(dst[at], m.depth[(size_t(f) * R + j) * R + i])
+                        << R << " " << i << " " << j;
+                    seen[at] = true;
+                }
+        for (size_t k = 0; k < dst.size(); ++k) {
+            if (!seen[k]) {
+                ASSERT_EQ(dst[k], ShadowMap::kEmpty) << R << " padding " << k;
+            }
+        }
+    }
 }
 
 TEST(KernelShadows, OneLaneLayoutAgrees) {

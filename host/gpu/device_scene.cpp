@@ -27,10 +27,11 @@ cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
     return make_buffer(rt.context(), v.size() * sizeof(T), v.data());
 }
 
-// The frame's shadow texels, every map's in one device buffer at its record's offset: copied
-// once, from the maps themselves into the mapped buffer (on a CPU device its own memory), the
-// texel range split between the cores. A frame's maps are tens of MB (the showroom's three:
-// 14 M texels), and each copy of them costs a pass and, in fresh memory, its page faults.
+// The frame's shadow texels, every map's in one device buffer at its record's offset, in tiles
+// (tile_shadow_texels): written once, from the maps themselves into the mapped buffer (on a CPU
+// device its own memory), the rows of tiles split between the cores. A frame's maps are tens of
+// MB (the showroom's three: 14 M texels), and each copy of them costs a pass and, in fresh
+// memory, its page faults.
 cl::Buffer upload_shadow_texels(ClRuntime& rt, const PackedLights& lights, size_t& bytes) {
     const size_t n = lights.shadow_texel_count;
     if (n == 0) return make_buffer(rt.context(), 0, nullptr);
@@ -39,14 +40,21 @@ cl::Buffer upload_shadow_texels(ClRuntime& rt, const PackedLights& lights, size_
     cl::CommandQueue& q = rt.queue();
     auto* dst = static_cast<float*>(
         q.enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, n * sizeof(float)));
-    const int threads = static_cast<int>(std::min<size_t>(size_t(resolve_threads(0)), n));
+    // Rows of tiles of all maps, counted map after map; each thread takes a range of them.
+    std::vector<size_t> first_row{0};
+    for (const ShadowMap* m : lights.shadow_texel_sources)
+        first_row.push_back(first_row.back() + shadow_tile_rows(*m));
+    const size_t rows = first_row.back();
+    const int threads = static_cast<int>(std::min<size_t>(size_t(resolve_threads(0)), rows));
     parallel_run(threads, [&](int t) {
-        const size_t lo = n * size_t(t) / size_t(threads), hi = n * size_t(t + 1) / size_t(threads);
-        size_t at = 0;  // where the current map's texels start
-        for (const std::vector<float>* src : lights.shadow_texel_sources) {
-            const size_t b = std::max(lo, at), e = std::min(hi, at + src->size());
-            if (b < e) std::copy(src->begin() + (b - at), src->begin() + (e - at), dst + b);
-            at += src->size();
+        const size_t lo = rows * size_t(t) / size_t(threads),
+                     hi = rows * size_t(t + 1) / size_t(threads);
+        size_t at = 0;  // the current map's first device texel
+        for (size_t k = 0; k < lights.shadow_texel_sources.size(); ++k) {
+            const ShadowMap& m = *lights.shadow_texel_sources[k];
+            const size_t b = std::max(lo, first_row[k]), e = std::min(hi, first_row[k + 1]);
+            if (b < e) tile_shadow_texels(m, b - first_row[k], e - first_row[k], dst + at);
+            at += device_shadow_texels(m);
         }
     });
     q.enqueueUnmapMemObject(buffer, dst);
