@@ -4,9 +4,12 @@
  * packed by host/gpu/shadows.cpp; the lookup is documented step by step in docs/shadows.md,
  * and the reference (reference/shadows.cpp) implements the same steps on its own.
  *
- * With doubles (CLS_FP64) the lookup runs in double from the G-buffer's residual planes: its
- * depth compare and its texel choice (hard filter, cube face) are discontinuous, and in double
- * they fall where the double-precision reference puts them. */
+ * With doubles (CLS_FP64) the lookup's geometry runs in double from the G-buffer's residual
+ * planes: its depth compare and its texel choice (hard filter, cube face) are discontinuous, and
+ * in double they fall where the double-precision reference puts them. The hard and 2 × 2 filters
+ * then compare in float against zr rounded up to a float, which for a float depth decides
+ * exactly as the double compare does, and weight their taps in float (the weights are
+ * continuous). The texels are read from 4 × 4 tiles (CLS_SHADOW_TILE). */
 #ifndef CLS_SHADOW_H
 #define CLS_SHADOW_H
 
