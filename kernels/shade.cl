@@ -115,20 +115,24 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
                       body)
 
 /* A shadowed light's visibility (kernels/shadow.h) multiplies its attenuation; the slot is
- * uniform across the lanes, so an unshadowed light pays one compare. */
-#define CLS_APPLY_SHADOW(name, light, in)                                       \
-    {                                                                           \
-        float slot = name##_shadow(light);                                      \
-        if (slot != 0.0f) in.attenuation *= shadow_visibility(sh, slot, in.vL); \
+ * uniform across the lanes, so an unshadowed light pays one compare. The lookup is skipped where
+ * no lane of `need` has a nonzero attenuation: there E·V = E = 0 whatever V (V is finite, in
+ * [0, 1]), and the lanes outside `need` are ones the caller adds nothing for (N·vL ≤ 0 in the
+ * main loop, not near in the correction loop), so the sums are the same bits either way. */
+#define CLS_APPLY_SHADOW(name, light, in, need)                      \
+    {                                                                \
+        float slot = name##_shadow(light);                           \
+        if (slot != 0.0f && anyW((need) & (in.attenuation != 0.0f))) \
+            in.attenuation *= shadow_visibility(sh, slot, in.vL);    \
     }
 
 /* One light's part of the main loop: its E·max(0,N·vL) and E·S added to the sums; `near` gains
  * the lanes where its N·vL is within CLS_SIGN_BAND of 0. */
-#define CLS_LIGHT_BODY(name)                 \
-    Incident in = name##_incident(light, P); \
-    CLS_APPLY_SHADOW(name, light, in)        \
-    floatW NoL = dot3W(N, in.vL);            \
-    near |= fabs(NoL) < CLS_SIGN_BAND;       \
+#define CLS_LIGHT_BODY(name)                      \
+    Incident in = name##_incident(light, P);      \
+    floatW NoL = dot3W(N, in.vL);                 \
+    CLS_APPLY_SHADOW(name, light, in, NoL > 0.0f) \
+    near |= fabs(NoL) < CLS_SIGN_BAND;            \
     add_light(&sum, in, NoL, NoL > 0.0f, name##_colour(light), V, NoV, Ns);
 
 /* One light type's loop: every record it visits adds its E·max(0,N·vL) and E·S to the sums, a
@@ -170,12 +174,13 @@ inline void correct_sign(LightSums* sum, Incident in, floatW NoL, intW near, int
  * from the float one, that light's E·S moves in or out of the sum. */
 #define CLS_LIGHT_CORRECTION_BODY(name)                                                            \
     Incident in = name##_incident(light, P);                                                       \
-    CLS_APPLY_SHADOW(name, light, in)                                                              \
     floatW NoL = dot3W(N, in.vL);                                                                  \
     intW near = fabs(NoL) < CLS_SIGN_BAND;                                                         \
-    if (anyW(near))                                                                                \
+    if (anyW(near)) {                                                                              \
+        CLS_APPLY_SHADOW(name, light, in, near)                                                    \
         correct_sign(&sum, in, NoL, near, name##_lit_precise(light, pts), name##_colour(light), V, \
-                     NoV, Ns);
+                     NoV, Ns);                                                                     \
+    }
 
 /* The same type's correction loop: over the blocks its main loop noted, in order, or, past
  * CLS_NEAR_MAX of them, over every record it visited. A block it did not note has no lane near,
