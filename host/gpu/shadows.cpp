@@ -1,6 +1,7 @@
 // clshade — shadow maps, the device side: one ClsShadowMap record a map (kernels/shadow.h) and
 // its texels placed in one array that every map of the frame shares (copied there by
 // upload_lights, host/gpu/device_scene.cpp).
+#include <cstring>
 #include <stdexcept>
 
 #include "host/gpu/lights.h"
@@ -32,10 +33,14 @@ void tile_shadow_texels(const ShadowMap& m, size_t row_begin, size_t row_end, fl
         for (size_t y = 0; y < size_t(kTile); ++y) {
             const size_t j = ty * kTile + y;
             float* out = tiles + y * kTile;
-            for (size_t i = 0; i < P; ++i) {
-                const float d = j < R && i < R ? src[j * R + i] : ShadowMap::kEmpty;
-                out[(i / kTile) * kTile * kTile + i % kTile] = d;
-            }
+            const float* row = j < R ? src + j * R : src;  // (a padding row reads nothing)
+            size_t i = 0;
+            if (j < R)  // whole tiles' rows: four floats at a time
+                for (; i + kTile <= R; i += kTile)
+                    std::memcpy(out + i * kTile, row + i, kTile * sizeof(float));
+            for (; i < P; ++i)  // the last tile's row, padded, and padding rows
+                out[(i / kTile) * kTile * kTile + i % kTile] =
+                    j < R && i < R ? row[i] : ShadowMap::kEmpty;
         }
     }
 }
