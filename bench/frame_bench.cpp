@@ -79,8 +79,9 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, bool loca
     auto impl = std::make_shared<CheckedImpl>();
     auto sums = std::make_shared<std::vector<double>>(7, 0.0);  // stages, run count, maps
     auto spare = std::make_shared<ShadowMaps>();  // the last run's maps, as FramePipeline keeps
+    auto spare_texels = std::make_shared<cl::Buffer>();  // and their device copy
     CheckedImpl* self = impl.get();
-    impl->run = [scene, device, sums, spare, self, &sh] {
+    impl->run = [scene, device, sums, spare, spare_texels, self, &sh] {
         Stopwatch clock;
         VisibilityBuffer vis = rasterize(*scene);
         const double raster_ms = clock.ms();
@@ -91,9 +92,10 @@ std::shared_ptr<CheckedImpl> make_kernel_impl(const std::string& path, bool loca
             clock.restart();
             ShadowMaps maps = build_shadow_maps(*scene, {}, spare.get());
             shadowed = std::make_unique<DeviceLights>(
-                upload_lights(runtime(), pack_lights(*scene, &maps)));
+                upload_lights(runtime(), pack_lights(*scene, &maps), spare_texels.get()));
             maps_ms = clock.ms();
             *spare = std::move(maps);
+            *spare_texels = shadowed->shadow_texels;
         }
         ImageAccumulator acc(vis.width, vis.height, false);
         const FrameStats st =

@@ -535,5 +535,33 @@ TEST(ShadowMaps, ASpareFrameChangesNoTexelAndLendsItsMemory) {
     EXPECT_EQ(reused.per_light[0][0].depth.data(), spot_memory);
 }
 
+TEST(ShadowMaps, AFrameLoopWritesItsMapsOverTheLastFramesDeviceBuffer) {
+    // FramePipeline lends a recycled frame's device texel buffer to the next frame's upload: the
+    // same cl_mem, the same image bits as a fresh upload's, and one of another scene (more
+    // texels than the buffer holds) gets a new buffer.
+    const Scene s = shadowed_scene(ShadowSettings::Filter::Pcf, 1);
+    const VisibilityBuffer vis = rasterize(s);
+    FramePipeline pipeline;
+    const DeviceScene& device = pipeline.device_scene(s);
+    auto shade = [&](const DeviceLights& lights) {
+        ImageAccumulator acc(vis.width, vis.height, false);
+        pipeline.shader().shade_frame(s, device, lights, vis, false, acc);
+        return acc.image.rgb;
+    };
+    FrameLights first = pipeline.frame_lights(s, device);
+    ASSERT_GT(first.shadowed.shadow_map_count, 0u);
+    const std::vector<float> expected = shade(*first.lights);
+    const cl_mem buffer = first.shadowed.shadow_texels();
+    pipeline.recycle(std::move(first));
+    FrameLights second = pipeline.frame_lights(s, device);
+    EXPECT_EQ(second.shadowed.shadow_texels(), buffer);
+    EXPECT_EQ(shade(*second.lights), expected);
+    pipeline.recycle(std::move(second));
+
+    Scene bigger = shadowed_scene(ShadowSettings::Filter::Pcf, 1, 2048);
+    FrameLights third = pipeline.frame_lights(bigger, pipeline.device_scene(bigger));
+    EXPECT_NE(third.shadowed.shadow_texels(), buffer);
+}
+
 }  // namespace
 }  // namespace clshade

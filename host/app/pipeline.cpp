@@ -133,7 +133,8 @@ FrameLights FramePipeline::frame_lights(const Scene& scene, const DeviceScene& d
     // The maps depend on the camera (a directional light's map is fitted to its view): built for
     // every frame, from the same rasterizer as the visibility buffer.
     f.maps = build_shadow_maps(scene, {}, &spare_maps_);
-    f.shadowed = upload_lights(*rt_, pack_lights(scene, &f.maps));
+    f.shadowed = upload_lights(*rt_, pack_lights(scene, &f.maps), &spare_texels_);
+    spare_texels_ = cl::Buffer();  // lent to this frame until recycle() hands it back
     f.lights = &f.shadowed;
     return f;
 }

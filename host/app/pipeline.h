@@ -75,10 +75,13 @@ public:
                         const ValidateSettings& settings, const void* key = nullptr);
 
     // The frame's lights: `device`'s, or with shadow maps rasterized for the scene's camera
-    // (into the memory of the maps last handed back by recycle()).
+    // (into the memory of the maps last handed back by recycle(), host and device).
     FrameLights frame_lights(const Scene& scene, const DeviceScene& device);
     // Hands a finished frame's maps back, for the next frame's to reuse.
-    void recycle(FrameLights&& used) { spare_maps_ = std::move(used.maps); }
+    void recycle(FrameLights&& used) {
+        spare_maps_ = std::move(used.maps);
+        if (used.shadowed.shadow_map_count > 0) spare_texels_ = used.shadowed.shadow_texels;
+    }
 
 private:
     std::unique_ptr<ClRuntime> rt_;
@@ -86,7 +89,8 @@ private:
     const void* device_key_ = nullptr;
     std::unique_ptr<DeviceScene> device_;
     size_t uploads_ = 0;
-    ShadowMaps spare_maps_;  // the last frame's shadow maps (frame_lights, recycle)
+    ShadowMaps spare_maps_;    // the last frame's shadow maps (frame_lights, recycle)
+    cl::Buffer spare_texels_;  // and their device copy
 };
 
 }  // namespace clshade

@@ -32,11 +32,17 @@ cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
 // device its own memory), the rows of tiles split between the cores. A frame's maps are tens of
 // MB (the showroom's three: 14 M texels), and each copy of them costs a pass and, in fresh
 // memory, its page faults.
-cl::Buffer upload_shadow_texels(ClRuntime& rt, const PackedLights& lights, size_t& bytes) {
+cl::Buffer upload_shadow_texels(ClRuntime& rt, const PackedLights& lights, size_t& bytes,
+                                const cl::Buffer* spare) {
     const size_t n = lights.shadow_texel_count;
     if (n == 0) return make_buffer(rt.context(), 0, nullptr);
     bytes += n * sizeof(float);
-    cl::Buffer buffer(rt.context(), CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, n * sizeof(float));
+    // A previous frame's buffer that is large enough is written over (its pages are already
+    // there: a fresh one of tens of MB costs as much in page faults as the copy itself).
+    const bool reuse = spare && (*spare)() && spare->getInfo<CL_MEM_SIZE>() >= n * sizeof(float);
+    cl::Buffer buffer = reuse ? *spare
+                              : cl::Buffer(rt.context(), CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR,
+                                           n * sizeof(float));
     cl::CommandQueue& q = rt.queue();
     auto* dst = static_cast<float*>(
         q.enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, n * sizeof(float)));
@@ -87,7 +93,8 @@ bool DeviceLights::cullable() const {
     return false;
 }
 
-DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
+DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights,
+                           const cl::Buffer* spare_texels) {
     DeviceLights d;
     const Stopwatch clock;
 #define CLS_GRID(name, Record) \
@@ -103,7 +110,7 @@ DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights) {
 #undef CLS_UPLOAD
         d.shadow_maps = upload(rt, lights.shadow_maps, d.bytes);
         d.shadow_map_count = static_cast<cl_uint>(lights.shadow_maps.size());
-        d.shadow_texels = upload_shadow_texels(rt, lights, d.bytes);
+        d.shadow_texels = upload_shadow_texels(rt, lights, d.bytes, spare_texels);
     } catch (const cl::Error& e) {
         throw ClError(std::string(e.what()) + " (light upload)", e.err());
     }

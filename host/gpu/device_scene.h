@@ -32,7 +32,10 @@ struct DeviceLights {
     size_t bytes = 0;
     double grid_ms = 0;  // building the grids
 };
-DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights);
+// `spare_texels`: a previous upload's shadow_texels, written over when it is large enough
+// (a frame loop's maps reuse one device buffer; its kernels must have finished with it).
+DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights,
+                           const cl::Buffer* spare_texels = nullptr);
 
 // CLS_TRI_UINTS uints a triangle, in scene order.
 std::vector<cl_uint> pack_triangles(const Scene& scene);
