@@ -57,6 +57,21 @@ inline const std::string& scratch_dir() {
     return dir;
 }
 
+// Does the input name another process's scratch folder? libFuzzer learns this process's
+// folder name from its string compares and puts it into inputs as a file name (`mtllib /dev/
+// shm/clshade-fuzz-…/in.obj`); with two processes on one corpus (docs/reliability.md), the other
+// process's inputs then name a file that its owner rewrites between this process's reads, and
+// the readers' agreement checks fail on a file that changed, not on a reader. Such inputs are
+// skipped (stop 25's long run, finding 5).
+inline bool names_another_scratch(const std::uint8_t* data, size_t size) {
+    static const std::string prefix = "clshade-fuzz-";
+    const std::string own = std::filesystem::path(scratch_dir()).filename().string();
+    const std::string text(reinterpret_cast<const char*>(data), size);
+    for (size_t at = text.find(prefix); at != std::string::npos; at = text.find(prefix, at + 1))
+        if (text.compare(at, own.size(), own) != 0) return true;
+    return false;
+}
+
 // Writes bytes to scratch_dir()/name and returns the path.
 inline std::string write_file(const std::string& name, const void* data, size_t size) {
     const std::string path = scratch_dir() + "/" + name;

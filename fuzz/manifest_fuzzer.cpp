@@ -46,6 +46,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (names_another_scratch(data, size)) return 0;  // fuzz_util.h
     write_file("in.json", data, size);
     BatchManifest m;
     const Outcome o = expect_clean("read_manifest", [&] { m = read_manifest(g_path); });

@@ -22,6 +22,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (names_another_scratch(data, size)) return 0;  // fuzz_util.h
     write_file("in.mtl", data, size);
     MtlFile mtl;
     expect_clean("parse_mtl", [&] { mtl = parse_mtl(g_path); });

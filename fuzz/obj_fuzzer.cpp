@@ -82,6 +82,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (names_another_scratch(data, size)) return 0;  // fuzz_util.h
     write_file("in.obj", data, size);
 
     ::unsetenv("CLSHADE_LOAD_CHUNK_BYTES");

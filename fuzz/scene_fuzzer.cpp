@@ -86,6 +86,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (names_another_scratch(data, size)) return 0;  // fuzz_util.h
     write_file("in.json", data, size);
     Scene plain, cached;
     const Outcome a = expect_clean("load_scene", [&] { plain = load_scene(g_path); });
