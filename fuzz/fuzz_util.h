@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <string_view>
 
 #include "common/errors.h"
 
@@ -66,7 +67,7 @@ inline const std::string& scratch_dir() {
 inline bool names_another_scratch(const std::uint8_t* data, size_t size) {
     static const std::string prefix = "clshade-fuzz-";
     const std::string own = std::filesystem::path(scratch_dir()).filename().string();
-    const std::string text(reinterpret_cast<const char*>(data), size);
+    const std::string_view text(reinterpret_cast<const char*>(data), size);
     for (size_t at = text.find(prefix); at != std::string::npos; at = text.find(prefix, at + 1))
         if (text.compare(at, own.size(), own) != 0) return true;
     return false;

@@ -406,45 +406,13 @@ __kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W 
     px = select(px, px - width, px >= width);
     floatW cxW = convert_floatW(px) + 0.5f, cyW = convert_floatW(py) + 0.5f;
     /* A work-item whose lanes all show one triangle (most: a triangle covers tens of pixels)
-     * gathers it once and broadcasts it: the same values as lane by lane. */
+     * gathers lane 0 only and broadcasts it below: the same values as lane by lane. */
     bool one_triangle = false;
     uint prim0 = prims[min(g * CLS_W, count - 1)];
 #if CLS_W > 1
     if ((g + 1) * CLS_W <= count) one_triangle = !anyW(as_intW(vloadW(g, prims)) != (int)prim0);
 #endif
-    if (one_triangle) {
-        __global const uint* tri = triangles + CLS_TRI_UINTS * prim0;
-        for (int c = 0; c < 3; ++c) {
-            uint vi = tri[CLS_TRI_V0 + c];
-            for (int d = 0; d < 3; ++d) vstoreW((floatW)positions[3 * vi + d], 0, v[3 * c + d]);
-        }
-        uint n0 = tri[CLS_TRI_N0];
-        bool smooth = n0 != CLS_TRI_NO_NORMAL;
-        vstoreW((floatW)(smooth ? 1.0f : 0.0f), 0, has_normals);
-        for (int c = 0; c < 3; ++c) {
-            uint ni = smooth ? tri[CLS_TRI_N0 + c] : 0;
-            for (int d = 0; d < 3; ++d)
-                vstoreW((floatW)(smooth ? normals[3 * ni + d] : 0.0f), 0, n[3 * c + d]);
-        }
-        MaterialValues m = resolve_material_values(prim0, triangles, materials, constants);
-        vstoreW((floatW)m.Kd.x, 0, pts + CLS_PLANE_KDR * CLS_W);
-        vstoreW((floatW)m.Kd.y, 0, pts + CLS_PLANE_KDG * CLS_W);
-        vstoreW((floatW)m.Kd.z, 0, pts + CLS_PLANE_KDB * CLS_W);
-        vstoreW((floatW)m.Ks.x, 0, pts + CLS_PLANE_KSR * CLS_W);
-        vstoreW((floatW)m.Ks.y, 0, pts + CLS_PLANE_KSG * CLS_W);
-        vstoreW((floatW)m.Ks.z, 0, pts + CLS_PLANE_KSB * CLS_W);
-        vstoreW((floatW)m.Ns, 0, pts + CLS_PLANE_NS * CLS_W);
-        vstoreW((floatW)m.base.x, 0, pts + CLS_PLANE_BASER * CLS_W);
-        vstoreW((floatW)m.base.y, 0, pts + CLS_PLANE_BASEG * CLS_W);
-        vstoreW((floatW)m.base.z, 0, pts + CLS_PLANE_BASEB * CLS_W);
-        vstoreW((floatW)m.unlit, 0, pts + CLS_PLANE_UNLIT * CLS_W);
-        vstoreW((floatW)m.Ka.x, 0, pts + CLS_PLANE_KAR * CLS_W);
-        vstoreW((floatW)m.Ka.y, 0, pts + CLS_PLANE_KAG * CLS_W);
-        vstoreW((floatW)m.Ka.z, 0, pts + CLS_PLANE_KAB * CLS_W);
-        vstoreW((floatW)0.0f, 0, pts + CLS_PLANE_U * CLS_W); /* no texture coordinates here */
-        vstoreW((floatW)0.0f, 0, pts + CLS_PLANE_V * CLS_W);
-    }
-    for (int k = 0; k < CLS_W && !one_triangle; ++k) {
+    for (int k = 0; k < (one_triangle ? 1 : CLS_W); ++k) {
         uint i = min(g * CLS_W + k, count - 1);
         __global const uint* tri = triangles + CLS_TRI_UINTS * prims[i];
         for (int c = 0; c < 3; ++c) {
@@ -479,6 +447,22 @@ __kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W 
         pts[CLS_PLANE_KAB * CLS_W + k] = m.Ka.z;
         pts[CLS_PLANE_U * CLS_W + k] = 0.0f; /* no texture coordinates on this path */
         pts[CLS_PLANE_V * CLS_W + k] = 0.0f;
+    }
+    if (one_triangle) { /* lane 0's gathered values to every lane */
+        for (int a = 0; a < 9; ++a) {
+            vstoreW((floatW)v[a][0], 0, v[a]);
+            vstoreW((floatW)n[a][0], 0, n[a]);
+        }
+        vstoreW((floatW)has_normals[0], 0, has_normals);
+        const int material_planes[] = {
+            CLS_PLANE_KDR,   CLS_PLANE_KDG,   CLS_PLANE_KDB,   CLS_PLANE_KSR,
+            CLS_PLANE_KSG,   CLS_PLANE_KSB,   CLS_PLANE_NS,    CLS_PLANE_BASER,
+            CLS_PLANE_BASEG, CLS_PLANE_BASEB, CLS_PLANE_UNLIT, CLS_PLANE_KAR,
+            CLS_PLANE_KAG,   CLS_PLANE_KAB,   CLS_PLANE_U,     CLS_PLANE_V};
+        for (int p = 0; p < 16; ++p) {
+            float* plane = pts + material_planes[p] * CLS_W;
+            vstoreW((floatW)plane[0], 0, plane);
+        }
     }
 #define LANES(a) convert_realW(vloadW(0, a))
     /* The camera ray through each pixel centre (SPEC §1). */

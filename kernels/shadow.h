@@ -81,9 +81,8 @@ inline intW shadow_x_part(intW i) { return ((i >> 2) << 4) + (i & 3); }
 inline intW shadow_y_part(intW j, int Rp) { return (j >> 2) * (Rp << 2) + ((j & 3) << 2); }
 
 /* The tent's weight of the tap whose centre is at c: max(0, r − |u − c|)/r² (a sum of 1 over the
- * 2r taps of an axis); r = 0 (hard): 1. */
+ * 2r taps of an axis; used for r ≥ 2, the hard and r = 1 filters have their own code). */
 inline shrealW tent_weight(shrealW u, shrealW c, float r) {
-    if (r == 0.0f) return (shrealW)1.0f;
     return fmax((shrealW)0.0f, (shrealW)r - fabs(u - c)) * (1.0f / (r * r));
 }
 
