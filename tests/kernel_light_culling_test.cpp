@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -79,7 +80,28 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
         if (cell < 5) {
             EXPECT_GT(grid.levels(), 2u) << "cell " << cell;
         }
-        std::vector<std::uint32_t> got, scratch;
+        // The device order: a permutation, the Everywhere records first and the Nowhere ones
+        // last, each in record order.
+        const std::vector<std::uint32_t>& order = grid.order();
+        ASSERT_EQ(order.size(), spheres.size());
+        std::vector<std::uint32_t> position(spheres.size(), ~0u);
+        for (size_t k = 0; k < order.size(); ++k) {
+            ASSERT_LT(order[k], spheres.size());
+            ASSERT_EQ(position[order[k]], ~0u) << "record " << order[k] << " stored twice";
+            position[order[k]] = std::uint32_t(k);
+        }
+        for (size_t k = 1; k < order.size(); ++k) {
+            const auto rank = [&](size_t i) {
+                return spheres[order[i]].kind == CullSphere::Everywhere ? 0
+                       : spheres[order[i]].kind == CullSphere::Bounded  ? 1
+                                                                        : 2;
+            };
+            ASSERT_LE(rank(k - 1), rank(k)) << "position " << k;
+            if (rank(k) != 1 && rank(k - 1) == rank(k)) {
+                ASSERT_LT(order[k - 1], order[k]);
+            }
+        }
+        std::vector<std::uint32_t> got;
         for (int q = 0; q < 200; ++q) {
             float lo[3], hi[3];
             for (int a = 0; a < 3; ++a) {
@@ -87,11 +109,12 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
                 lo[a] = c - h;
                 hi[a] = c + h;
             }
-            std::vector<std::uint32_t> want;
+            std::vector<std::uint32_t> want;  // the positions of the spheres that meet the box
             for (size_t i = 0; i < spheres.size(); ++i)
-                if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(std::uint32_t(i));
+                if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(position[i]);
+            std::sort(want.begin(), want.end());
             got.clear();
-            grid.query(lo, hi, got, scratch);
+            grid.query(lo, hi, got);
             ASSERT_EQ(got, want) << "cell " << grid.cell_size() << ", query " << q;
         }
     }
@@ -100,20 +123,20 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
 TEST(LightGrid, SingleSphereAndSphereAtAGridBoundary) {
     // One light: a grid of one cell; a box exactly on its reach's edge is in.
     LightGrid one({sphere(0, 0, 0, 1)});
-    std::vector<std::uint32_t> got, scratch;
+    std::vector<std::uint32_t> got;
     const float lo[3] = {1, -0.1f, -0.1f}, hi[3] = {1.2f, 0.1f, 0.1f};
-    one.query(lo, hi, got, scratch);
+    one.query(lo, hi, got);
     EXPECT_EQ(got, std::vector<std::uint32_t>{0});
     got.clear();
     const float far_lo[3] = {5, 5, 5}, far_hi[3] = {6, 6, 6};
-    one.query(far_lo, far_hi, got, scratch);
+    one.query(far_lo, far_hi, got);
     EXPECT_TRUE(got.empty());
     // Two lights whose spheres meet exactly at a cell boundary (cell 1, boundary x = 1): a point
     // box on the boundary sees both.
     LightGrid two({sphere(0.5f, 0.5f, 0.5f, 0.5f), sphere(1.5f, 0.5f, 0.5f, 0.5f)}, 1.0);
     got.clear();
     const float b[3] = {1, 0.5f, 0.5f};
-    two.query(b, b, got, scratch);
+    two.query(b, b, got);
     EXPECT_EQ(got, (std::vector<std::uint32_t>{0, 1}));
 }
 
@@ -149,10 +172,13 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
     // its box (and lights near the origin) in; work-item 63 is all padding: an empty list.
     EXPECT_EQ(one.ranges[2 * 63 + 1], 0u);
     for (std::uint32_t k = 0; k < one.ranges[2 * 62 + 1]; ++k) {
-        const CullSphere& s = spheres[one.index[one.ranges[2 * 62] + k]];
+        const CullSphere& s = spheres[grid.order()[one.index[one.ranges[2 * 62] + k]]];
         EXPECT_LT(std::abs(s.x - 10.5f) + std::abs(s.z - 10.1f), 4.0f);
     }
-    // Each list is exactly the spheres that meet its work-item's box, in increasing order.
+    // Each list is exactly the positions of the spheres that meet its work-item's box, in
+    // increasing order.
+    std::vector<std::uint32_t> position(spheres.size());
+    for (size_t k = 0; k < grid.order().size(); ++k) position[grid.order()[k]] = std::uint32_t(k);
     std::uint64_t visits = 0;
     for (size_t g = 0; g < items; ++g) {
         const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
@@ -167,7 +193,8 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
                 }
             }
             for (size_t i = 0; i < spheres.size(); ++i)
-                if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(std::uint32_t(i));
+                if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(position[i]);
+            std::sort(want.begin(), want.end());
             visits += want.size() * (p1 - p0);
         }
         const std::vector<std::uint32_t> got(
@@ -449,6 +476,33 @@ TEST(LightCulling, SceneWithoutRangesTakesTheBrutePath) {
     s.lights.resize(2);
     const VisibilityBuffer vis = rasterize(s);
     EXPECT_FALSE(shade_with(culling_shader(), s, vis).stats.culled);
+}
+
+// A culled type's records sit on the device in its grid's order (what lets a query's result come
+// out sorted), with or without culling; the others as packed.
+TEST(LightCulling, TheDeviceHoldsACulledTypesRecordsInItsGridsOrder) {
+    const Scene s = many_light_scene(4, 300, SpecularModel::BlinnPhong);
+    const PackedLights packed = pack_lights(s);
+    ClRuntime& rt = testing::test_runtime();
+    const DeviceLights d = upload_lights(rt, packed);
+    ASSERT_TRUE(d.grids[kLightType_point]);
+    ASSERT_TRUE(d.grids[kLightType_spot]);
+    ASSERT_FALSE(d.grids[kLightType_directional]);
+    const std::vector<std::uint32_t>& order = d.grids[kLightType_point]->order();
+    ASSERT_EQ(order.size(), packed.point.size());
+    std::vector<ClsPointLight> on_device(packed.point.size());
+    rt.queue().enqueueReadBuffer(d.point, CL_TRUE, 0, on_device.size() * sizeof(ClsPointLight),
+                                 on_device.data());
+    bool moved = false;
+    for (size_t k = 0; k < order.size(); ++k) {
+        EXPECT_EQ(std::memcmp(&on_device[k], &packed.point[order[k]], sizeof(ClsPointLight)), 0)
+            << "position " << k;
+        moved = moved || order[k] != k;
+    }
+    EXPECT_TRUE(moved) << "300 random lights kept their packed order";
+    // The unranged point light (reaches everywhere) is first, the ones of intensity 0 last.
+    EXPECT_EQ(order.front(), packed.point.size() - 5);
+    EXPECT_EQ(d.grids[kLightType_point]->entry(order.size() - 1).rr, -1.0f);
 }
 
 // The many-light examples (scripts/make_many_lights.py) at small sizes: the reference loops over

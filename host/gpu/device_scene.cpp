@@ -27,6 +27,17 @@ cl::Buffer upload(ClRuntime& rt, const std::vector<T>& v, size_t& bytes) {
     return make_buffer(rt.context(), v.size() * sizeof(T), v.data());
 }
 
+// A type's records in the order its grid stores them (LightGrid::order), or as they are when
+// the type has no grid.
+template <class Record>
+cl::Buffer upload_records(ClRuntime& rt, const std::vector<Record>& records, const LightGrid* grid,
+                          size_t& bytes) {
+    if (!grid) return upload(rt, records, bytes);
+    std::vector<Record> ordered(records.size());
+    for (size_t k = 0; k < ordered.size(); ++k) ordered[k] = records[grid->order()[k]];
+    return upload(rt, ordered, bytes);
+}
+
 // The frame's shadow texels, every map's in one device buffer at its record's offset, in tiles
 // (tile_shadow_texels): written once, from the maps themselves into the mapped buffer (on a CPU
 // device its own memory), the rows of tiles split between the cores. A frame's maps are tens of
@@ -103,8 +114,8 @@ DeviceLights upload_lights(ClRuntime& rt, const PackedLights& lights,
 #undef CLS_GRID
     d.grid_ms = clock.ms();
     try {
-#define CLS_UPLOAD(name, Record)               \
-    d.name = upload(rt, lights.name, d.bytes); \
+#define CLS_UPLOAD(name, Record)                                                         \
+    d.name = upload_records(rt, lights.name, d.grids[kLightType_##name].get(), d.bytes); \
     d.name##_count = static_cast<cl_uint>(lights.name.size());
         CLS_LIGHT_TYPES(CLS_UPLOAD)
 #undef CLS_UPLOAD

@@ -19,6 +19,8 @@ namespace clshade {
 // The light records on the device: one buffer and count a type of CLS_LIGHT_TYPES, and, for a
 // type with some bounded record (a point or spot light with a range), the host's grid of their
 // spheres that the frame's light culling queries (host/gpu/light_culling.h; null: never culled).
+// A type with a grid has its records in the grid's order (LightGrid::order), whether the frame
+// culls or not; the others in PackedLights' order.
 struct DeviceLights {
 #define CLS_DEVICE_LIGHT_FIELDS(name, Record) \
     cl::Buffer name;                          \

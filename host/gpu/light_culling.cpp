@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
 #include "common/parallel.h"
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#endif
 
 namespace clshade {
 
@@ -48,22 +53,18 @@ bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3])
     return box_distance2(s.x, s.y, s.z, lo, hi) <= s.r * s.r;
 }
 
-LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
-    : spheres_(std::move(spheres)) {
-    if (spheres_.size() >= std::numeric_limits<std::uint32_t>::max())
+LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
+    if (spheres.size() >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("LightGrid: too many lights");
-    by_record_.resize(spheres_.size());
     double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                     std::numeric_limits<double>::max()};
     double hi[3] = {-lo[0], -lo[1], -lo[2]};
     double r_min = std::numeric_limits<double>::max(), r_max = 0;
-    for (size_t i = 0; i < spheres_.size(); ++i) {
-        const CullSphere& s = spheres_[i];
-        by_record_[i] = {s.x, s.y, s.z,
-                         s.kind == CullSphere::Bounded      ? s.r * s.r
-                         : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
-                                                            : -1.0f};
-        if (s.kind == CullSphere::Everywhere) everywhere_.push_back(static_cast<std::uint32_t>(i));
+    std::vector<std::uint32_t> everywhere, nowhere;
+    for (size_t i = 0; i < spheres.size(); ++i) {
+        const CullSphere& s = spheres[i];
+        if (s.kind == CullSphere::Everywhere) everywhere.push_back(static_cast<std::uint32_t>(i));
+        if (s.kind == CullSphere::Nowhere) nowhere.push_back(static_cast<std::uint32_t>(i));
         if (s.kind != CullSphere::Bounded) continue;
         ++bounded_;
         r_min = std::min(r_min, double(s.r));
@@ -74,7 +75,24 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
             hi[a] = std::max(hi[a], c[a]);
         }
     }
-    if (bounded_ == 0) return;
+    everywhere_ = static_cast<std::uint32_t>(everywhere.size());
+    order_ = std::move(everywhere);
+    order_.reserve(spheres.size());
+    auto finish = [&] {  // the Nowhere records last, then every position's sphere
+        order_.insert(order_.end(), nowhere.begin(), nowhere.end());
+        entry_.resize(order_.size());
+        for (size_t k = 0; k < order_.size(); ++k) {
+            const CullSphere& s = spheres[order_[k]];
+            entry_[k] = {s.x, s.y, s.z,
+                         s.kind == CullSphere::Bounded      ? s.r * s.r
+                         : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
+                                                            : -1.0f};
+        }
+    };
+    if (bounded_ == 0) {
+        finish();
+        return;
+    }
     for (int a = 0; a < 3; ++a) origin_[a] = lo[a];
     // The base cell: the smallest radius (or the caller's), no finer than the centres' extent in
     // 2^20 cells.
@@ -109,34 +127,36 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size)
         const int x = cell_of(L, 0, s.x), y = cell_of(L, 1, s.y), z = cell_of(L, 2, s.z);
         return (size_t(z) * size_t(L.dims[1]) + size_t(y)) * size_t(L.dims[0]) + size_t(x);
     };
-    // Counting sort by cell, in record order within a cell.
+    // Counting sort by (level, cell), in record order within a cell: positions after the
+    // Everywhere records, level after level.
     for (Level& L : levels_) L.cell_start.assign(size_t(L.dims[0]) * L.dims[1] * L.dims[2] + 1, 0);
-    for (const CullSphere& s : spheres_)
+    for (const CullSphere& s : spheres)
         if (s.kind == CullSphere::Bounded) {
             Level& L = levels_[level_of(s.r)];
             ++L.cell_start[flat(L, s) + 1];
         }
     std::vector<std::vector<std::uint32_t>> fill(n_levels);
+    std::uint32_t base = everywhere_;
     for (size_t l = 0; l < n_levels; ++l) {
         Level& L = levels_[l];
+        L.cell_start[0] = base;
         for (size_t c = 0; c + 1 < L.cell_start.size(); ++c) L.cell_start[c + 1] += L.cell_start[c];
-        L.entry.resize(L.cell_start.back());
-        L.id.resize(L.cell_start.back());
+        base = L.cell_start.back();
         fill[l].assign(L.cell_start.begin(), L.cell_start.end() - 1);
     }
-    for (size_t i = 0; i < spheres_.size(); ++i) {
-        const CullSphere& s = spheres_[i];
+    order_.resize(base);
+    for (size_t i = 0; i < spheres.size(); ++i) {
+        const CullSphere& s = spheres[i];
         if (s.kind != CullSphere::Bounded) continue;
         const size_t l = level_of(s.r);
-        Level& L = levels_[l];
-        const std::uint32_t k = fill[l][flat(L, s)]++;
-        L.entry[k] = {s.x, s.y, s.z, s.r * s.r};
-        L.id[k] = static_cast<std::uint32_t>(i);
+        order_[fill[l][flat(levels_[l], s)]++] = static_cast<std::uint32_t>(i);
     }
     // Drop the levels nobody landed in (queries skip them anyway; this keeps them cheap).
-    levels_.erase(std::remove_if(levels_.begin(), levels_.end(),
-                                 [](const Level& L) { return L.entry.empty(); }),
-                  levels_.end());
+    levels_.erase(
+        std::remove_if(levels_.begin(), levels_.end(),
+                       [](const Level& L) { return L.cell_start.front() == L.cell_start.back(); }),
+        levels_.end());
+    finish();
 }
 
 int LightGrid::cell_of(const Level& L, int a, double c) const {
@@ -144,9 +164,9 @@ int LightGrid::cell_of(const Level& L, int a, double c) const {
     return static_cast<int>(std::clamp(f, 0.0, double(L.dims[a] - 1)));
 }
 
-void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
-                      std::vector<std::uint32_t>& scratch) const {
-    const size_t first = out.size();
+void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out) const {
+    for (std::uint32_t k = 0; k < everywhere_; ++k) out.push_back(k);
+    size_t n = out.size();
     for (const Level& L : levels_) {
         // A sphere of this level that meets the box has its centre within L.cell of it (its
         // radius is at most L.cell): the cells of the box grown by L.cell (and a rounding).
@@ -161,26 +181,23 @@ void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uin
             c1[a] = static_cast<int>(std::clamp(f1, 0.0, double(L.dims[a] - 1)));
         }
         if (outside) continue;
+        // Cells in row-major order, each row of cells one run of positions: what meets the box
+        // comes out increasing.
         for (int z = c0[2]; z <= c1[2]; ++z)
             for (int y = c0[1]; y <= c1[1]; ++y) {
-                // A row of cells is one run of entries.
                 const size_t row = (size_t(z) * L.dims[1] + y) * L.dims[0];
                 const std::uint32_t b = L.cell_start[row + c0[0]];
                 const std::uint32_t e = L.cell_start[row + c1[0] + 1];
+                if (b == e) continue;
+                out.resize(n + (e - b));  // at most every sphere of the run; kept without a branch
+                std::uint32_t* dst = out.data();
                 for (std::uint32_t k = b; k < e; ++k) {
-                    const Entry& en = L.entry[k];
-                    if (box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr) out.push_back(L.id[k]);
+                    const Entry& en = entry_[k];
+                    dst[n] = k;
+                    n += box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr;
                 }
+                out.resize(n);
             }
-    }
-    // Each cell's list is increasing; several cells' (and levels') together need not be: sort.
-    // Then merge the Everywhere records in.
-    if (!std::is_sorted(out.begin() + first, out.end())) std::sort(out.begin() + first, out.end());
-    if (!everywhere_.empty()) {
-        scratch.assign(out.begin() + first, out.end());
-        out.resize(first);
-        std::merge(scratch.begin(), scratch.end(), everywhere_.begin(), everywhere_.end(),
-                   std::back_inserter(out));
     }
 }
 
@@ -202,11 +219,50 @@ void box_of(const float* px, const float* py, const float* pz, size_t p0, size_t
     }
 }
 
+// The spheres j < m that meet [lo, hi] (the arrays padded to a multiple of kBlock with spheres
+// that meet nothing, dst with room for as many): their ids written to dst in order, their count
+// returned. The test is sphere_meets_box's, in the same operations, kBlock spheres at a time.
+constexpr size_t kBlock = 4;
+size_t keep_meeting(const float* sx, const float* sy, const float* sz, const float* srr,
+                    const std::uint32_t* id, size_t m, const float lo[3], const float hi[3],
+                    std::uint32_t* dst) {
+    size_t n = 0;
+#if defined(__SSE2__) || defined(_M_X64)
+    const __m128 lx = _mm_set1_ps(lo[0]), ly = _mm_set1_ps(lo[1]), lz = _mm_set1_ps(lo[2]);
+    const __m128 hx = _mm_set1_ps(hi[0]), hy = _mm_set1_ps(hi[1]), hz = _mm_set1_ps(hi[2]);
+    const __m128 zero = _mm_setzero_ps();
+    for (size_t j = 0; j < m; j += kBlock) {
+        const __m128 x = _mm_loadu_ps(sx + j), y = _mm_loadu_ps(sy + j), z = _mm_loadu_ps(sz + j);
+        const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lx, x), _mm_sub_ps(x, hx)), zero);
+        const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(ly, y), _mm_sub_ps(y, hy)), zero);
+        const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lz, z), _mm_sub_ps(z, hz)), zero);
+        const __m128 d2 =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+        const auto bits =
+            static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, _mm_loadu_ps(srr + j))));
+        for (size_t l = 0; l < kBlock; ++l) {  // written always, kept where the bit is set
+            dst[n] = id[j + l];
+            n += (bits >> l) & 1u;
+        }
+    }
+#else
+    for (size_t j = 0; j < m; ++j) {
+        const float dx = std::max(std::max(lo[0] - sx[j], sx[j] - hi[0]), 0.0f);
+        const float dy = std::max(std::max(lo[1] - sy[j], sy[j] - hi[1]), 0.0f);
+        const float dz = std::max(std::max(lo[2] - sz[j], sz[j] - hi[2]), 0.0f);
+        dst[n] = id[j];
+        n += dx * dx + dy * dy + dz * dz <= srr[j];
+    }
+#endif
+    return n;
+}
+
 }  // namespace
 
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
                         size_t count, size_t lanes, size_t items, CulledLists& out, int threads,
-                        const std::uint32_t* key) {
+                        const std::uint32_t* key,
+                        const std::function<std::uint32_t*(size_t)>& index_at) {
     out.index.clear();
     out.ranges.assign(2 * items, 0);
     out.visits = 0;
@@ -229,9 +285,8 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     std::vector<std::uint64_t>& visits = out.chunk_visits;
     visits.assign(chunks, 0);
     parallel_run(n_threads, [&](int t) {
-        std::vector<std::uint32_t> group_list, scratch;
+        std::vector<std::uint32_t> group_list;
         std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays
-        std::vector<std::int32_t> keep;      // 1 where a sphere meets the work-item's box
         std::vector<float> item_box;         // lo xyz, hi xyz of each work-item of the group
         for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
             const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
@@ -254,41 +309,28 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                     any_points = true;
                 }
                 group_list.clear();
-                if (any_points) grid.query(glo, ghi, group_list, scratch);
+                if (any_points) grid.query(glo, ghi, group_list);
                 const size_t m = group_list.size();
-                gx.resize(m), gy.resize(m), gz.resize(m), grr.resize(m), keep.resize(m);
+                // Padded to a multiple of kBlock with spheres that meet nothing.
+                const size_t padded = (m + kBlock - 1) / kBlock * kBlock;
+                gx.resize(padded), gy.resize(padded), gz.resize(padded), grr.resize(padded);
+                group_list.resize(padded);
                 for (size_t j = 0; j < m; ++j) {
                     const LightGrid::Entry& e = grid.entry(group_list[j]);
                     gx[j] = e.x, gy[j] = e.y, gz[j] = e.z, grr[j] = e.rr;
                 }
+                for (size_t j = m; j < padded; ++j) gx[j] = gy[j] = gz[j] = 0, grr[j] = -1;
                 for (size_t g = g0; g < g1; ++g) {
                     out.ranges[2 * g] = static_cast<std::uint32_t>(list.size());  // rebased below
                     const size_t p0 = g * lanes, p1 = std::min(count, p0 + lanes);
                     if (p0 >= p1) continue;  // all padding: an empty list
                     const float* lo = &item_box[6 * (g - g0)];
                     const float* hi = lo + 3;
-                    // The test as one loop the compiler vectorises, the compaction as another.
-                    const float* __restrict sx = gx.data();
-                    const float* __restrict sy = gy.data();
-                    const float* __restrict sz = gz.data();
-                    const float* __restrict srr = grr.data();
-                    std::int32_t* __restrict k = keep.data();
-                    const float lx = lo[0], ly = lo[1], lz = lo[2];
-                    const float hx = hi[0], hy = hi[1], hz = hi[2];
-                    for (size_t j = 0; j < m; ++j) {
-                        const float dx = std::max(std::max(lx - sx[j], sx[j] - hx), 0.0f);
-                        const float dy = std::max(std::max(ly - sy[j], sy[j] - hy), 0.0f);
-                        const float dz = std::max(std::max(lz - sz[j], sz[j] - hz), 0.0f);
-                        k[j] = dx * dx + dy * dy + dz * dz <= srr[j] ? 1 : 0;
-                    }
                     const size_t before = list.size();
-                    list.resize(before + m);  // at most every sphere of the group
-                    std::uint32_t* dst = list.data() + before;
-                    size_t n = 0;
-                    for (size_t j = 0; j < m; ++j) {
-                        dst[n] = group_list[j];
-                        n += size_t(k[j]);
-                    }
+                    list.resize(before + padded);  // room for every sphere of the group
+                    const size_t n =
+                        keep_meeting(gx.data(), gy.data(), gz.data(), grr.data(), group_list.data(),
+                                     m, lo, hi, list.data() + before);
                     list.resize(before + n);
                     out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
                     visits[ch] += std::uint64_t(n) * (p1 - p0);
@@ -300,15 +342,28 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     for (size_t ch = 0; ch < chunks; ++ch) total += lists[ch].size();
     if (total >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("build_culled_lists: light lists too long for one band");
-    out.index.reserve(total);
-    for (size_t ch = 0; ch < chunks; ++ch) {
-        const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
-        const size_t g0 = start[q0], g1 = start[q1];
-        const auto base = static_cast<std::uint32_t>(out.index.size());
-        for (size_t g = g0; g < g1; ++g) out.ranges[2 * g] += base;
-        out.index.insert(out.index.end(), lists[ch].begin(), lists[ch].end());
-        out.visits += visits[ch];
+    // Each chunk's lists at its offset: the ranges rebased, the entries copied (in parallel:
+    // at 100k lights a band's lists are ~10 MB).
+    std::vector<size_t> at(chunks + 1, 0);
+    for (size_t ch = 0; ch < chunks; ++ch) at[ch + 1] = at[ch] + lists[ch].size();
+    std::uint32_t* dst = nullptr;
+    if (index_at) {
+        dst = index_at(total);
+    } else {
+        out.index.resize(total);
+        dst = out.index.data();
     }
+    parallel_run(n_threads, [&](int t) {
+        for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
+            const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
+            const auto base = static_cast<std::uint32_t>(at[ch]);
+            for (size_t g = start[q0]; g < start[q1]; ++g) out.ranges[2 * g] += base;
+            if (!lists[ch].empty())
+                std::memcpy(dst + at[ch], lists[ch].data(),
+                            lists[ch].size() * sizeof(std::uint32_t));
+        }
+    });
+    for (size_t ch = 0; ch < chunks; ++ch) out.visits += visits[ch];
 }
 
 }  // namespace clshade

@@ -8,13 +8,15 @@
 // light contributes exactly 0 to each of the work-item's points, and lists keep the records'
 // order: the culled image is the same bits as the brute-force one.
 //
-//   LightGrid        one light type's spheres in a uniform world-space grid (camera independent:
-//                    built when the lights are uploaded, reused by every band, frame and pass)
+//   LightGrid        one light type's spheres in a hierarchical world-space grid (camera
+//                    independent: built when the lights are uploaded, reused by every band, frame
+//                    and pass), and the order in which the device stores that type's records
 //   build_culled_lists   per band: each work-item's box, its grid cells, the spheres that meet it
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "loaders/lights/light.h"
@@ -44,50 +46,59 @@ bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3])
 // stored once, in the cell of its centre at the lowest level whose cell is at least its radius;
 // a query visits, at each level, the cells of the box grown by that level's cell. So no sphere
 // is seen twice by one query and none needs a duplicate check, whatever the spread of radii.
+//
+// The grid also chooses the order in which the device stores the records (order()): every
+// Everywhere record first, then the Bounded ones level by level, cell by cell (in the cells'
+// row-major order), in record order within a cell, then the Nowhere ones. Queries and lists
+// speak of positions in that order. A query visits a level's cells in that same order, so what
+// it finds comes out increasing without a sort, and the lights of neighbouring cells lie side
+// by side in memory. The brute-force loops visit the same device records in the same order,
+// so a culled sum is still the brute-force sum, bit for bit.
 class LightGrid {
 public:
     // cell_size <= 0: chosen from the spheres (their smallest radius, grown until the base
     // level has at most 2^20 cells).
     explicit LightGrid(std::vector<CullSphere> spheres, double cell_size = 0);
 
-    size_t size() const { return spheres_.size(); }
+    size_t size() const { return order_.size(); }
     bool any_bounded() const { return bounded_ > 0; }
     double cell_size() const { return cell_; }  // the base level's
     size_t levels() const { return levels_.size(); }
 
-    // Appends to `out`, in increasing order, the indices of every Everywhere record and of every
-    // Bounded record whose sphere meets [lo, hi]; `scratch` is reused between calls.
-    void query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out,
-               std::vector<std::uint32_t>& scratch) const;
+    // order()[k]: the index, among the spheres given, of the record stored at position k.
+    const std::vector<std::uint32_t>& order() const { return order_; }
+
+    // Appends to `out`, in increasing order, the positions of every Everywhere record and of
+    // every Bounded record whose sphere meets [lo, hi].
+    void query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out) const;
 
     struct Entry {
         float x, y, z, rr;  // centre and squared radius (+inf: everywhere, -1: nowhere)
     };
-    // Record i's sphere as query tests it.
-    const Entry& entry(size_t i) const { return by_record_[i]; }
+    // The sphere of the record at position k, as query tests it.
+    const Entry& entry(size_t k) const { return entry_[k]; }
 
 private:
     struct Level {
         double cell = 1;
         int dims[3] = {1, 1, 1};
-        std::vector<std::uint32_t> cell_start;  // dims product + 1 offsets into the entries
-        std::vector<Entry> entry;               // per cell, increasing record index
-        std::vector<std::uint32_t> id;
+        std::vector<std::uint32_t> cell_start;  // dims product + 1 positions (absolute)
     };
     int cell_of(const Level& L, int a, double c) const;
 
-    std::vector<CullSphere> spheres_;
-    std::vector<std::uint32_t> everywhere_;  // increasing
+    std::vector<std::uint32_t> order_;
+    std::vector<Entry> entry_;      // by position
+    std::uint32_t everywhere_ = 0;  // positions [0, everywhere_)
     size_t bounded_ = 0;
     double cell_ = 1;
     double origin_[3] = {0, 0, 0};  // the smallest centre, every level's cell (0, 0, 0) corner
     std::vector<Level> levels_;
-    std::vector<Entry> by_record_;
 };
 
 // One light type's lists for one band.
 struct CulledLists {
-    std::vector<std::uint32_t> index;   // the lists, one work-item's after the other
+    std::vector<std::uint32_t> index;   // the lists (device positions), one work-item's after
+                                        // the other (empty when they went to index_at)
     std::vector<std::uint32_t> ranges;  // (offset, count) a work-item: 2 uints each
     std::uint64_t visits = 0;           // Σ over points of their work-item's list length
     // Per-chunk lists and counts while building, kept between bands so their memory is reused.
@@ -101,10 +112,12 @@ struct CulledLists {
 // points whose work-items share a `key` (the host passes each work-item's image row; null: one
 // key), so that a group's box stays small; it holds every work-item's box of the group, so its
 // list holds every work-item's list, and each work-item keeps the group's lights that meet its
-// own box, in order.
+// own box, in order. With `index_at`, the lists go to index_at(total entries) instead of
+// out.index (the host writes them straight into the mapped device buffer).
 constexpr size_t kGroupPoints = 64;
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
                         size_t count, size_t lanes, size_t items, CulledLists& out, int threads = 0,
-                        const std::uint32_t* key = nullptr);
+                        const std::uint32_t* key = nullptr,
+                        const std::function<std::uint32_t*(size_t)>& index_at = {});
 
 }  // namespace clshade

@@ -109,38 +109,53 @@ void KernelShader::ensure_capacity(size_t points) {
 }
 
 std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, size_t stride) {
-    positions_.resize(3 * stride);  // planes PX, PY, PZ are the first three
+    // The band's P planes (the first three) where they are: mapped, on a CPU device the
+    // buffer's own memory. The lists go straight into their mapped device buffers.
     static_assert(CLS_PLANE_PX == 0 && CLS_PLANE_PY == 1 && CLS_PLANE_PZ == 2, "P planes moved");
-    rt_.queue().enqueueReadBuffer(gbuf_, CL_TRUE, 0, positions_.size() * sizeof(float),
-                                  positions_.data());
+    cl::CommandQueue& q = rt_.queue();
+    const auto* p = static_cast<const float*>(
+        q.enqueueMapBuffer(gbuf_, CL_TRUE, CL_MAP_READ, 0, 3 * stride * sizeof(float)));
     const size_t items = stride / size_t(lanes_);
     std::uint64_t visits = 0;
     cl::Context& ctx = rt_.context();
-    for (int t = 0; t < kLightTypeCount; ++t) {
-        culling_.culled[t] = lights.grids[t] != nullptr;
-        if (!culling_.culled[t]) continue;
-        CulledLists& l = lists_[t];
-        build_culled_lists(*lights.grids[t], positions_.data(), positions_.data() + stride,
-                           positions_.data() + 2 * stride, count, size_t(lanes_), items, l, 0,
-                           item_rows_.data());
-        visits += l.visits;
-        const size_t index_bytes = std::max<size_t>(l.index.size(), 1) * sizeof(cl_uint);
-        const size_t ranges_bytes = l.ranges.size() * sizeof(cl_uint);
-        if (index_bytes > index_capacity_[t]) {
-            const size_t grown = std::max(index_bytes, index_capacity_[t] * 3 / 2);
-            culling_.index[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, grown);
-            index_capacity_[t] = grown;
+    try {
+        for (int t = 0; t < kLightTypeCount; ++t) {
+            culling_.culled[t] = lights.grids[t] != nullptr;
+            if (!culling_.culled[t]) continue;
+            CulledLists& l = lists_[t];
+            void* mapped = nullptr;
+            const auto index_at = [&](size_t entries) {
+                const size_t bytes = std::max<size_t>(entries, 1) * sizeof(cl_uint);
+                if (bytes > index_capacity_[t]) {
+                    const size_t grown = std::max(bytes, index_capacity_[t] * 3 / 2);
+                    culling_.index[t] =
+                        cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_ALLOC_HOST_PTR, grown);
+                    index_capacity_[t] = grown;
+                }
+                mapped = q.enqueueMapBuffer(culling_.index[t], CL_TRUE,
+                                            CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes);
+                return static_cast<std::uint32_t*>(mapped);
+            };
+            build_culled_lists(*lights.grids[t], p, p + stride, p + 2 * stride, count,
+                               size_t(lanes_), items, l, 0, item_rows_.data(), index_at);
+            if (mapped) q.enqueueUnmapMemObject(culling_.index[t], mapped);
+            visits += l.visits;
+            const size_t ranges_bytes = l.ranges.size() * sizeof(cl_uint);
+            if (ranges_bytes > ranges_capacity_[t]) {
+                culling_.ranges[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, ranges_bytes);
+                ranges_capacity_[t] = ranges_bytes;
+            }
+            if (index_capacity_[t] == 0) {  // no work-items: a one-entry buffer for the argument
+                culling_.index[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, sizeof(cl_uint));
+                index_capacity_[t] = sizeof(cl_uint);
+            }
+            q.enqueueWriteBuffer(culling_.ranges[t], CL_TRUE, 0, ranges_bytes, l.ranges.data());
         }
-        if (ranges_bytes > ranges_capacity_[t]) {
-            culling_.ranges[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, ranges_bytes);
-            ranges_capacity_[t] = ranges_bytes;
-        }
-        if (!l.index.empty())
-            rt_.queue().enqueueWriteBuffer(culling_.index[t], CL_FALSE, 0,
-                                           l.index.size() * sizeof(cl_uint), l.index.data());
-        rt_.queue().enqueueWriteBuffer(culling_.ranges[t], CL_TRUE, 0, ranges_bytes,
-                                       l.ranges.data());
+    } catch (...) {
+        q.enqueueUnmapMemObject(gbuf_, const_cast<float*>(p));
+        throw;
     }
+    q.enqueueUnmapMemObject(gbuf_, const_cast<float*>(p));
     return visits;
 }
 

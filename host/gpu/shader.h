@@ -142,7 +142,6 @@ private:
     std::array<CulledLists, kLightTypeCount> lists_;
     std::array<size_t, kLightTypeCount> index_capacity_{}, ranges_capacity_{};
     DeviceCulling culling_;
-    std::vector<float> positions_;          // the band's P planes, read back for culling
     std::vector<std::uint32_t> item_rows_;  // each work-item's image row
 };
 
