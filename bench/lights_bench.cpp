@@ -7,6 +7,8 @@
 //   culled_lights   the same frames, timed over cull_ms + shade_ms only: the peer's share of work
 //   brute     the same with "off" (every pixel × every light) on every k-th row only (k chosen so
 //             that a run is ~2·10^9 evaluations); pixels/s stays comparable
+//   cull_only the culling pass alone: every culled type's lists for the frame's covered points
+//             (P from a kernel frame), in one band, no transfers (cull_ms with less around it)
 //   peer_omp  bench/peer_omp_tiled.h: 16×16 tiles with min/max depth (the ISPC deferred example's
 //             approach) in OpenMP C++, from the same G-buffer (no resolve: it starts from planes)
 //
@@ -225,6 +227,66 @@ void register_lights(const std::string& n) {
             return impl;
         },
         0, true);
+    // The culling pass on its own: every culled type's lists for the whole frame's covered points
+    // (P from a kernel frame, each row padded to whole work-items as the frame's compaction
+    // does), in one band; no transfers. The same work as cull_ms, with less around it to blur it.
+    register_checked(name, "cull_only", [n] {
+        auto c = lights_case(n);
+        auto in = peer_inputs(*c);
+        const size_t lanes = size_t(shader().lanes()), px = size_t(kWidth) * kHeight;
+        auto pts = std::make_shared<std::vector<float>>();
+        auto rows = std::make_shared<std::vector<std::uint32_t>>();
+        std::vector<float> xs, ys, zs;
+        for (int y = 0; y < kHeight; ++y) {
+            const size_t first = xs.size();
+            for (int x = 0; x < kWidth; ++x) {
+                const size_t p = size_t(y) * kWidth + size_t(x);
+                if (!in->covered[p]) continue;
+                xs.push_back(in->gbuf[CLS_PLANE_PX * px + p]);
+                ys.push_back(in->gbuf[CLS_PLANE_PY * px + p]);
+                zs.push_back(in->gbuf[CLS_PLANE_PZ * px + p]);
+            }
+            if (xs.size() == first) continue;
+            while (xs.size() % lanes != 0)
+                xs.push_back(xs.back()), ys.push_back(ys.back()), zs.push_back(zs.back());
+            rows->resize(xs.size() / lanes, std::uint32_t(y));
+        }
+        const size_t count = xs.size();
+        pts->reserve(3 * count);
+        pts->insert(pts->end(), xs.begin(), xs.end());
+        pts->insert(pts->end(), ys.begin(), ys.end());
+        pts->insert(pts->end(), zs.begin(), zs.end());
+        auto lists = std::make_shared<std::array<CulledLists, kLightTypeCount>>();
+        // The lists go to memory kept from one run to the next, as the frame's go to its
+        // device buffers.
+        auto index = std::make_shared<std::array<std::vector<std::uint32_t>, kLightTypeCount>>();
+        auto impl = std::make_shared<CheckedImpl>();
+        CheckedImpl* self = impl.get();
+        impl->run = [c, pts, rows, lists, index, lanes, count, self] {
+            double entries = 0, visits = 0;
+            for (int t = 0; t < kLightTypeCount; ++t) {
+                const LightGrid* grid = c->device->lights.grids[t].get();
+                if (!grid) continue;
+                CulledLists& l = (*lists)[size_t(t)];
+                std::vector<std::uint32_t>& dst = (*index)[size_t(t)];
+                size_t total = 0;
+                build_culled_lists(*grid, pts->data(), pts->data() + count, pts->data() + 2 * count,
+                                   count, lanes, count / lanes, l, 0, rows->data(),
+                                   [&dst, &total](size_t entries_needed) {
+                                       if (dst.size() < entries_needed) dst.resize(entries_needed);
+                                       total = entries_needed;
+                                       return dst.data();
+                                   });
+                benchmark::DoNotOptimize(dst.data());
+                entries += double(total);
+                visits += double(l.visits);
+            }
+            self->counters = {{"list_entries", entries},
+                              {"lights_per_pixel", visits / double(c->covered)}};
+        };
+        impl->items = double(c->covered);
+        return impl;
+    });
     register_checked(name, "brute", [n] {
         auto c = lights_case(n);
         auto sub = std::make_shared<VisibilityBuffer>(

@@ -11,6 +11,10 @@
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#define CLSHADE_CULL_AVX2 1
+#endif
 
 namespace clshade {
 
@@ -44,6 +48,56 @@ inline float box_distance2(float x, float y, float z, const float lo[3], const f
     const float dy = std::max({lo[1] - y, 0.0f, y - hi[1]});
     const float dz = std::max({lo[2] - z, 0.0f, z - hi[2]});
     return dx * dx + dy * dy + dz * dz;
+}
+
+// Four spheres (structure of arrays, from x[0], y[0], …) against the box [lo, hi]: bit l set
+// where sphere l meets it. The test is box_distance2's, in the same operations.
+constexpr size_t kBlock = 4;
+#if defined(__SSE2__) || defined(_M_X64)
+struct Box4 {
+    __m128 lx, ly, lz, hx, hy, hz;
+    Box4(const float lo[3], const float hi[3])
+        : lx(_mm_set1_ps(lo[0])),
+          ly(_mm_set1_ps(lo[1])),
+          lz(_mm_set1_ps(lo[2])),
+          hx(_mm_set1_ps(hi[0])),
+          hy(_mm_set1_ps(hi[1])),
+          hz(_mm_set1_ps(hi[2])) {}
+};
+inline unsigned meets4(const Box4& b, const float* x, const float* y, const float* z,
+                       const float* rr) {
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 px = _mm_loadu_ps(x), py = _mm_loadu_ps(y), pz = _mm_loadu_ps(z);
+    const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(b.lx, px), _mm_sub_ps(px, b.hx)), zero);
+    const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(b.ly, py), _mm_sub_ps(py, b.hy)), zero);
+    const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(b.lz, pz), _mm_sub_ps(pz, b.hz)), zero);
+    const __m128 d2 =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, _mm_loadu_ps(rr))));
+}
+#else
+struct Box4 {
+    float lo[3], hi[3];
+    Box4(const float l[3], const float h[3]) : lo{l[0], l[1], l[2]}, hi{h[0], h[1], h[2]} {}
+};
+inline unsigned meets4(const Box4& b, const float* x, const float* y, const float* z,
+                       const float* rr) {
+    unsigned bits = 0;
+    for (size_t l = 0; l < kBlock; ++l)
+        bits |= unsigned(box_distance2(x[l], y[l], z[l], b.lo, b.hi) <= rr[l]) << l;
+    return bits;
+}
+#endif
+
+// Appends id(j) for each set bit j < kBlock of `bits` at dst[n], in order, without a branch
+// (dst has room for kBlock more); returns the new n.
+template <class Id>
+inline size_t append_bits(unsigned bits, std::uint32_t* dst, size_t n, Id id) {
+    for (size_t l = 0; l < kBlock; ++l) {
+        dst[n] = id(l);
+        n += (bits >> l) & 1u;
+    }
+    return n;
 }
 
 }  // namespace
@@ -80,13 +134,16 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
     order_.reserve(spheres.size());
     auto finish = [&] {  // the Nowhere records last, then every position's sphere
         order_.insert(order_.end(), nowhere.begin(), nowhere.end());
-        entry_.resize(order_.size());
-        for (size_t k = 0; k < order_.size(); ++k) {
+        // Padded by a block of spheres that meet nothing (a query's last block reads past).
+        const size_t n = order_.size();
+        x_.assign(n + kBlock, 0.0f), y_.assign(n + kBlock, 0.0f), z_.assign(n + kBlock, 0.0f);
+        rr_.assign(n + kBlock, -1.0f);
+        for (size_t k = 0; k < n; ++k) {
             const CullSphere& s = spheres[order_[k]];
-            entry_[k] = {s.x, s.y, s.z,
-                         s.kind == CullSphere::Bounded      ? s.r * s.r
-                         : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
-                                                            : -1.0f};
+            x_[k] = s.x, y_[k] = s.y, z_[k] = s.z;
+            rr_[k] = s.kind == CullSphere::Bounded      ? s.r * s.r
+                     : s.kind == CullSphere::Everywhere ? std::numeric_limits<float>::infinity()
+                                                        : -1.0f;
         }
     };
     if (bounded_ == 0) {
@@ -94,42 +151,80 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
         return;
     }
     for (int a = 0; a < 3; ++a) origin_[a] = lo[a];
-    // The base cell: the smallest radius (or the caller's), no finer than the centres' extent in
-    // 2^20 cells.
+    // Level l holds the spheres of radius in (R·2^(l−1), R·2^l], R = the smallest radius (or the
+    // caller's), in cells of R·2^l / kCellsPerBound, no finer than the centres' extent in 2^20
+    // cells. Finer cells hug a query's grown box more tightly: with 2 a cell, the 100k example's
+    // queries scanned 116 spheres each instead of 143, but in 8.8 runs instead of 5.6, and took
+    // the same time (stop 26, within the noise); so 1.
     cell_ = cell_size > 0 ? cell_size : std::max(r_min, 1e-30);
     auto dims_for = [&](double cell, int a) {
         const double n = std::floor((hi[a] - lo[a]) / cell) + 1;
         return n < 1 << 20 ? std::max(1, static_cast<int>(n)) : 1 << 20;
     };
+    constexpr double kCellsPerBound = 1;
+    double finest = cell_ / kCellsPerBound;
     for (;;) {
-        const double cells = double(dims_for(cell_, 0)) * dims_for(cell_, 1) * dims_for(cell_, 2);
-        if (cells <= double(1 << 20) && dims_for(cell_, 0) < 1 << 20 &&
-            dims_for(cell_, 1) < 1 << 20 && dims_for(cell_, 2) < 1 << 20)
+        const double cells =
+            double(dims_for(finest, 0)) * dims_for(finest, 1) * dims_for(finest, 2);
+        if (cells <= double(1 << 20) && dims_for(finest, 0) < 1 << 20 &&
+            dims_for(finest, 1) < 1 << 20 && dims_for(finest, 2) < 1 << 20)
             break;
-        cell_ *= 1.25;
+        finest *= 1.25;
     }
-    // Levels up to the largest radius (at most 48: beyond, the top level's cell is the radius).
+    // Levels up to the largest radius (at most 48: beyond, the top level's bound is the radius).
     size_t n_levels = 1;
     while (n_levels < 48 && cell_ * std::ldexp(1.0, int(n_levels) - 1) < r_max) ++n_levels;
+    std::vector<double> bound(n_levels);
     levels_.resize(n_levels);
     for (size_t l = 0; l < n_levels; ++l) {
+        bound[l] = cell_ * std::ldexp(1.0, int(l));
+        if (l + 1 == n_levels) bound[l] = std::max(bound[l], r_max);
         Level& L = levels_[l];
-        L.cell = cell_ * std::ldexp(1.0, int(l));
-        if (l + 1 == n_levels) L.cell = std::max(L.cell, r_max);
+        L.cell = std::max(bound[l] / kCellsPerBound, finest);
         for (int a = 0; a < 3; ++a) L.dims[a] = dims_for(L.cell, a);
     }
-    auto level_of = [&](float r) {
+    auto bound_level = [&](float r) {
         size_t l = 0;
-        while (l + 1 < n_levels && levels_[l].cell < double(r)) ++l;
+        while (l + 1 < n_levels && bound[l] < double(r)) ++l;
         return l;
     };
+    // A level that would hold under 1/32 of the spheres moves them up to the next (whose cells
+    // are larger still: always allowed): each level a query visits costs its cells' lookups
+    // whatever it holds, and R is the smallest radius, so level 0 is often one sphere (the
+    // many-light examples' lights span radii of exactly a factor 2).
+    std::vector<size_t> up(n_levels, 0);
+    for (const CullSphere& s : spheres)
+        if (s.kind == CullSphere::Bounded) ++up[bound_level(s.r)];
+    std::vector<size_t> target(n_levels);
+    for (size_t l = n_levels; l-- > 0;) target[l] = l;
+    for (size_t l = 0; l + 1 < n_levels; ++l)
+        if (up[l] * 32 < bounded_) {
+            up[l + 1] += up[l];
+            up[l] = 0;
+            target[l] = l + 1;
+        }
+    for (size_t l = n_levels; l-- > 0;)
+        if (target[l] != l) target[l] = target[target[l]];
+    auto level_of = [&](float r) { return target[bound_level(r)]; };
     auto flat = [&](const Level& L, const CullSphere& s) {
         const int x = cell_of(L, 0, s.x), y = cell_of(L, 1, s.y), z = cell_of(L, 2, s.z);
         return (size_t(z) * size_t(L.dims[1]) + size_t(y)) * size_t(L.dims[0]) + size_t(x);
     };
+    // Each level's largest radius: how far its query grows the box. Levels nobody lands in get
+    // no cells.
+    std::vector<size_t> members(n_levels, 0);
+    for (const CullSphere& s : spheres)
+        if (s.kind == CullSphere::Bounded) {
+            const size_t l = level_of(s.r);
+            ++members[l];
+            levels_[l].reach = std::max(levels_[l].reach, double(s.r));
+        }
     // Counting sort by (level, cell), in record order within a cell: positions after the
     // Everywhere records, level after level.
-    for (Level& L : levels_) L.cell_start.assign(size_t(L.dims[0]) * L.dims[1] * L.dims[2] + 1, 0);
+    for (size_t l = 0; l < n_levels; ++l) {
+        Level& L = levels_[l];
+        L.cell_start.assign(members[l] ? size_t(L.dims[0]) * L.dims[1] * L.dims[2] + 1 : 1, 0);
+    }
     for (const CullSphere& s : spheres)
         if (s.kind == CullSphere::Bounded) {
             Level& L = levels_[level_of(s.r)];
@@ -139,6 +234,7 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
     std::uint32_t base = everywhere_;
     for (size_t l = 0; l < n_levels; ++l) {
         Level& L = levels_[l];
+        if (members[l] == 0) continue;
         L.cell_start[0] = base;
         for (size_t c = 0; c + 1 < L.cell_start.size(); ++c) L.cell_start[c + 1] += L.cell_start[c];
         base = L.cell_start.back();
@@ -152,10 +248,9 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
         order_[fill[l][flat(levels_[l], s)]++] = static_cast<std::uint32_t>(i);
     }
     // Drop the levels nobody landed in (queries skip them anyway; this keeps them cheap).
-    levels_.erase(
-        std::remove_if(levels_.begin(), levels_.end(),
-                       [](const Level& L) { return L.cell_start.front() == L.cell_start.back(); }),
-        levels_.end());
+    levels_.erase(std::remove_if(levels_.begin(), levels_.end(),
+                                 [](const Level& L) { return L.cell_start.size() < 2; }),
+                  levels_.end());
     finish();
 }
 
@@ -165,15 +260,22 @@ int LightGrid::cell_of(const Level& L, int a, double c) const {
 }
 
 void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uint32_t>& out) const {
-    for (std::uint32_t k = 0; k < everywhere_; ++k) out.push_back(k);
     size_t n = out.size();
+    // `out` is kept larger than what it holds (n) while the runs are scanned: each run's
+    // blocks write without a branch, and it grows geometrically.
+    auto room = [&](size_t more) {
+        if (out.size() < n + more) out.resize(std::max(2 * out.size(), n + more + 64));
+    };
+    room(everywhere_);
+    for (std::uint32_t k = 0; k < everywhere_; ++k) out[n++] = k;
+    const Box4 box(lo, hi);
     for (const Level& L : levels_) {
-        // A sphere of this level that meets the box has its centre within L.cell of it (its
-        // radius is at most L.cell): the cells of the box grown by L.cell (and a rounding).
+        // A sphere of this level that meets the box has its centre within L.reach of it: the
+        // cells of the box grown by L.reach (and a rounding).
         int c0[3], c1[3];
         bool outside = false;
         for (int a = 0; a < 3; ++a) {
-            const double grow = L.cell * 1.001;
+            const double grow = L.reach * 1.001;
             const double f0 = std::floor((double(lo[a]) - grow - origin_[a]) / L.cell);
             const double f1 = std::floor((double(hi[a]) + grow - origin_[a]) / L.cell);
             if (f1 < 0.0 || f0 > double(L.dims[a] - 1)) outside = true;
@@ -189,72 +291,107 @@ void LightGrid::query(const float lo[3], const float hi[3], std::vector<std::uin
                 const std::uint32_t b = L.cell_start[row + c0[0]];
                 const std::uint32_t e = L.cell_start[row + c1[0] + 1];
                 if (b == e) continue;
-                out.resize(n + (e - b));  // at most every sphere of the run; kept without a branch
+                room(e - b + kBlock);
                 std::uint32_t* dst = out.data();
-                for (std::uint32_t k = b; k < e; ++k) {
-                    const Entry& en = entry_[k];
-                    dst[n] = k;
-                    n += box_distance2(en.x, en.y, en.z, lo, hi) <= en.rr;
+                for (std::uint32_t k = b; k < e; k += kBlock) {
+                    unsigned bits = meets4(box, &x_[k], &y_[k], &z_[k], &rr_[k]);
+                    if (e - k < kBlock) bits &= (1u << (e - k)) - 1;  // the run's last block
+                    n = append_bits(bits, dst, n, [k](size_t l) { return k + std::uint32_t(l); });
                 }
-                out.resize(n);
             }
     }
+    out.resize(n);
 }
 
 namespace {
 
-// The box of points [p0, p1).
+// The box of points [p0, p1) (p1 > p0), four at a time where SSE2 is there. A NaN coordinate
+// is passed over (min and max keep what they had), so it cannot void a box.
 void box_of(const float* px, const float* py, const float* pz, size_t p0, size_t p1, float lo[3],
             float hi[3]) {
-    lo[0] = hi[0] = px[p0];
-    lo[1] = hi[1] = py[p0];
-    lo[2] = hi[2] = pz[p0];
-    for (size_t p = p0 + 1; p < p1; ++p) {
-        lo[0] = std::min(lo[0], px[p]);
-        hi[0] = std::max(hi[0], px[p]);
-        lo[1] = std::min(lo[1], py[p]);
-        hi[1] = std::max(hi[1], py[p]);
-        lo[2] = std::min(lo[2], pz[p]);
-        hi[2] = std::max(hi[2], pz[p]);
+    const float* const axis[3] = {px, py, pz};
+    for (int a = 0; a < 3; ++a) {
+        const float* v = axis[a];
+        float l = std::numeric_limits<float>::infinity(), h = -l;
+        size_t p = p0;
+#if defined(__SSE2__) || defined(_M_X64)
+        if (p1 - p0 >= 4) {
+            // _mm_min_ps(x, acc) is (x < acc ? x : acc), as std::min(acc, x): acc where x is NaN.
+            __m128 vl = _mm_set1_ps(l), vh = _mm_set1_ps(h);
+            for (; p + 4 <= p1; p += 4) {
+                const __m128 x = _mm_loadu_ps(v + p);
+                vl = _mm_min_ps(x, vl);
+                vh = _mm_max_ps(x, vh);
+            }
+            alignas(16) float ls[4], hs[4];
+            _mm_store_ps(ls, vl);
+            _mm_store_ps(hs, vh);
+            for (int k = 0; k < 4; ++k) l = std::min(l, ls[k]), h = std::max(h, hs[k]);
+        }
+#endif
+        for (; p < p1; ++p) l = std::min(l, v[p]), h = std::max(h, v[p]);
+        lo[a] = l;
+        hi[a] = h;
     }
 }
 
-// The spheres j < m that meet [lo, hi] (the arrays padded to a multiple of kBlock with spheres
-// that meet nothing, dst with room for as many): their ids written to dst in order, their count
-// returned. The test is sphere_meets_box's, in the same operations, kBlock spheres at a time.
-constexpr size_t kBlock = 4;
-size_t keep_meeting(const float* sx, const float* sy, const float* sz, const float* srr,
-                    const std::uint32_t* id, size_t m, const float lo[3], const float hi[3],
-                    std::uint32_t* dst) {
+// One work-item's filter: the group's spheres j < m (the arrays padded to a multiple of
+// kFilterBlock with spheres that meet nothing; dst with room for as many) that meet [lo, hi],
+// their ids written to dst in order; returns their count. Two versions of the same test: SSE2,
+// and AVX2 where the CPU has it (eight spheres a step; no FMA, so the same bits).
+constexpr size_t kFilterBlock = 8;
+using FilterFn = size_t (*)(const float*, const float*, const float*, const float*,
+                            const std::uint32_t*, size_t, const float*, const float*,
+                            std::uint32_t*);
+
+size_t filter_blocks_of_4(const float* gx, const float* gy, const float* gz, const float* grr,
+                          const std::uint32_t* ids, size_t m, const float* lo, const float* hi,
+                          std::uint32_t* dst) {
+    const Box4 box(lo, hi);
     size_t n = 0;
-#if defined(__SSE2__) || defined(_M_X64)
-    const __m128 lx = _mm_set1_ps(lo[0]), ly = _mm_set1_ps(lo[1]), lz = _mm_set1_ps(lo[2]);
-    const __m128 hx = _mm_set1_ps(hi[0]), hy = _mm_set1_ps(hi[1]), hz = _mm_set1_ps(hi[2]);
-    const __m128 zero = _mm_setzero_ps();
-    for (size_t j = 0; j < m; j += kBlock) {
-        const __m128 x = _mm_loadu_ps(sx + j), y = _mm_loadu_ps(sy + j), z = _mm_loadu_ps(sz + j);
-        const __m128 dx = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lx, x), _mm_sub_ps(x, hx)), zero);
-        const __m128 dy = _mm_max_ps(_mm_max_ps(_mm_sub_ps(ly, y), _mm_sub_ps(y, hy)), zero);
-        const __m128 dz = _mm_max_ps(_mm_max_ps(_mm_sub_ps(lz, z), _mm_sub_ps(z, hz)), zero);
-        const __m128 d2 =
-            _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-        const auto bits =
-            static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, _mm_loadu_ps(srr + j))));
-        for (size_t l = 0; l < kBlock; ++l) {  // written always, kept where the bit is set
-            dst[n] = id[j + l];
+    for (size_t j = 0; j < m; j += kBlock)
+        n = append_bits(meets4(box, gx + j, gy + j, gz + j, grr + j), dst, n,
+                        [ids, j](size_t l) { return ids[j + l]; });
+    return n;
+}
+
+#ifdef CLSHADE_CULL_AVX2
+__attribute__((target("avx2"))) size_t filter_blocks_of_8(const float* gx, const float* gy,
+                                                          const float* gz, const float* grr,
+                                                          const std::uint32_t* ids, size_t m,
+                                                          const float* lo, const float* hi,
+                                                          std::uint32_t* dst) {
+    const __m256 lx = _mm256_set1_ps(lo[0]), ly = _mm256_set1_ps(lo[1]), lz = _mm256_set1_ps(lo[2]);
+    const __m256 hx = _mm256_set1_ps(hi[0]), hy = _mm256_set1_ps(hi[1]), hz = _mm256_set1_ps(hi[2]);
+    const __m256 zero = _mm256_setzero_ps();
+    size_t n = 0;
+    for (size_t j = 0; j < m; j += 8) {
+        const __m256 x = _mm256_loadu_ps(gx + j), y = _mm256_loadu_ps(gy + j),
+                     z = _mm256_loadu_ps(gz + j);
+        const __m256 dx =
+            _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(lx, x), _mm256_sub_ps(x, hx)), zero);
+        const __m256 dy =
+            _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(ly, y), _mm256_sub_ps(y, hy)), zero);
+        const __m256 dz =
+            _mm256_max_ps(_mm256_max_ps(_mm256_sub_ps(lz, z), _mm256_sub_ps(z, hz)), zero);
+        const __m256 d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                        _mm256_mul_ps(dz, dz));
+        const auto bits = static_cast<unsigned>(
+            _mm256_movemask_ps(_mm256_cmp_ps(d2, _mm256_loadu_ps(grr + j), _CMP_LE_OQ)));
+        for (size_t l = 0; l < 8; ++l) {  // written always, kept where the bit is set
+            dst[n] = ids[j + l];
             n += (bits >> l) & 1u;
         }
     }
-#else
-    for (size_t j = 0; j < m; ++j) {
-        const float dx = std::max(std::max(lo[0] - sx[j], sx[j] - hi[0]), 0.0f);
-        const float dy = std::max(std::max(lo[1] - sy[j], sy[j] - hi[1]), 0.0f);
-        const float dz = std::max(std::max(lo[2] - sz[j], sz[j] - hi[2]), 0.0f);
-        dst[n] = id[j];
-        n += dx * dx + dy * dy + dz * dz <= srr[j];
-    }
-#endif
     return n;
+}
+#endif
+
+FilterFn pick_filter() {
+#ifdef CLSHADE_CULL_AVX2
+    if (__builtin_cpu_supports("avx2")) return filter_blocks_of_8;
+#endif
+    return filter_blocks_of_4;
 }
 
 }  // namespace
@@ -284,13 +421,19 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     for (size_t ch = 0; ch < chunks; ++ch) lists[ch].clear();
     std::vector<std::uint64_t>& visits = out.chunk_visits;
     visits.assign(chunks, 0);
+    static const FilterFn filter = pick_filter();
     parallel_run(n_threads, [&](int t) {
         std::vector<std::uint32_t> group_list;
         std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays
         std::vector<float> item_box;         // lo xyz, hi xyz of each work-item of the group
         for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
             const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
-            std::vector<std::uint32_t>& list = lists[ch];
+            // The chunk's list and count on this thread's stack while it is built: the chunks'
+            // vectors and counts sit side by side, and writing them from two cores would share
+            // their cache lines (measured: a fifth of the 1k example's culling time).
+            std::vector<std::uint32_t> list;
+            list.swap(lists[ch]);
+            std::uint64_t chunk_visits = 0;
             for (size_t q = q0; q < q1; ++q) {
                 const size_t g0 = start[q], g1 = start[q + 1];
                 // The work-items' boxes, and the group's as their union: one pass over the points.
@@ -311,12 +454,12 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                 group_list.clear();
                 if (any_points) grid.query(glo, ghi, group_list);
                 const size_t m = group_list.size();
-                // Padded to a multiple of kBlock with spheres that meet nothing.
-                const size_t padded = (m + kBlock - 1) / kBlock * kBlock;
+                // Padded to a multiple of kFilterBlock with spheres that meet nothing.
+                const size_t padded = (m + kFilterBlock - 1) / kFilterBlock * kFilterBlock;
                 gx.resize(padded), gy.resize(padded), gz.resize(padded), grr.resize(padded);
                 group_list.resize(padded);
                 for (size_t j = 0; j < m; ++j) {
-                    const LightGrid::Entry& e = grid.entry(group_list[j]);
+                    const LightGrid::Entry e = grid.entry(group_list[j]);
                     gx[j] = e.x, gy[j] = e.y, gz[j] = e.z, grr[j] = e.rr;
                 }
                 for (size_t j = m; j < padded; ++j) gx[j] = gy[j] = gz[j] = 0, grr[j] = -1;
@@ -328,22 +471,25 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                     const float* hi = lo + 3;
                     const size_t before = list.size();
                     list.resize(before + padded);  // room for every sphere of the group
-                    const size_t n =
-                        keep_meeting(gx.data(), gy.data(), gz.data(), grr.data(), group_list.data(),
-                                     m, lo, hi, list.data() + before);
+                    // The group's spheres that meet the work-item's box, in order.
+                    const size_t n = filter(gx.data(), gy.data(), gz.data(), grr.data(),
+                                            group_list.data(), m, lo, hi, list.data() + before);
                     list.resize(before + n);
                     out.ranges[2 * g + 1] = static_cast<std::uint32_t>(n);
-                    visits[ch] += std::uint64_t(n) * (p1 - p0);
+                    chunk_visits += std::uint64_t(n) * (p1 - p0);
                 }
             }
+            lists[ch].swap(list);
+            visits[ch] = chunk_visits;
         }
     });
     size_t total = 0;
     for (size_t ch = 0; ch < chunks; ++ch) total += lists[ch].size();
     if (total >= std::numeric_limits<std::uint32_t>::max())
         throw std::length_error("build_culled_lists: light lists too long for one band");
-    // Each chunk's lists at its offset: the ranges rebased, the entries copied (in parallel:
-    // at 100k lights a band's lists are ~10 MB).
+    // Each chunk's lists at its offset: the ranges rebased, the entries copied — on this thread
+    // unless they are many (a band's lists are a few MB at most at 100k lights, copied in well
+    // under a millisecond, less than starting threads costs).
     std::vector<size_t> at(chunks + 1, 0);
     for (size_t ch = 0; ch < chunks; ++ch) at[ch + 1] = at[ch] + lists[ch].size();
     std::uint32_t* dst = nullptr;
@@ -353,8 +499,9 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
         out.index.resize(total);
         dst = out.index.data();
     }
-    parallel_run(n_threads, [&](int t) {
-        for (size_t ch = size_t(t); ch < chunks; ch += size_t(n_threads)) {
+    const int copy_threads = total >= (size_t(1) << 22) ? n_threads : 1;
+    parallel_run(copy_threads, [&](int t) {
+        for (size_t ch = size_t(t); ch < chunks; ch += size_t(copy_threads)) {
             const size_t q0 = groups * ch / chunks, q1 = groups * (ch + 1) / chunks;
             const auto base = static_cast<std::uint32_t>(at[ch]);
             for (size_t g = start[q0]; g < start[q1]; ++g) out.ranges[2 * g] += base;

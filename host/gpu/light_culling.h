@@ -76,19 +76,20 @@ public:
         float x, y, z, rr;  // centre and squared radius (+inf: everywhere, -1: nowhere)
     };
     // The sphere of the record at position k, as query tests it.
-    const Entry& entry(size_t k) const { return entry_[k]; }
+    Entry entry(size_t k) const { return {x_[k], y_[k], z_[k], rr_[k]}; }
 
 private:
     struct Level {
-        double cell = 1;
+        double cell = 1;   // its cells' size
+        double reach = 0;  // its largest radius
         int dims[3] = {1, 1, 1};
         std::vector<std::uint32_t> cell_start;  // dims product + 1 positions (absolute)
     };
     int cell_of(const Level& L, int a, double c) const;
 
     std::vector<std::uint32_t> order_;
-    std::vector<Entry> entry_;      // by position
-    std::uint32_t everywhere_ = 0;  // positions [0, everywhere_)
+    std::vector<float> x_, y_, z_, rr_;  // by position, padded by a block that meets nothing
+    std::uint32_t everywhere_ = 0;       // positions [0, everywhere_)
     size_t bounded_ = 0;
     double cell_ = 1;
     double origin_[3] = {0, 0, 0};  // the smallest centre, every level's cell (0, 0, 0) corner
