@@ -153,12 +153,18 @@ TEST(CulledLists, PaddingIsLeftOutAndThreadsDoNotChangeTheLists) {
         px[i] = 10 + 0.01f * float(i % 100);  // a row of points near (10, 0, 10 + …)
         pz[i] = 10 + 0.01f * float(i / 100);
     }
-    CulledLists one, many;
+    CulledLists one, many, narrow;
     build_culled_lists(grid, px.data(), py.data(), pz.data(), count, lanes, items, one, 1);
     build_culled_lists(grid, px.data(), py.data(), pz.data(), count, lanes, items, many, 7);
     EXPECT_EQ(one.index, many.index);
     EXPECT_EQ(one.ranges, many.ranges);
     EXPECT_EQ(one.visits, many.visits);
+    // The filter's SSE2 version (CPUs without AVX2) gives the same lists as the default.
+    const bool was = use_avx2_cull_filter(false);
+    build_culled_lists(grid, px.data(), py.data(), pz.data(), count, lanes, items, narrow, 2);
+    use_avx2_cull_filter(was);
+    EXPECT_EQ(one.index, narrow.index);
+    EXPECT_EQ(one.ranges, narrow.ranges);
     // Grouping work-items by a key (the host's image rows) changes how the grid is queried, not
     // the lists.
     std::vector<std::uint32_t> key(items);

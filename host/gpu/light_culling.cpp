@@ -1,6 +1,7 @@
 #include "host/gpu/light_culling.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -387,14 +388,23 @@ __attribute__((target("avx2"))) size_t filter_blocks_of_8(const float* gx, const
 }
 #endif
 
-FilterFn pick_filter() {
+bool avx2_filter_available() {
 #ifdef CLSHADE_CULL_AVX2
-    if (__builtin_cpu_supports("avx2")) return filter_blocks_of_8;
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
 #endif
-    return filter_blocks_of_4;
 }
 
+std::atomic<bool> g_avx2_filter{avx2_filter_available()};
+
 }  // namespace
+
+bool use_avx2_cull_filter(bool on) {
+    const bool was = g_avx2_filter.load();
+    g_avx2_filter.store(on && avx2_filter_available());
+    return was;
+}
 
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
                         size_t count, size_t lanes, size_t items, CulledLists& out, int threads,
@@ -421,7 +431,11 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     for (size_t ch = 0; ch < chunks; ++ch) lists[ch].clear();
     std::vector<std::uint64_t>& visits = out.chunk_visits;
     visits.assign(chunks, 0);
-    static const FilterFn filter = pick_filter();
+#ifdef CLSHADE_CULL_AVX2
+    const FilterFn filter = g_avx2_filter.load() ? filter_blocks_of_8 : filter_blocks_of_4;
+#else
+    const FilterFn filter = filter_blocks_of_4;
+#endif
     parallel_run(n_threads, [&](int t) {
         std::vector<std::uint32_t> group_list;
         std::vector<float> gx, gy, gz, grr;  // the group's spheres, structure of arrays

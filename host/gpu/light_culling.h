@@ -121,4 +121,8 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
                         const std::uint32_t* key = nullptr,
                         const std::function<std::uint32_t*(size_t)>& index_at = {});
 
+// Whether the work-items' filter may take its AVX2 version (where the CPU has it; the default)
+// or must take the SSE2 one; returns the previous setting. For tests: both give the same lists.
+bool use_avx2_cull_filter(bool on);
+
 }  // namespace clshade
