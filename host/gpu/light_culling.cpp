@@ -357,14 +357,32 @@ size_t filter_blocks_of_4(const float* gx, const float* gy, const float* gz, con
 }
 
 #ifdef CLSHADE_CULL_AVX2
-__attribute__((target("avx2"))) size_t filter_blocks_of_8(const float* gx, const float* gy,
-                                                          const float* gz, const float* grr,
-                                                          const std::uint32_t* ids, size_t m,
-                                                          const float* lo, const float* hi,
-                                                          std::uint32_t* dst) {
+// For each 8-bit mask, the positions of its set bits in order, a nibble each (lowest first):
+// the permutation that packs the kept lanes to the front.
+struct PackTable {
+    std::uint32_t nibbles[256];
+    PackTable() {
+        for (unsigned m = 0; m < 256; ++m) {
+            std::uint32_t v = 0;
+            unsigned k = 0;
+            for (unsigned l = 0; l < 8; ++l)
+                if (m >> l & 1u) v |= l << (4 * k++);
+            nibbles[m] = v;
+        }
+    }
+};
+const PackTable kPack;
+
+__attribute__((target("avx2,popcnt"))) size_t filter_blocks_of_8(const float* gx, const float* gy,
+                                                                 const float* gz, const float* grr,
+                                                                 const std::uint32_t* ids, size_t m,
+                                                                 const float* lo, const float* hi,
+                                                                 std::uint32_t* dst) {
     const __m256 lx = _mm256_set1_ps(lo[0]), ly = _mm256_set1_ps(lo[1]), lz = _mm256_set1_ps(lo[2]);
     const __m256 hx = _mm256_set1_ps(hi[0]), hy = _mm256_set1_ps(hi[1]), hz = _mm256_set1_ps(hi[2]);
     const __m256 zero = _mm256_setzero_ps();
+    const __m256i shifts = _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28);
+    const __m256i nibble = _mm256_set1_epi32(0xf);
     size_t n = 0;
     for (size_t j = 0; j < m; j += 8) {
         const __m256 x = _mm256_loadu_ps(gx + j), y = _mm256_loadu_ps(gy + j),
@@ -379,10 +397,14 @@ __attribute__((target("avx2"))) size_t filter_blocks_of_8(const float* gx, const
                                         _mm256_mul_ps(dz, dz));
         const auto bits = static_cast<unsigned>(
             _mm256_movemask_ps(_mm256_cmp_ps(d2, _mm256_loadu_ps(grr + j), _CMP_LE_OQ)));
-        for (size_t l = 0; l < 8; ++l) {  // written always, kept where the bit is set
-            dst[n] = ids[j + l];
-            n += (bits >> l) & 1u;
-        }
+        // The kept ids packed to the front of eight lanes, all eight written, n advanced by how
+        // many were kept.
+        const __m256i order = _mm256_and_si256(
+            _mm256_srlv_epi32(_mm256_set1_epi32(int(kPack.nibbles[bits])), shifts), nibble);
+        const __m256i packed = _mm256_permutevar8x32_epi32(
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ids + j)), order);
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + n), packed);
+        n += size_t(__builtin_popcount(bits));
     }
     return n;
 }
@@ -390,7 +412,7 @@ __attribute__((target("avx2"))) size_t filter_blocks_of_8(const float* gx, const
 
 bool avx2_filter_available() {
 #ifdef CLSHADE_CULL_AVX2
-    return __builtin_cpu_supports("avx2");
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
 #else
     return false;
 #endif
