@@ -61,7 +61,7 @@ struct FrameStats {
     double transfer_ms = 0;  // mapping the point lists, colours and AOV planes (no copies)
     double host_ms = 0;      // compaction, scatter, background
     double sink_ms = 0;      // handing bands to the sink (for a file: encoding and writing)
-    double cull_ms = 0;      // light culling: P read back, per-work-item lists built and uploaded
+    double cull_ms = 0;      // light culling: P mapped, per-work-item lists built into the device
     double total_ms = 0;     // all of the above
     double shadow_maps_ms = 0;  // rasterizing the frame's shadow maps (not in total_ms)
     double shading_ms() const { return total_ms - sink_ms; }  // the frame without its output
