@@ -43,9 +43,10 @@ CullSphere cull_sphere(const LightBounds& b);
 bool sphere_meets_box(const CullSphere& s, const float lo[3], const float hi[3]);
 
 // A hierarchical ("loose") grid: level l has cells of size cell_size() · 2^l, and a sphere is
-// stored once, in the cell of its centre at the lowest level whose cell is at least its radius;
-// a query visits, at each level, the cells of the box grown by that level's cell. So no sphere
-// is seen twice by one query and none needs a duplicate check, whatever the spread of radii.
+// stored once, in the cell of its centre at the lowest level whose cell is at least its radius
+// (a level that would hold under 1/32 of the spheres hands them to the next); a query visits, at
+// each level, the cells of the box grown by that level's largest radius. So no sphere is seen
+// twice by one query and none needs a duplicate check, whatever the spread of radii.
 //
 // The grid also chooses the order in which the device stores the records (order()): every
 // Everywhere record first, then the Bounded ones level by level, cell by cell (in the cells'
