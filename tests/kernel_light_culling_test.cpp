@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -55,8 +56,10 @@ TEST(CullSphere, TouchingTheBoxCountsAndTheMarginIsSmall) {
     EXPECT_FALSE(sphere_meets_box(cull_sphere(none), lo, hi));
 }
 
-TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
-    std::mt19937 rng(5);
+// 3000 spheres, 2% everywhere and 2% nowhere; the others' radii from `radius`, centres in a
+// 40 × 10 × 40 box (some far outside the queries' boxes).
+std::vector<CullSphere> grid_test_spheres(std::mt19937& rng,
+                                          const std::function<float(float)>& radius) {
     std::uniform_real_distribution<float> u(0, 1);
     std::vector<CullSphere> spheres;
     for (int i = 0; i < 3000; ++i) {
@@ -68,56 +71,83 @@ TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
             none.infinite = false;
             none.none = true;
             spheres.push_back(cull_sphere(none));
-        } else {  // radii over two decades, some far outside the boxes
-            spheres.push_back(sphere(40 * u(rng) - 20, 10 * u(rng) - 5, 40 * u(rng) - 20,
-                                     0.05f * std::pow(100.0f, u(rng))));
+        } else {
+            const float x = 40 * u(rng) - 20, y = 10 * u(rng) - 5, z = 40 * u(rng) - 20;
+            spheres.push_back(sphere(x, y, z, radius(u(rng))));
         }
     }
+    return spheres;
+}
+
+// Every query of `grid` (built from `spheres`) against brute force, in positions.
+void expect_queries_match(const std::vector<CullSphere>& spheres, const LightGrid& grid,
+                          std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(0, 1);
+    // The device order: a permutation, the Everywhere records first and the Nowhere ones
+    // last, each in record order.
+    const std::vector<std::uint32_t>& order = grid.order();
+    ASSERT_EQ(order.size(), spheres.size());
+    std::vector<std::uint32_t> position(spheres.size(), ~0u);
+    for (size_t k = 0; k < order.size(); ++k) {
+        ASSERT_LT(order[k], spheres.size());
+        ASSERT_EQ(position[order[k]], ~0u) << "record " << order[k] << " stored twice";
+        position[order[k]] = std::uint32_t(k);
+    }
+    for (size_t k = 1; k < order.size(); ++k) {
+        const auto rank = [&](size_t i) {
+            return spheres[order[i]].kind == CullSphere::Everywhere ? 0
+                   : spheres[order[i]].kind == CullSphere::Bounded  ? 1
+                                                                    : 2;
+        };
+        ASSERT_LE(rank(k - 1), rank(k)) << "position " << k;
+        if (rank(k) != 1 && rank(k - 1) == rank(k)) {
+            ASSERT_LT(order[k - 1], order[k]);
+        }
+    }
+    std::vector<std::uint32_t> got;
+    for (int q = 0; q < 200; ++q) {
+        float lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            const float c = 50 * u(rng) - 25, h = q % 3 == 0 ? 0 : 3 * u(rng) * u(rng);
+            lo[a] = c - h;
+            hi[a] = c + h;
+        }
+        std::vector<std::uint32_t> want;  // the positions of the spheres that meet the box
+        for (size_t i = 0; i < spheres.size(); ++i)
+            if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(position[i]);
+        std::sort(want.begin(), want.end());
+        got.clear();
+        grid.query(lo, hi, got);
+        ASSERT_EQ(got, want) << "cell " << grid.cell_size() << ", query " << q;
+    }
+}
+
+TEST(LightGrid, QueryIsTheSortedListOfEveryMeetingSphere) {
+    std::mt19937 rng(5);
+    // Radii over two decades, log-uniform.
+    const std::vector<CullSphere> spheres =
+        grid_test_spheres(rng, [](float t) { return 0.05f * std::pow(100.0f, t); });
     for (double cell : {0.0, 0.3, 7.0}) {
         LightGrid grid(spheres, cell);
-        // Radii over two decades: several levels of the hierarchy hold spheres (one, where the
-        // base cell is larger than every radius).
+        // Several levels of the hierarchy hold spheres (one, where the base cell is larger than
+        // every radius).
         if (cell < 5) {
             EXPECT_GT(grid.levels(), 2u) << "cell " << cell;
         }
-        // The device order: a permutation, the Everywhere records first and the Nowhere ones
-        // last, each in record order.
-        const std::vector<std::uint32_t>& order = grid.order();
-        ASSERT_EQ(order.size(), spheres.size());
-        std::vector<std::uint32_t> position(spheres.size(), ~0u);
-        for (size_t k = 0; k < order.size(); ++k) {
-            ASSERT_LT(order[k], spheres.size());
-            ASSERT_EQ(position[order[k]], ~0u) << "record " << order[k] << " stored twice";
-            position[order[k]] = std::uint32_t(k);
-        }
-        for (size_t k = 1; k < order.size(); ++k) {
-            const auto rank = [&](size_t i) {
-                return spheres[order[i]].kind == CullSphere::Everywhere ? 0
-                       : spheres[order[i]].kind == CullSphere::Bounded  ? 1
-                                                                        : 2;
-            };
-            ASSERT_LE(rank(k - 1), rank(k)) << "position " << k;
-            if (rank(k) != 1 && rank(k - 1) == rank(k)) {
-                ASSERT_LT(order[k - 1], order[k]);
-            }
-        }
-        std::vector<std::uint32_t> got;
-        for (int q = 0; q < 200; ++q) {
-            float lo[3], hi[3];
-            for (int a = 0; a < 3; ++a) {
-                const float c = 50 * u(rng) - 25, h = q % 3 == 0 ? 0 : 3 * u(rng) * u(rng);
-                lo[a] = c - h;
-                hi[a] = c + h;
-            }
-            std::vector<std::uint32_t> want;  // the positions of the spheres that meet the box
-            for (size_t i = 0; i < spheres.size(); ++i)
-                if (sphere_meets_box(spheres[i], lo, hi)) want.push_back(position[i]);
-            std::sort(want.begin(), want.end());
-            got.clear();
-            grid.query(lo, hi, got);
-            ASSERT_EQ(got, want) << "cell " << grid.cell_size() << ", query " << q;
-        }
+        expect_queries_match(spheres, grid, rng);
     }
+}
+
+TEST(LightGrid, LevelsWithFewSpheresMergeIntoTheNextAndQueriesStayExact) {
+    // 98% of the radii in [1, 2], the rest spread over 0.01 … 0.3: the small ones' levels hold
+    // under 1/32 of the spheres even together, and hand them up to the large ones' levels.
+    std::mt19937 rng(6);
+    const std::vector<CullSphere> spheres = grid_test_spheres(rng, [](float t) {
+        return t < 0.02f ? 0.01f * std::pow(30.0f, t / 0.02f) : 1.0f + (t - 0.02f) / 0.98f;
+    });
+    LightGrid grid(spheres);
+    EXPECT_LE(grid.levels(), 2u);
+    expect_queries_match(spheres, grid, rng);
 }
 
 TEST(LightGrid, SingleSphereAndSphereAtAGridBoundary) {
