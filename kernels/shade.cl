@@ -459,7 +459,7 @@ __kernel void shade_frame(__global const uint* pixels,     /* pixel index (y·W 
             CLS_PLANE_KSG,   CLS_PLANE_KSB,   CLS_PLANE_NS,    CLS_PLANE_BASER,
             CLS_PLANE_BASEG, CLS_PLANE_BASEB, CLS_PLANE_UNLIT, CLS_PLANE_KAR,
             CLS_PLANE_KAG,   CLS_PLANE_KAB,   CLS_PLANE_U,     CLS_PLANE_V};
-        for (int p = 0; p < 16; ++p) {
+        for (int p = 0; p < (int)(sizeof(material_planes) / sizeof(material_planes[0])); ++p) {
             float* plane = pts + material_planes[p] * CLS_W;
             vstoreW((floatW)plane[0], 0, plane);
         }

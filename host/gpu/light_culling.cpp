@@ -153,17 +153,15 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
     }
     for (int a = 0; a < 3; ++a) origin_[a] = lo[a];
     // Level l holds the spheres of radius in (R·2^(l−1), R·2^l], R = the smallest radius (or the
-    // caller's), in cells of R·2^l / kCellsPerBound, no finer than the centres' extent in 2^20
-    // cells. Finer cells hug a query's grown box more tightly: with 2 a cell, the 100k example's
-    // queries scanned 116 spheres each instead of 143, but in 8.8 runs instead of 5.6, and took
-    // the same time (stop 26, within the noise); so 1.
+    // caller's), in cells of R·2^l, no finer than the centres' extent in 2^20 cells. (Cells of
+    // half that hug a query's grown box more tightly: the 100k example's queries scanned 116
+    // spheres each instead of 143, but in 8.8 runs instead of 5.6, and took the same time.)
     cell_ = cell_size > 0 ? cell_size : std::max(r_min, 1e-30);
     auto dims_for = [&](double cell, int a) {
         const double n = std::floor((hi[a] - lo[a]) / cell) + 1;
         return n < 1 << 20 ? std::max(1, static_cast<int>(n)) : 1 << 20;
     };
-    constexpr double kCellsPerBound = 1;
-    double finest = cell_ / kCellsPerBound;
+    double finest = cell_;
     for (;;) {
         const double cells =
             double(dims_for(finest, 0)) * dims_for(finest, 1) * dims_for(finest, 2);
@@ -181,7 +179,7 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
         bound[l] = cell_ * std::ldexp(1.0, int(l));
         if (l + 1 == n_levels) bound[l] = std::max(bound[l], r_max);
         Level& L = levels_[l];
-        L.cell = std::max(bound[l] / kCellsPerBound, finest);
+        L.cell = std::max(bound[l], finest);
         for (int a = 0; a < 3; ++a) L.dims[a] = dims_for(L.cell, a);
     }
     auto bound_level = [&](float r) {
@@ -189,37 +187,34 @@ LightGrid::LightGrid(std::vector<CullSphere> spheres, double cell_size) {
         while (l + 1 < n_levels && bound[l] < double(r)) ++l;
         return l;
     };
-    // A level that would hold under 1/32 of the spheres moves them up to the next (whose cells
-    // are larger still: always allowed): each level a query visits costs its cells' lookups
-    // whatever it holds, and R is the smallest radius, so level 0 is often one sphere (the
-    // many-light examples' lights span radii of exactly a factor 2).
-    std::vector<size_t> up(n_levels, 0);
+    // Each level's spheres and largest radius (how far its query grows the box). A level that
+    // would hold under 1/32 of the spheres moves them up to the next (whose cells are larger
+    // still: always allowed): each level a query visits costs its cells' lookups whatever it
+    // holds, and R is the smallest radius, so level 0 is often one sphere (the many-light
+    // examples' lights span radii of exactly a factor 2).
+    std::vector<size_t> members(n_levels, 0);
     for (const CullSphere& s : spheres)
-        if (s.kind == CullSphere::Bounded) ++up[bound_level(s.r)];
-    std::vector<size_t> target(n_levels);
-    for (size_t l = n_levels; l-- > 0;) target[l] = l;
-    for (size_t l = 0; l + 1 < n_levels; ++l)
-        if (up[l] * 32 < bounded_) {
-            up[l + 1] += up[l];
-            up[l] = 0;
-            target[l] = l + 1;
+        if (s.kind == CullSphere::Bounded) {
+            const size_t l = bound_level(s.r);
+            ++members[l];
+            levels_[l].reach = std::max(levels_[l].reach, double(s.r));
         }
+    for (size_t l = 0; l + 1 < n_levels; ++l)
+        if (members[l] * 32 < bounded_) {
+            members[l + 1] += members[l];
+            members[l] = 0;
+            levels_[l + 1].reach = std::max(levels_[l + 1].reach, levels_[l].reach);
+        }
+    // A sphere's level: the first from its bound's that kept its members.
+    std::vector<size_t> target(n_levels);
     for (size_t l = n_levels; l-- > 0;)
-        if (target[l] != l) target[l] = target[target[l]];
+        target[l] = members[l] > 0 || l + 1 == n_levels ? l : target[l + 1];
     auto level_of = [&](float r) { return target[bound_level(r)]; };
     auto flat = [&](const Level& L, const CullSphere& s) {
         const int x = cell_of(L, 0, s.x), y = cell_of(L, 1, s.y), z = cell_of(L, 2, s.z);
         return (size_t(z) * size_t(L.dims[1]) + size_t(y)) * size_t(L.dims[0]) + size_t(x);
     };
-    // Each level's largest radius: how far its query grows the box. Levels nobody lands in get
-    // no cells.
-    std::vector<size_t> members(n_levels, 0);
-    for (const CullSphere& s : spheres)
-        if (s.kind == CullSphere::Bounded) {
-            const size_t l = level_of(s.r);
-            ++members[l];
-            levels_[l].reach = std::max(levels_[l].reach, double(s.r));
-        }
+    // Levels nobody lands in get no cells.
     // Counting sort by (level, cell), in record order within a cell: positions after the
     // Everywhere records, level after level.
     for (size_t l = 0; l < n_levels; ++l) {
@@ -435,7 +430,10 @@ void build_culled_lists(const LightGrid& grid, const float* px, const float* py,
     out.index.clear();
     out.ranges.assign(2 * items, 0);
     out.visits = 0;
-    if (items == 0) return;
+    if (items == 0) {
+        if (index_at) index_at(0);
+        return;
+    }
     const size_t group_items = std::max<size_t>(1, kGroupPoints / lanes);
     // Group g spans work-items [start[g], start[g + 1]).
     std::vector<size_t> start;

@@ -114,8 +114,9 @@ struct CulledLists {
 // points whose work-items share a `key` (the host passes each work-item's image row; null: one
 // key), so that a group's box stays small; it holds every work-item's box of the group, so its
 // list holds every work-item's list, and each work-item keeps the group's lights that meet its
-// own box, in order. With `index_at`, the lists go to index_at(total entries) instead of
-// out.index (the host writes them straight into the mapped device buffer).
+// own box, in order. With `index_at`, the lists go to index_at(total entries), called once
+// (also with 0), instead of out.index (the host writes them straight into the mapped device
+// buffer).
 constexpr size_t kGroupPoints = 64;
 void build_culled_lists(const LightGrid& grid, const float* px, const float* py, const float* pz,
                         size_t count, size_t lanes, size_t items, CulledLists& out, int threads = 0,

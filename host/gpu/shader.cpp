@@ -145,10 +145,6 @@ std::uint64_t KernelShader::cull_band(const DeviceLights& lights, size_t count, 
                 culling_.ranges[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, ranges_bytes);
                 ranges_capacity_[t] = ranges_bytes;
             }
-            if (index_capacity_[t] == 0) {  // no work-items: a one-entry buffer for the argument
-                culling_.index[t] = cl::Buffer(ctx, CL_MEM_READ_ONLY, sizeof(cl_uint));
-                index_capacity_[t] = sizeof(cl_uint);
-            }
             q.enqueueWriteBuffer(culling_.ranges[t], CL_TRUE, 0, ranges_bytes, l.ranges.data());
         }
     } catch (...) {
