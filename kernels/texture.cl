@@ -94,14 +94,22 @@ inline real4 bilinear(__global const uint* level, __global const float4* texels,
            fy * (((real)1.0 - fx) * c + fx * d);
 }
 
-/* Trilinear at (s, t) for a footprint of `rho` level-0 texels: λ = log2 ρ clamped to
- * [0, levels − 1] (a footprint that is not finite takes the last level), and the two levels
- * around λ blended by its fraction. */
+/* Trilinear at (s, t) for a footprint of `rho` level-0 texels: λ = e + ρ/2^e − 1 with
+ * e = ⌊log2 ρ⌋ (log2 made linear between powers of two, as OpenImageIO's TextureSystem and GPUs
+ * take it; exact at powers of two), clamped to [0, levels − 1] (a footprint that is not finite
+ * takes the last level), and the two levels around λ blended by its fraction. */
 inline real4 trilinear(__global const uint* tex, __global const uint* levels,
                        __global const float4* texels, real s, real t, real rho, int clamp_edges) {
     int count = (int)tex[CLS_TEX_LEVELS];
     __global const uint* first = levels + CLS_LEVEL_UINTS * tex[CLS_TEX_FIRST_LEVEL];
-    real lambda = isfinite(rho) ? (rho > 0.0 ? log2(rho) : 0.0) : (real)(count - 1);
+    real lambda = 0.0;
+    if (!isfinite(rho)) {
+        lambda = (real)(count - 1);
+    } else if (rho > 1.0) {
+        int e;
+        real m = frexp(rho, &e); /* ρ = m·2^e, m in [½, 1): ⌊log2 ρ⌋ = e − 1, ρ/2^(e−1) = 2m */
+        lambda = (real)(e - 2) + 2.0 * m;
+    }
     lambda = clamp(lambda, (real)0.0, (real)(count - 1));
     real l0 = floor(lambda);
     real f = lambda - l0;
@@ -131,8 +139,12 @@ inline real4 sample_map(__global const float* map, __global const uint* textures
     real ly = sqrt((dsy * W) * (dsy * W) + (dty * H) * (dty * H));
     if (!finite || !isfinite(lx) || !isfinite(ly))
         return trilinear(tex, levels, texels, s, t, INFINITY, clamp_edges);
+    /* Trilinear: the footprint's largest component in level-0 texels (OpenGL 4.6 §8.14's
+     * max(m_u, m_v), OpenImageIO's conservative filter width, each axis in its own texels). */
     if (filter != CLS_FILTER_ANISOTROPIC)
-        return trilinear(tex, levels, texels, s, t, fmax(lx, ly), clamp_edges);
+        return trilinear(tex, levels, texels, s, t,
+                         fmax(fmax(fabs(dsx), fabs(dsy)) * W, fmax(fabs(dtx), fabs(dty)) * H),
+                         clamp_edges);
     /* Anisotropic: N = min(16, ceil(major / minor)) trilinear probes of footprint major / N, spread
      * evenly along the major axis, centred on (s, t): probe k at offset ((k + 0.5)/N − 0.5)·axis.
      */

@@ -6,8 +6,10 @@
 //   (s, t) = (su·u + ou, sv·v + ov)  (-s, -o); texel (i, j) of a W × H level has its centre at
 //   s = (i + ½)/W, t = 1 − (j + ½)/H (SPEC §3.6: u·W is a column, (1 − v)·H a row).
 //   bilinear: the 4 texels around (s, t), wrapped (repeat) or clamped to the edge (-clamp on).
-//   trilinear: ρ = the longer of the footprint's two axes in level-0 texels; λ = log2 ρ clamped
-//   to [0, levels − 1] (an unbounded footprint: levels − 1); the levels ⌊λ⌋ and ⌊λ⌋ + 1 blended.
+//   trilinear: ρ = the footprint's largest component in level-0 texels, max(|∂s/∂x|·W,
+//   |∂s/∂y|·W, |∂t/∂x|·H, |∂t/∂y|·H); λ = f + ρ/2^f − 1, f = ⌊log2 ρ⌋ (log2 linear between
+//   powers of two), clamped to [0, levels − 1] (an unbounded footprint: levels − 1); the levels
+//   ⌊λ⌋ and ⌊λ⌋ + 1 blended by λ − ⌊λ⌋.
 //   anisotropic: N = min(16, ⌈major/minor⌉) (16 for minor = 0) trilinear probes with ρ = major/N
 //   at (s, t) + ((k + ½)/N − ½)·(major axis), k = 0 … N − 1, averaged.
 #include "reference/texture.h"
@@ -60,10 +62,12 @@ glm::dvec4 trilinear(const Texture& tex, double s, double t, double rho, bool cl
     double lambda;
     if (!std::isfinite(rho))
         lambda = last;
-    else if (rho <= 0.0)
+    else if (rho < 1.0)
         lambda = 0.0;
-    else
-        lambda = std::min(std::max(std::log2(rho), 0.0), last);
+    else {
+        const int f = std::ilogb(rho);  // ⌊log2 ρ⌋, exact
+        lambda = std::min(f + std::ldexp(rho, -f) - 1.0, last);
+    }
     const size_t lo = static_cast<size_t>(std::floor(lambda));
     const double f = lambda - static_cast<double>(lo);
     const glm::dvec4 a = bilinear(tex.levels[lo], s, t, clamp_edges);
@@ -124,7 +128,10 @@ glm::dvec4 sample_texture(const Texture& tex, const TextureMap& map, const Footp
     if (!fp.bounded || !std::isfinite(lx) || !std::isfinite(ly))
         return trilinear(tex, s, t, HUGE_VAL, map.clamp);
     if (filter == TextureFilter::Trilinear)
-        return trilinear(tex, s, t, std::max(lx, ly), map.clamp);
+        return trilinear(tex, s, t,
+                         std::max({std::abs(ax.x) * W, std::abs(ay.x) * W, std::abs(ax.y) * H,
+                                   std::abs(ay.y) * H}),
+                         map.clamp);
     const double major = std::max(lx, ly), minor = std::min(lx, ly);
     const glm::dvec2 axis = lx >= ly ? ax : ay;
     int n = 16;

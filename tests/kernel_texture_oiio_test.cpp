@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
@@ -78,12 +80,12 @@ LevelBlend texture_system_levels(const Texture& t, double filtwidth) {
 }
 
 // The reference's own trilinear lookup (reference/texture.cpp) at the level blend `b`: a
-// footprint of 2^(lo + blend) level-0 texels along s.
+// footprint of 2^lo · (1 + blend) level-0 texels along s (λ = lo + blend in its rule).
 glm::dvec4 reference_at(const Texture& t, const TextureMap& map, const reference::Footprint& fp,
                         const LevelBlend& b) {
     reference::Footprint f = fp;
-    const double lambda = b.lo + b.blend;
-    f.duv_dx = {std::exp2(lambda) / (t.levels[0].width * double(map.scale.x)), 0.0};
+    const double rho = std::ldexp(1.0 + b.blend, b.lo);
+    f.duv_dx = {rho / (t.levels[0].width * double(map.scale.x)), 0.0};
     f.duv_dy = {0.0, 0.0};
     f.bounded = true;
     return reference::sample_texture(t, map, f, TextureFilter::Trilinear);
@@ -155,12 +157,17 @@ Comparison compare(const std::string& example, int w, int h) {
             const float t0 = float(1.0 - (sv * p.uv.y + map.offset.y));
             const double dsdx = su * fp.duv_dx.x, dtdx = -sv * fp.duv_dx.y;
             const double dsdy = su * fp.duv_dy.x, dtdy = -sv * fp.duv_dy.y;
-            // The kernel's λ (docs/textures.md): log2 of the longer axis in level-0 texels.
+            // The kernel's λ (docs/textures.md): the footprint's largest component in level-0
+            // texels, ρ, through log2 made linear between powers of two.
             const double W = t.levels[0].width, H = t.levels[0].height;
-            const double rho =
-                std::max(std::hypot(dsdx * W, dtdx * H), std::hypot(dsdy * W, dtdy * H));
+            const double rho = std::max(
+                {std::abs(dsdx) * W, std::abs(dsdy) * W, std::abs(dtdx) * H, std::abs(dtdy) * H});
             const double last = double(t.levels.size() - 1);
-            const double lambda = rho > 0 ? std::clamp(std::log2(rho), 0.0, last) : 0.0;
+            const double lambda =
+                rho > 1 ? std::min(std::floor(std::log2(rho)) +
+                                       rho / std::exp2(std::floor(std::log2(rho))) - 1.0,
+                                   last)
+                        : 0.0;
             // The isotropic derivative for which TextureSystem's rule lands on that λ.
             const int f = int(std::floor(lambda));
             const double g = lambda - f;
@@ -212,20 +219,24 @@ Comparison compare(const std::string& example, int w, int h) {
 }
 
 // The kernels' trilinear is OpenImageIO's: at the same coordinates and the same MIP level and
-// blend, over the same pyramid, the mean relative difference is far below issue 14's 1%.
-// With the same derivatives the two differ by their level rules alone: TextureSystem's own
-// results are reproduced (mean ≤ 1e-4) by the reference's lookup at the level TextureSystem's
-// rule picks (largest |component| × min(width, height), piecewise-linear blend) instead of
-// log2 of the footprint's longer axis; that difference is measured and documented
-// (docs/textures.md), not asserted.
+// blend, over the same pyramid, the two agree to ~1e-6; and with the same derivatives (issue 14's
+// check: mean ≤ 1%) too, since the kernels pick the level as TextureSystem does (the largest
+// footprint component, log2 linear between powers of two) except for one thing: the texel scale
+// of a non-square map (each axis in its own texels, TextureSystem min(width, height) for both),
+// which only textured.json's 256 × 128 globe shows. TextureSystem's own results are reproduced
+// (mean ≤ 1e-4) by the reference's lookup at the level TextureSystem's rule picks.
 TEST(KernelTextureOiio, TrilinearAgreesWithOpenImageIOsTextureSystem) {
-    for (const char* example : {"textured.json", "textured_bumped.json"}) {
+    std::vector<std::string> examples = {"textured.json", "textured_bumped.json"};
+    if (std::filesystem::exists("/usr/share/assimp/models/OBJ/spider.obj"))
+        examples.push_back("textured_spider.json");  // Debian's assimp-testmodels
+    for (const std::string& example : examples) {
         const Comparison c = compare(example, 320, 180);
-        EXPECT_GT(c.lookups, 15000u) << example;
+        EXPECT_GT(c.lookups, example == "textured_spider.json" ? 4000u : 15000u) << example;
         EXPECT_LT(c.skipped, c.lookups / 100) << example;
-        EXPECT_LE(c.same_lod, 1e-4) << example << ": issue 14 asks for ≤ 1%";
+        EXPECT_LE(c.same_lod, 1e-4) << example;
+        EXPECT_LE(c.same_derivs, 0.01) << example << ": issue 14 asks for ≤ 1%";
         EXPECT_LE(c.emulated, 1e-4) << example << ": TextureSystem's level rule as documented";
-        RecordProperty(std::string(example) + "_same_derivatives", std::to_string(c.same_derivs));
+        RecordProperty(example + "_same_derivatives", std::to_string(c.same_derivs));
     }
 }
 

@@ -82,7 +82,10 @@ TEST(ReferenceTexture, ScaleAndOffsetMoveTheCoordinates) {
                      texel_value(3, 2));
 }
 
-// λ = log2 ρ, ρ the longer axis in level-0 texels: 2 texels is level 1, 4 level 2, 2√2 halfway.
+// ρ = the footprint's largest component in level-0 texels (each axis in its own texels),
+// λ = f + ρ/2^f − 1 with f = ⌊log2 ρ⌋: 2 texels is level 1, 4 level 2, 3 halfway between 1 and
+// 2, 2.5 a quarter of the way; a diagonal footprint (2, 2) is level 1 (its length 2√2 is not
+// what counts).
 TEST(ReferenceTexture, TheLodFormulaPicksAndBlendsLevels) {
     const Texture t = make_texture(16, 16, texel_value);
     auto level_value = [&](size_t l, double u, double v) {  // bilinear at level l, by hand
@@ -101,7 +104,12 @@ TEST(ReferenceTexture, TheLodFormulaPicksAndBlendsLevels) {
     const double u = 0.3, v = 0.6;
     EXPECT_NEAR(sample(t, at(u, v, {2.0 / 16, 0}, {0, 1.0 / 16})), level_value(1, u, v), 1e-12);
     EXPECT_NEAR(sample(t, at(u, v, {0, 0}, {0, -4.0 / 16})), level_value(2, u, v), 1e-12);
-    EXPECT_NEAR(sample(t, at(u, v, {2.0 / 16, 2.0 / 16})),
+    EXPECT_NEAR(sample(t, at(u, v, {3.0 / 16, 0})),
+                0.5 * (level_value(1, u, v) + level_value(2, u, v)), 1e-12);
+    EXPECT_NEAR(sample(t, at(u, v, {0, 0}, {0, 2.5 / 16})),
+                0.75 * level_value(1, u, v) + 0.25 * level_value(2, u, v), 1e-12);
+    EXPECT_NEAR(sample(t, at(u, v, {2.0 / 16, 2.0 / 16})), level_value(1, u, v), 1e-12);
+    EXPECT_NEAR(sample(t, at(u, v, {1.5 / 16, -1.5 / 16}, {-1.0 / 16, 3.0 / 16})),
                 0.5 * (level_value(1, u, v) + level_value(2, u, v)), 1e-12);
     // Below one texel: level 0; beyond the pyramid: the 1×1 level; unbounded: the 1×1 level.
     EXPECT_NEAR(sample(t, at(u, v, {0.2 / 16, 0})), level_value(0, u, v), 1e-12);
@@ -109,6 +117,20 @@ TEST(ReferenceTexture, TheLodFormulaPicksAndBlendsLevels) {
     Footprint unbounded = at(u, v);
     unbounded.bounded = false;
     EXPECT_NEAR(sample(t, unbounded), t.levels.back().rgba[0], 1e-6);
+}
+
+// A non-square map measures each axis in its own texels: on a 32 × 8 map, 2 texels along s
+// (2/32) and 2 along t (2/8) both read level 1 (OpenImageIO's TextureSystem scales both by
+// min(width, height) = 8 and would read level 0 for the first: docs/textures.md).
+TEST(ReferenceTexture, ANonSquareMapMeasuresEachAxisInItsOwnTexels) {
+    const Texture t = make_texture(32, 8, texel_value);
+    ASSERT_GE(t.levels.size(), 3u);
+    const double u = 0.37, v = 0.58;
+    const double level1 = sample(t, at(u, v, {0, 0}, {0, 2.0 / 8}));
+    const double level0 = sample(t, at(u, v));
+    EXPECT_GT(std::abs(level1 - level0), 1e-3);
+    EXPECT_NEAR(sample(t, at(u, v, {2.0 / 32, 0})), level1, 1e-12);
+    EXPECT_NEAR(sample(t, at(u, v, {0, 0}, {-2.0 / 32, 1.0 / 8})), level1, 1e-12);
 }
 
 // Anisotropic: N = min(16, ⌈major/minor⌉) trilinear probes of footprint major/N along the major
@@ -129,7 +151,7 @@ TEST(ReferenceTexture, AnisotropicProbesAlongTheMajorAxis) {
     want /= n;
     EXPECT_NEAR(sample(t, at(u, v, minor, major), TextureFilter::Anisotropic), want, 1e-12);
     EXPECT_NEAR(sample(t, at(u, v, major, minor), TextureFilter::Anisotropic), want, 1e-12);
-    // The trilinear filter takes the major axis as its footprint: blurrier.
+    // The trilinear filter takes the major axis's largest component as its footprint: blurrier.
     EXPECT_GT(std::abs(sample(t, at(u, v, major, minor)) - want), 1e-3);
 }
 
