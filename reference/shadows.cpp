@@ -9,17 +9,61 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "common/parallel.h"
 #include "reference/model.h"
 #include "reference/reference.h"
+#include "reference/texture.h"
 
 namespace clshade::reference {
+
+namespace {
+
+// The triangles whose material's map_d decides, hit by hit, whether a ray meets them.
+struct CutOuts {
+    const Scene* scene = nullptr;
+    std::vector<std::uint8_t> tested;  // per triangle: has `vt` and its material a map_d
+};
+
+// Whether the surface of cut-out triangle `prim` is there at barycentrics (u, v) (Embree's: the
+// point (1 − u − v)·p0 + u·p1 + v·p2): d × alpha ≥ 0.5 with alpha at the point itself (a ray has
+// no footprint: level 0, bilinear), as SPEC §3.6 cuts the camera's pixels.
+bool surface_there(const Scene& scene, std::uint32_t prim, double u, double v) {
+    const Triangle& tri = scene.triangles[prim];
+    const Material& m = scene.materials[tri.material];
+    Footprint fp;
+    fp.uv = (1.0 - u - v) * glm::dvec2(scene.texcoords[tri.texcoord[0]]) +
+            u * glm::dvec2(scene.texcoords[tri.texcoord[1]]) +
+            v * glm::dvec2(scene.texcoords[tri.texcoord[2]]);
+    fp.bounded = true;  // derivatives 0: the finest level
+    const double alpha =
+        sample_texture(*scene.textures[size_t(m.map_d.texture)], m.map_d, fp, scene.texture_filter)
+            .x;
+    return double(m.d) * alpha >= 0.5;
+}
+
+// Embree's occlusion filter: a hit on a cut-out triangle where its surface is cut away does not
+// count, and the ray goes on.
+void occlusion_filter(const RTCFilterFunctionNArguments* args) {
+    const auto* cut = static_cast<const CutOuts*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+        if (prim >= cut->tested.size() || !cut->tested[prim]) continue;
+        if (!surface_there(*cut->scene, prim, RTCHitN_u(args->hit, args->N, i),
+                           RTCHitN_v(args->hit, args->N, i)))
+            args->valid[i] = 0;
+    }
+}
+
+}  // namespace
 
 struct ExactVisibility::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     double epsilon = 0.0;  // 1e-4 × the bounding-box diagonal (SPEC §3.5)
+    CutOuts cut;           // SPEC §3.6's map_d, for the occlusion filter
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
         if (device) rtcReleaseDevice(device);
@@ -45,6 +89,20 @@ ExactVisibility::ExactVisibility(const Scene& scene) : impl_(std::make_unique<Im
                 const std::uint32_t p = scene.triangles[i].vertex[k];
                 idx[3 * i + k] = p < nv ? p : 0u;
             }
+        // Triangles with `vt` whose material has a map_d are tested hit by hit.
+        impl_->cut.scene = &scene;
+        impl_->cut.tested.assign(nt, 0);
+        bool any_cut = false;
+        for (size_t i = 0; i < nt; ++i) {
+            const Triangle& tri = scene.triangles[i];
+            impl_->cut.tested[i] = tri.textured() && tri.material < scene.materials.size() &&
+                                   scene.materials[tri.material].map_d.present();
+            any_cut |= impl_->cut.tested[i] != 0;
+        }
+        if (any_cut) {
+            rtcSetGeometryUserData(geom, &impl_->cut);
+            rtcSetGeometryOccludedFilterFunction(geom, occlusion_filter);
+        }
         rtcCommitGeometry(geom);
         rtcAttachGeometry(impl_->scene, geom);
         rtcReleaseGeometry(geom);

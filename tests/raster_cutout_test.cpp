@@ -3,6 +3,7 @@
 // shadow-map view) alike.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 #include "host/raster/coverage.h"
@@ -114,6 +115,47 @@ TEST(RasterCutout, AnyFrameGetsTheSameHoles) {
             EXPECT_GT(f.eye.x + t * d.x, -1e-9) << x << ", " << y;
         }
     EXPECT_GT(front, 100u);
+}
+
+// An orthographic depth pass (a directional or median-cut light's shadow map) sees the same
+// holes: along −z, the texels over the front quad's transparent half hold the back quad's depth,
+// those over its opaque half the front quad's; without the map both halves are the front's.
+TEST(RasterCutout, AnOrthographicDepthPassSeesTheHoles) {
+    DepthView v;
+    v.orthographic = true;
+    v.eye = {0, 0, 4};
+    v.forward = {0, 0, -1};
+    v.right = {1, 0, 0};
+    v.up = {0, 1, 0};
+    v.resolution = 64;
+    v.scale = 8.0;  // texel x ↔ world x = (x + 0.5 − 32)/8: [−4, 4] across
+    v.range = 10.0;
+    auto depth_at = [&](const std::vector<float>& d, double wx, double wy) {
+        const int x = int(std::floor(wx * v.scale + 32)), y = int(std::floor(32 - wy * v.scale));
+        return d[size_t(y) * 64 + x];
+    };
+    const std::vector<float> cut = rasterize_depth(two_quads(1.0f), v);
+    const float back = depth_at(cut, 2.0, 0.1), front_opaque = depth_at(cut, 0.5, 0.1);
+    ASSERT_NE(back, kDepthEmpty);
+    EXPECT_LT(front_opaque, back);
+    size_t holes = 0, opaque = 0;
+    for (double wx = -0.9; wx < 0.9; wx += 0.125)
+        for (double wy = -0.9; wy < 0.9; wy += 0.125) {
+            if (std::abs(wx) < 0.1) continue;  // the edge of the cut
+            const float d = depth_at(cut, wx, wy);
+            if (wx < 0) {
+                EXPECT_EQ(d, back) << wx << ", " << wy << ": the hole shows the back quad";
+                ++holes;
+            } else {
+                EXPECT_EQ(d, front_opaque) << wx << ", " << wy;
+                ++opaque;
+            }
+        }
+    EXPECT_GT(holes, 80u);
+    EXPECT_GT(opaque, 80u);
+    Scene whole = two_quads(1.0f);
+    whole.materials[1].map_d.texture = -1;
+    EXPECT_EQ(depth_at(rasterize_depth(whole, v), -0.5, 0.1), front_opaque);
 }
 
 }  // namespace

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -16,6 +19,7 @@
 #include "host/raster/raster.h"
 #include "host/raster/shadow_maps.h"
 #include "loaders/scene_loader.h"
+#include "loaders/texture.h"
 #include "reference/reference.h"
 #include "tests/loaders_test_util.h"
 #include "tests/support/meshes.h"
@@ -339,6 +343,99 @@ TEST(ExactVisibility, SegmentsAndRaysWithTheirEndsMovedInward) {
     EXPECT_EQ(exact.visibility(side, toward, std::numeric_limits<double>::infinity()), 0.0);
     // The segment's far end moves inward too: a light on the face itself does not shadow.
     EXPECT_EQ(exact.visibility(side, toward, 0.35), 1.0);
+}
+
+// A floor (y = 0) under a quad at y = 1 over [−1, 1]² whose map_d cuts away its x < 0 half,
+// lit from above by a shadowed directional light.
+Scene cut_out_over_floor() {
+    Scene s;
+    meshes::ensure_default_material(s);
+    meshes::add_grid(s, 8, 8, {-2, 0, -2}, {4, 0, 0}, {0, 0, 4});
+    auto tex = std::make_shared<Texture>();
+    tex->kind = TextureKind::Alpha;
+    TextureLevel l;
+    l.width = 64;
+    l.height = 1;
+    for (int x = 0; x < 64; ++x) {
+        const float a = x < 32 ? 0.0f : 1.0f;
+        l.rgba.insert(l.rgba.end(), {a, a, a, 1.0f});
+    }
+    tex->levels.push_back(l);
+    while (tex->levels.back().width > 1) tex->levels.push_back(next_mip_level(tex->levels.back()));
+    s.textures.push_back(tex);
+    Material cut;
+    cut.name = "cut";
+    cut.map_d.path = "alpha";
+    cut.map_d.texture = 0;
+    s.materials.push_back(cut);
+    const auto base = std::uint32_t(s.positions.size());
+    s.positions.insert(s.positions.end(), {{-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, {-1, 1, -1}});
+    const auto tbase = std::uint32_t(s.texcoords.size());
+    s.texcoords.insert(s.texcoords.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+    for (const auto& c : {std::array<std::uint32_t, 3>{0, 1, 2}, {0, 2, 3}}) {
+        Triangle t{};
+        for (int k = 0; k < 3; ++k) {
+            t.vertex[k] = base + c[k];
+            t.normal[k] = Triangle::kNoNormal;
+            t.texcoord[k] = tbase + c[k];
+        }
+        t.material = std::uint32_t(s.materials.size() - 1);
+        s.triangles.push_back(t);
+    }
+    meshes::update_bounds(s);
+    s.camera.position = {0.2f, 0.8f, 3.5f};  // below the quad: it sees the floor under it
+    s.camera.look_at = {0, 0, 0};
+    s.camera.fov_y_deg = 50;
+    s.camera.width = 160;
+    s.camera.height = 120;
+    ShadowSettings st;
+    st.enabled = true;
+    st.resolution = 512;
+    DirectionalLight d;
+    d.direction = glm::normalize(glm::vec3(0.1f, -1.0f, 0.05f));
+    d.radiance = glm::vec3(1.0f);
+    d.shadow = st;
+    s.lights = {d};
+    return s;
+}
+
+// map_d holes let light through (SPEC §3.6): the exact visibility's rays pass where d × alpha
+// < 0.5, and the directional light's orthographic map sees the same holes, so validate finds
+// the map's shadow where the exact one is (the floor under the hole lit, under the rest dark).
+TEST(ExactVisibility, CutOutHolesLetTheLightThroughAndTheMapsSeeThem) {
+    const Scene s = cut_out_over_floor();
+    const reference::ExactVisibility exact(s);
+    const glm::dvec3 up(0, 1, 0);
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(exact.visibility({-0.5, 0, 0.2}, up, inf), 1.0) << "under the hole";
+    EXPECT_EQ(exact.visibility({0.5, 0, 0.2}, up, inf), 0.0) << "under the opaque half";
+    EXPECT_EQ(exact.visibility({1.5, 0, 0.2}, up, inf), 1.0) << "beside the quad";
+    const VisibilityBuffer vis = rasterize(s);
+    FramePipeline pipeline(-1);
+    const Validation v = pipeline.validate(s, vis, {});
+    EXPECT_TRUE(v.metrics.pass) << v.json.dump(2);
+    const nlohmann::json& a = v.json["approximations"]["shadows"];
+    EXPECT_LE(a["visibility_mismatch"].get<double>(), 0.01) << a.dump(2);
+    // Both halves of the floor under the quad are seen, one lit, one in shadow.
+    const CameraFrame f = make_camera_frame(s.camera);
+    size_t lit = 0, dark = 0;
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            const size_t p = size_t(y) * f.width + x;
+            const std::uint32_t prim = vis.prim[p];
+            if (prim == VisibilityBuffer::kMiss || prim >= s.triangles.size() - 2) continue;
+            const glm::dvec3 d = f.ray_direction(x + 0.5, y + 0.5);
+            const double t = -f.eye.y / d.y;  // the floor y = 0
+            const glm::dvec3 P = f.eye + t * d;
+            if (std::abs(P.z) > 0.8 || std::abs(P.x) > 0.8 || std::abs(P.x) < 0.2) continue;
+            (P.x < 0 ? lit : dark) += 1;
+            if (P.x < 0)
+                EXPECT_GT(v.kernel.rgb[p * 3], 0.5) << x << ", " << y << ": under the hole";
+            else
+                EXPECT_LT(v.kernel.rgb[p * 3], 0.05) << x << ", " << y << ": under the quad";
+        }
+    EXPECT_GT(lit, 50u);
+    EXPECT_GT(dark, 50u);
 }
 
 // A floor, two spheres and a box under a spot, a point and a directional light, all shadowed.

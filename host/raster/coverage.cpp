@@ -6,6 +6,11 @@
 
 namespace clshade {
 
+AlphaCutout::AlphaCutout(const Scene& scene, const CameraFrame& frame, double ortho_scale)
+    : AlphaCutout(scene, frame) {
+    ortho_scale_ = ortho_scale;
+}
+
 AlphaCutout::AlphaCutout(const Scene& scene, const CameraFrame& frame)
     : scene_(scene), frame_(frame) {
     std::vector<std::uint8_t> by_material(scene.materials.size(), 0);
@@ -51,14 +56,22 @@ bool AlphaCutout::keeps(std::uint32_t prim, int x, int y) const {
     auto uv_at = [&](const glm::dvec2& b) {
         return (1.0 - b.x - b.y) * t[0] + b.x * t[1] + b.y * t[2];
     };
+    // The ray through the pixel position (px, py) meeting the triangle's plane.
+    auto hit = [&](double px, double py, glm::dvec2& b) {
+        if (ortho_scale_ > 0.0) {
+            const glm::dvec3 origin =
+                frame_.eye + ((px - 0.5 * frame_.width) / ortho_scale_) * frame_.right +
+                ((0.5 * frame_.height - py) / ortho_scale_) * frame_.up;
+            return plane_hit(origin, frame_.forward, p0, e1, e2, b);
+        }
+        return plane_hit(frame_.eye, frame_.ray_direction(px, py), p0, e1, e2, b);
+    };
     glm::dvec2 bc, bx, by;
     reference::Footprint fp;
-    if (!plane_hit(frame_.eye, frame_.ray_direction(x + 0.5, y + 0.5), p0, e1, e2, bc))
+    if (!hit(x + 0.5, y + 0.5, bc))
         bc = glm::dvec2(1.0 / 3.0);  // the pixel's ray misses the plane: the centroid, unbounded
     else
-        fp.bounded =
-            plane_hit(frame_.eye, frame_.ray_direction(x + 1.5, y + 0.5), p0, e1, e2, bx) &&
-            plane_hit(frame_.eye, frame_.ray_direction(x + 0.5, y + 1.5), p0, e1, e2, by);
+        fp.bounded = hit(x + 1.5, y + 0.5, bx) && hit(x + 0.5, y + 1.5, by);
     fp.uv = uv_at(bc);
     if (fp.bounded) {
         fp.duv_dx = uv_at(bx) - fp.uv;

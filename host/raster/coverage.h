@@ -2,10 +2,10 @@
 //
 // The rasterizer asks a CoverageTest, for the triangles it marks as tested, whether a fragment
 // that wins the depth test is kept; a dropped fragment leaves what lies behind it. Any pass that
-// rasterizes the scene from a pinhole frame — the camera's visibility buffer, a depth-only
-// shadow-map view — gets the same holes by passing an AlphaCutout built for its own frame
-// (RasterOptions::coverage; rasterize() builds one for its frame when the scene has a map_d and
-// none is given).
+// rasterizes the scene — the camera's visibility buffer, a depth-only shadow-map view, pinhole or
+// orthographic — gets the same holes by passing an AlphaCutout built for its own frame
+// (RasterOptions::coverage; rasterize() and the depth passes build one for their frame when the
+// scene has a map_d and none is given).
 #pragma once
 
 #include <cstdint>
@@ -36,11 +36,16 @@ protected:
 class AlphaCutout : public CoverageTest {
 public:
     AlphaCutout(const Scene& scene, const CameraFrame& frame);
+    // The same for an orthographic frame (a directional or median-cut light's shadow map): rays
+    // parallel to frame.forward, pixel position (px, py) on the ray from frame.eye +
+    // ((px − W/2)/ortho_scale)·right + ((H/2 − py)/ortho_scale)·up (ortho_scale > 0 pixels a unit).
+    AlphaCutout(const Scene& scene, const CameraFrame& frame, double ortho_scale);
     bool keeps(std::uint32_t prim, int x, int y) const override;
 
 private:
     const Scene& scene_;
     CameraFrame frame_;
+    double ortho_scale_ = 0.0;  // 0: the pinhole frame
 };
 
 }  // namespace clshade

@@ -994,9 +994,9 @@ void depth_pass(const Scene& scene, const DepthView& view, float* depth,
     if (view.orthographic) {
         f.tan_half_x = f.tan_half_y = 1.0;  // unused
         const OrthoProjection o{view.scale, view.range};
-        // Alpha cut-outs are tested from pinhole frames only: an orthographic map sees map_d
-        // surfaces whole (docs/shadows.md).
-        run_pipeline<BandBinner>(scene, f, options.threads, stats, nullptr, &out, &o);
+        const AlphaCutout cutout(scene, f, view.scale);  // the holes seen along the light
+        run_pipeline<BandBinner>(scene, f, options.threads, stats,
+                                 options.coverage ? options.coverage : &cutout, &out, &o);
     } else {
         // pixel = (x/z)·scale + R/2: the frame's tan_half = (R/2)/scale.
         f.tan_half_x = f.tan_half_y = 0.5 * view.resolution / view.scale;
