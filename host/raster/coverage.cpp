@@ -59,9 +59,9 @@ bool AlphaCutout::keeps(std::uint32_t prim, int x, int y) const {
     // The ray through the pixel position (px, py) meeting the triangle's plane.
     auto hit = [&](double px, double py, glm::dvec2& b) {
         if (ortho_scale_ > 0.0) {
-            const glm::dvec3 origin =
-                frame_.eye + ((px - 0.5 * frame_.width) / ortho_scale_) * frame_.right +
-                ((0.5 * frame_.height - py) / ortho_scale_) * frame_.up;
+            const glm::dvec3 origin = frame_.eye +
+                                      ((px - 0.5 * frame_.width) / ortho_scale_) * frame_.right +
+                                      ((0.5 * frame_.height - py) / ortho_scale_) * frame_.up;
             return plane_hit(origin, frame_.forward, p0, e1, e2, b);
         }
         return plane_hit(frame_.eye, frame_.ray_direction(px, py), p0, e1, e2, b);
