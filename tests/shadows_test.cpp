@@ -137,6 +137,41 @@ TEST(DepthRaster, PerspectiveDepthIsThePlanesDepthAtEveryTexelCentre) {
         }
 }
 
+// The same plane as a fine mesh (cells of about a texel): most triangles are tiny ones
+// whose covered centres go straight into their 32-row band as fragments, also those whose
+// 2 × 2 box straddles two bands (rows 31 and 32). One thread, so the bands are merged in order
+// (a fragment filed under the wrong band would be cleared by the next), and two.
+TEST(DepthRaster, TinyTrianglesAcrossBandsGiveThePlanesDepthAtEveryTexelCentre) {
+    Scene s;
+    meshes::ensure_default_material(s);
+    const float tilt = 0.4f;  // z = −3 + tilt·y
+    // Its cells turned 20° in the plane, so that their rows do not line up with the texels'.
+    const glm::vec3 e1(1, 0, 0), e2(0, 1, tilt);
+    const float c = std::cos(glm::radians(20.0f)), sn = std::sin(glm::radians(20.0f));
+    const glm::vec3 du = 7.0f * (c * e1 + sn * e2), dv = 7.0f * (-sn * e1 + c * e2);
+    meshes::add_grid(s, 170, 170, glm::vec3(0, 0, -3) - 0.5f * (du + dv), du, dv);
+    meshes::update_bounds(s);
+    DepthView v;
+    v.eye = glm::dvec3(0.0);
+    v.forward = {0, 0, -1};
+    v.right = {1, 0, 0};
+    v.up = {0, 1, 0};
+    v.resolution = 96;
+    v.scale = 48.0 / std::tan(glm::radians(30.0));
+    for (int threads : {1, 2}) {
+        RasterOptions o;
+        o.threads = threads;
+        const std::vector<float> d = rasterize_depth(s, v, o);
+        ASSERT_EQ(d.size(), 96u * 96u);
+        for (int j = 0; j < 96; ++j)
+            for (int i = 0; i < 96; ++i) {
+                const double y = (48.0 - j - 0.5) / v.scale;
+                const double z = 3.0 / (1.0 + tilt * y);
+                ASSERT_NEAR(d[j * 96 + i], z, 1e-5 * z) << i << ", " << j << ", " << threads;
+            }
+    }
+}
+
 TEST(DepthRaster, OrthographicDepthAndEmptyTexels) {
     const Scene s = quad_at(-2.5f, 1.0f);  // covers x, y in [−1, 1]
     DepthView v;

@@ -277,9 +277,30 @@ struct DepthFragment {
     std::uint32_t pixel;  // index inside its band, (y % band) * width + x
 };
 
+// A band's fragments: a vector used as raw capacity, `count` of it in use, so that a tiny
+// triangle's up to four fragments can be stored without a branch per fragment (each candidate
+// written at the end, the end moved by whether it is covered).
+struct DepthFragments {
+    std::vector<DepthFragment> slots;
+    std::size_t count = 0;
+    std::size_t size() const { return count; }
+    void clear() { count = 0; }
+    // Room for n more at the end: a pointer to them (the storage doubles when it runs out).
+    DepthFragment* tail(std::size_t n) {
+        if (count + n > slots.size()) slots.resize(std::max<std::size_t>(2 * slots.size(), 1024));
+        return slots.data() + count;
+    }
+    void push_back(const DepthFragment& f) {
+        *tail(1) = f;
+        ++count;
+    }
+    const DepthFragment* begin() const { return slots.data(); }
+    const DepthFragment* end() const { return slots.data() + count; }
+};
+
 // One thread's share of one band (kRasterTileSize image rows) in the depth mode.
 struct BandBin {
-    std::vector<DepthFragment> fragments;
+    DepthFragments fragments;
     std::vector<TriSetup> triangles;
 };
 
@@ -318,6 +339,29 @@ struct BandBinner {
         if (cov && cov->tested(prim) && !cov->keeps(prim, x, y)) return;
         bands[static_cast<std::size_t>(y >> kTileShift)].fragments.push_back(
             {q, static_cast<std::uint32_t>((y & (kRasterTileSize - 1)) * img.width + x)});
+    }
+    // The covered ones of the pixels (px, py), (px + 1, py), (px, py + 1), (px + 1, py + 1) (bits
+    // 0 … 3 of `mask`), all in one band and none tested for a cut-out, without a branch per pixel:
+    // false (nothing stored) where that does not hold, for fragment() one by one.
+    bool quad(int px, int py, unsigned mask, const DepthPlane& zp, std::uint32_t prim) {
+        if ((cov && cov->tested(prim)) ||
+            ((py & (kRasterTileSize - 1)) == kRasterTileSize - 1 && (mask & 12u) != 0))
+            return false;
+        DepthFragments& f = bands[static_cast<std::size_t>(py >> kTileShift)].fragments;
+        DepthFragment* p = f.tail(4);
+        const auto at = static_cast<std::uint32_t>((py & (kRasterTileSize - 1)) * img.width + px);
+        const auto w = static_cast<std::uint32_t>(img.width);
+        std::size_t n = 0;
+        p[n] = {zp.at(px + 0.5, py + 0.5), at};
+        n += mask & 1u;
+        p[n] = {zp.at(px + 1.5, py + 0.5), at + 1};
+        n += (mask >> 1) & 1u;
+        p[n] = {zp.at(px + 0.5, py + 1.5), at + w};
+        n += (mask >> 2) & 1u;
+        p[n] = {zp.at(px + 1.5, py + 1.5), at + w + 1};
+        n += (mask >> 3) & 1u;
+        f.count += n;
+        return true;
     }
     void triangle(const TriSetup& t);
 };
@@ -783,7 +827,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                         std::max<std::int64_t>((miny - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
                     const std::int64_t y1 =
                         std::min<std::int64_t>((maxy - kHalfSub) >> kSubpixelBits, H - 1);
-                    if (x0 > x1 || y0 > y1) continue;
+                    if ((x0 > x1) | (y0 > y1)) continue;
                     const std::int64_t area =
                         static_cast<std::int64_t>(sb.x - sa.x) * (sc.y - sa.y) -
                         static_cast<std::int64_t>(sb.y - sa.y) * (sc.x - sa.x);
@@ -820,6 +864,9 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                             if (!(ortho ? depth_plane_ortho(hom[v0], hom[v1], hom[v2], iw, zp)
                                         : depth_plane(hom[v0], hom[v1], hom[v2], iw, zp)))
                                 continue;
+                        }
+                        if constexpr (std::is_same_v<std::decay_t<decltype(out)>, BandBinner>) {
+                            if (out.quad(px, py, mask, zp, prim)) continue;
                         }
                         do {
                             const int bit = (mask & 1u) ? 0 : (mask & 2u) ? 1 : (mask & 4u) ? 2 : 3;
@@ -894,8 +941,13 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                 std::fill(rows, rows + static_cast<std::ptrdiff_t>(y1 - y0 + 1) * W, kDepthEmpty);
                 for (const auto& per_thread : bands) {
                     const BandBin& bb = per_thread[band];
-                    for (const DepthFragment& fr : bb.fragments)
-                        rows[fr.pixel] = std::min(rows[fr.pixel], depth_out->of_key(fr.q));
+                    if (depth_out->ortho) {
+                        for (const DepthFragment& fr : bb.fragments)
+                            rows[fr.pixel] = std::min(rows[fr.pixel], depth_out->of_key(fr.q));
+                    } else {  // of_key's 1/q without its branches
+                        for (const DepthFragment& fr : bb.fragments)
+                            rows[fr.pixel] = least_depth(rows[fr.pixel], fr.q, 1.0 / fr.q);
+                    }
                     for (const TriSetup& t : bb.triangles)
                         raster_band_triangle(t, y0, y1, rows, W, *depth_out, cov);
                 }
