@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <sstream>
 
@@ -387,6 +388,60 @@ TEST(RasterWatertight, CameraInsideAClosedSphereSeesItExactlyOnceEverywhere) {
         for (std::uint32_t c : count) bad += c != 1;
         EXPECT_EQ(bad, 0) << "trial " << trial;
     }
+}
+
+// The vertex pass's AVX2 form (four vertices at a time) gives the scalar form's bits: the same
+// visibility buffer and the same depth map, for a sphere whose vertices lie in front of, beside,
+// across and behind the camera, far outside the guard band, and some that are not finite, with a
+// vertex count that is no multiple of four (the scalar tail).
+TEST(RasterVertexPass, Avx2AndScalarFormsGiveTheSameBits) {
+    const bool before = use_avx2_vertex_pass(true);
+    if (!avx2_vertex_pass_active()) {
+        use_avx2_vertex_pass(before);
+        GTEST_SKIP() << "no AVX2 on this CPU: only the scalar form runs";
+    }
+    Scene s = meshes::make_sphere_scene(20000, 160, 120);
+    meshes::add_grid(s, 30, 30, {-50, -1, -50}, {100, 0, 0}, {0, 0, 100});  // crosses the eye
+    meshes::update_bounds(s);  // (before the vertices below, which would set the near plane)
+    const std::uint32_t first = std::uint32_t(s.positions.size());
+    const float nan = std::nanf(""), inf = HUGE_VALF;
+    s.positions.insert(s.positions.end(), {{1e30f, 0, -1},
+                                           {0, -1e30f, -2},
+                                           {nan, 0, -1},
+                                           {0, inf, -1},
+                                           {0.2f, 0.1f, 0.0f},
+                                           {0, 0, 5},
+                                           {0.1f, 0, -3}});
+    for (std::uint32_t k = 0; k + 2 < 7; ++k) {
+        Triangle t{};
+        for (int c = 0; c < 3; ++c) {
+            t.vertex[c] = first + k + std::uint32_t(c);
+            t.normal[c] = Triangle::kNoNormal;
+            t.texcoord[c] = Triangle::kNoTexcoord;
+        }
+        s.triangles.push_back(t);
+    }
+    ASSERT_NE(s.positions.size() % 4, 0u);
+    DepthView v;
+    v.eye = glm::dvec3(s.camera.position);
+    v.forward = glm::normalize(glm::dvec3(s.camera.look_at) - v.eye);
+    v.right = glm::normalize(glm::cross(v.forward, glm::dvec3(0, 1, 0)));
+    v.up = glm::cross(v.right, v.forward);
+    v.resolution = 257;
+    v.scale = 128.5 / std::tan(glm::radians(40.0));
+    const VisibilityBuffer a = rasterize(s);
+    const std::vector<float> da = rasterize_depth(s, v);
+    use_avx2_vertex_pass(false);
+    EXPECT_FALSE(avx2_vertex_pass_active());
+    const VisibilityBuffer b = rasterize(s);
+    const std::vector<float> db = rasterize_depth(s, v);
+    use_avx2_vertex_pass(before);
+    size_t covered = 0;
+    for (std::uint32_t p : a.prim) covered += p != VisibilityBuffer::kMiss;
+    EXPECT_GT(covered, a.prim.size() / 4);
+    EXPECT_EQ(a.prim, b.prim);
+    ASSERT_EQ(da.size(), db.size());
+    EXPECT_EQ(0, std::memcmp(da.data(), db.data(), da.size() * sizeof(float)));
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace clshade {
@@ -112,6 +113,122 @@ struct ClipSpace {
                 round_to_int(py * static_cast<double>(kSub))};
     }
 };
+
+// The vertex pass of a perspective frame (ClipSpace::to_hom, outcode, snap and 1/w of vertices
+// [begin, end)), four vertices at a time in AVX's 256-bit doubles where the CPU has AVX2. Every
+// operation is the scalar code's, in its order (multiplies and adds, no fused multiply-add: the
+// target does not enable FMA), and cvtpd2dq rounds by MXCSR as cvtsd2si does, so the results are
+// the same bits; the tail of fewer than four goes through the scalar code.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define CLSHADE_VERTEX_AVX2 1
+__attribute__((target("avx2"))) void transform_vertices_avx2(
+    const glm::vec3* pos, std::size_t begin, std::size_t end, const ClipSpace& cs,
+    const CameraFrame& f, Hom* hom, std::uint8_t* code, Snapped* snapped, double* inv_w) {
+    const __m256d ex = _mm256_set1_pd(f.eye.x), ey = _mm256_set1_pd(f.eye.y),
+                  ez = _mm256_set1_pd(f.eye.z);
+    const __m256d rx = _mm256_set1_pd(f.right.x), ry = _mm256_set1_pd(f.right.y),
+                  rz = _mm256_set1_pd(f.right.z);
+    const __m256d ux = _mm256_set1_pd(f.up.x), uy = _mm256_set1_pd(f.up.y),
+                  uz = _mm256_set1_pd(f.up.z);
+    const __m256d fx = _mm256_set1_pd(f.forward.x), fy = _mm256_set1_pd(f.forward.y),
+                  fz = _mm256_set1_pd(f.forward.z);
+    const __m256d kx = _mm256_set1_pd(cs.kx), ky = _mm256_set1_pd(cs.ky);
+    const __m256d hw = _mm256_set1_pd(cs.half_w), hh = _mm256_set1_pd(cs.half_h);
+    const __m256d near = _mm256_set1_pd(cs.near), zero = _mm256_setzero_pd();
+    const __m256d wlo = _mm256_set1_pd(cs.half_w - kGuardPixels),
+                  whi = _mm256_set1_pd(cs.half_w + kGuardPixels);
+    const __m256d hlo = _mm256_set1_pd(cs.half_h - kGuardPixels),
+                  hhi = _mm256_set1_pd(cs.half_h + kGuardPixels);
+    const __m256d xmin = _mm256_set1_pd(cs.half_w - kGuardPixels - 1.0),
+                  xmax = _mm256_set1_pd(cs.half_w + kGuardPixels + 1.0);
+    const __m256d ymin = _mm256_set1_pd(cs.half_h - kGuardPixels - 1.0),
+                  ymax = _mm256_set1_pd(cs.half_h + kGuardPixels + 1.0);
+    const __m256d sub = _mm256_set1_pd(static_cast<double>(kSub)), one = _mm256_set1_pd(1.0);
+    const __m256d inf = _mm256_set1_pd(HUGE_VAL);
+    const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+    std::size_t i = begin;
+    for (; i + 4 <= end; i += 4) {
+        const glm::vec3* p = pos + i;
+        const __m256d px = _mm256_set_pd(p[3].x, p[2].x, p[1].x, p[0].x);
+        const __m256d py = _mm256_set_pd(p[3].y, p[2].y, p[1].y, p[0].y);
+        const __m256d pz = _mm256_set_pd(p[3].z, p[2].z, p[1].z, p[0].z);
+        const __m256d dx = _mm256_sub_pd(px, ex), dy = _mm256_sub_pd(py, ey),
+                      dz = _mm256_sub_pd(pz, ez);
+        // glm::dot: (x·x' + y·y') + z·z'
+        const __m256d xv = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, rx), _mm256_mul_pd(dy, ry)), _mm256_mul_pd(dz, rz));
+        const __m256d yv = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, ux), _mm256_mul_pd(dy, uy)), _mm256_mul_pd(dz, uz));
+        const __m256d zv = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, fx), _mm256_mul_pd(dy, fy)), _mm256_mul_pd(dz, fz));
+        const __m256d hx = _mm256_add_pd(_mm256_mul_pd(xv, kx), _mm256_mul_pd(hw, zv));
+        const __m256d hy = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(yv, _mm256_set1_pd(-0.0)), ky),
+                                         _mm256_mul_pd(hh, zv));
+        const __m256d w = zv;
+        // Not finite: |v| < inf fails (NaN compares false).
+        const __m256d finite = _mm256_and_pd(
+            _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(hx, abs_mask), inf, _CMP_LT_OQ),
+                          _mm256_cmp_pd(_mm256_and_pd(hy, abs_mask), inf, _CMP_LT_OQ)),
+            _mm256_cmp_pd(_mm256_and_pd(w, abs_mask), inf, _CMP_LT_OQ));
+        // outcode bit p where !(distance(p) >= 0)
+        const int m0 = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(w, near), zero, _CMP_NGE_UQ));
+        const int m1 = _mm256_movemask_pd(
+            _mm256_cmp_pd(_mm256_sub_pd(hx, _mm256_mul_pd(wlo, w)), zero, _CMP_NGE_UQ));
+        const int m2 = _mm256_movemask_pd(
+            _mm256_cmp_pd(_mm256_sub_pd(_mm256_mul_pd(whi, w), hx), zero, _CMP_NGE_UQ));
+        const int m3 = _mm256_movemask_pd(
+            _mm256_cmp_pd(_mm256_sub_pd(hy, _mm256_mul_pd(hlo, w)), zero, _CMP_NGE_UQ));
+        const int m4 = _mm256_movemask_pd(
+            _mm256_cmp_pd(_mm256_sub_pd(_mm256_mul_pd(hhi, w), hy), zero, _CMP_NGE_UQ));
+        const int mf = _mm256_movemask_pd(finite);
+        // snap: clamp(hx / w) and clamp(hy / w) (finite where the code is 0), × kSub, rounded
+        const __m256d sx = _mm256_min_pd(_mm256_max_pd(_mm256_div_pd(hx, w), xmin), xmax);
+        const __m256d sy = _mm256_min_pd(_mm256_max_pd(_mm256_div_pd(hy, w), ymin), ymax);
+        const __m128i ix = _mm256_cvtpd_epi32(_mm256_mul_pd(sx, sub));
+        const __m128i iy = _mm256_cvtpd_epi32(_mm256_mul_pd(sy, sub));
+        const __m256d iw = _mm256_div_pd(one, w);
+        alignas(32) double ahx[4], ahy[4], aw[4], aiw[4];
+        alignas(16) std::int32_t aix[4], aiy[4];
+        _mm256_store_pd(ahx, hx);
+        _mm256_store_pd(ahy, hy);
+        _mm256_store_pd(aw, w);
+        _mm256_store_pd(aiw, iw);
+        _mm_store_si128(reinterpret_cast<__m128i*>(aix), ix);
+        _mm_store_si128(reinterpret_cast<__m128i*>(aiy), iy);
+        for (int k = 0; k < 4; ++k) {
+            std::uint8_t c = 0x3F;
+            if ((mf >> k) & 1)
+                c = static_cast<std::uint8_t>(((m0 >> k) & 1) | (((m1 >> k) & 1) << 1) |
+                                              (((m2 >> k) & 1) << 2) | (((m3 >> k) & 1) << 3) |
+                                              (((m4 >> k) & 1) << 4));
+            hom[i + k] = {ahx[k], ahy[k], aw[k]};
+            code[i + k] = c;
+            snapped[i + k] = c == 0 ? Snapped{aix[k], aiy[k]} : Snapped{0, 0};
+            inv_w[i + k] = aiw[k];
+        }
+    }
+    for (; i < end; ++i) {
+        Hom h = cs.to_hom(pos[i], f);
+        std::uint8_t c = cs.outcode(h);
+        hom[i] = h;
+        code[i] = c;
+        snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
+        inv_w[i] = 1.0 / h.w;
+    }
+}
+
+#endif
+
+std::atomic<bool> g_vertex_avx2_allowed{true};
+
+bool vertex_avx2() {
+#ifdef CLSHADE_VERTEX_AVX2
+    static const bool cpu = __builtin_cpu_supports("avx2");
+    return cpu && g_vertex_avx2_allowed.load(std::memory_order_relaxed);
+#else
+    return false;
+#endif
+}
 
 // 1/w = a*px + b*py + c over the triangle's plane (px, py in pixels): exact for the real
 // triangle, whatever clipping and snapping did to its outline. Inside the triangle 1/w lies
@@ -769,6 +886,13 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             }
             return;
         }
+#ifdef CLSHADE_VERTEX_AVX2
+        if (vertex_avx2()) {
+            transform_vertices_avx2(scene.positions.data(), begin, end, cs, f, hom, code, snapped,
+                                    inv_w);
+            return;
+        }
+#endif
         for (std::size_t i = begin; i < end; ++i) {
             Hom h = cs.to_hom(scene.positions[i], f);
             std::uint8_t c = cs.outcode(h);
@@ -1009,6 +1133,9 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
 }
 
 }  // namespace
+
+bool use_avx2_vertex_pass(bool on) { return g_vertex_avx2_allowed.exchange(on); }
+bool avx2_vertex_pass_active() { return vertex_avx2(); }
 
 VisibilityBuffer rasterize(const Scene& scene, const CameraFrame& frame,
                            const RasterOptions& options, RasterStats* stats) {
