@@ -391,9 +391,9 @@ TEST(RasterWatertight, CameraInsideAClosedSphereSeesItExactlyOnceEverywhere) {
 }
 
 // The vertex pass's AVX2 form (four vertices at a time) gives the scalar form's bits: the same
-// visibility buffer and the same depth map, for a sphere whose vertices lie in front of, beside,
-// across and behind the camera, far outside the guard band, and some that are not finite, with a
-// vertex count that is no multiple of four (the scalar tail).
+// visibility buffer and the same perspective and orthographic depth maps, for a sphere whose
+// vertices lie in front of, beside, across and behind the camera, far outside the guard band, and
+// some that are not finite, with a vertex count that is no multiple of four (the scalar tail).
 TEST(RasterVertexPass, Avx2AndScalarFormsGiveTheSameBits) {
     const bool before = use_avx2_vertex_pass(true);
     if (!avx2_vertex_pass_active()) {
@@ -429,13 +429,23 @@ TEST(RasterVertexPass, Avx2AndScalarFormsGiveTheSameBits) {
     v.up = glm::cross(v.right, v.forward);
     v.resolution = 257;
     v.scale = 128.5 / std::tan(glm::radians(40.0));
+    DepthView o = v;  // and an orthographic view of the same
+    o.orthographic = true;
+    o.eye = v.eye - 3.0 * v.forward;
+    o.scale = 128.5 / 3.0;
+    o.range = 20.0;
     const VisibilityBuffer a = rasterize(s);
-    const std::vector<float> da = rasterize_depth(s, v);
+    const std::vector<float> da = rasterize_depth(s, v), oa = rasterize_depth(s, o);
     use_avx2_vertex_pass(false);
     EXPECT_FALSE(avx2_vertex_pass_active());
     const VisibilityBuffer b = rasterize(s);
-    const std::vector<float> db = rasterize_depth(s, v);
+    const std::vector<float> db = rasterize_depth(s, v), ob = rasterize_depth(s, o);
     use_avx2_vertex_pass(before);
+    size_t ortho_covered = 0;
+    for (float d : oa) ortho_covered += d != kDepthEmpty;
+    EXPECT_GT(ortho_covered, oa.size() / 4);
+    ASSERT_EQ(oa.size(), ob.size());
+    EXPECT_EQ(0, std::memcmp(oa.data(), ob.data(), oa.size() * sizeof(float)));
     size_t covered = 0;
     for (std::uint32_t p : a.prim) covered += p != VisibilityBuffer::kMiss;
     EXPECT_GT(covered, a.prim.size() / 4);

@@ -114,16 +114,19 @@ struct ClipSpace {
     }
 };
 
-// The vertex pass of a perspective frame (ClipSpace::to_hom, outcode, snap and 1/w of vertices
-// [begin, end)), four vertices at a time in AVX's 256-bit doubles where the CPU has AVX2. Every
-// operation is the scalar code's, in its order (multiplies and adds, no fused multiply-add: the
-// target does not enable FMA), and cvtpd2dq rounds by MXCSR as cvtsd2si does, so the results are
-// the same bits; the tail of fewer than four goes through the scalar code.
+// The vertex pass (ClipSpace::to_hom, outcode, snap and 1/w of vertices [begin, end); `ortho`:
+// the orthographic pass, w = 1 and the key 2 − z/ortho_range), four vertices at a time in AVX's
+// 256-bit doubles where the CPU has AVX2. Every operation is the scalar code's, in its order
+// (multiplies and adds, no fused multiply-add: the target does not enable FMA), and cvtpd2dq rounds
+// by MXCSR as cvtsd2si does, so the results are the same bits; the tail of fewer than four goes
+// through the scalar code.
 #if defined(__x86_64__) && defined(__GNUC__)
 #define CLSHADE_VERTEX_AVX2 1
 __attribute__((target("avx2"))) void transform_vertices_avx2(
     const glm::vec3* pos, std::size_t begin, std::size_t end, const ClipSpace& cs,
-    const CameraFrame& f, Hom* hom, std::uint8_t* code, Snapped* snapped, double* inv_w) {
+    const CameraFrame& f, Hom* hom, std::uint8_t* code, Snapped* snapped, double* inv_w, bool ortho,
+    double ortho_range) {
+    const __m256d range = _mm256_set1_pd(ortho_range), two = _mm256_set1_pd(2.0);
     const __m256d ex = _mm256_set1_pd(f.eye.x), ey = _mm256_set1_pd(f.eye.y),
                   ez = _mm256_set1_pd(f.eye.z);
     const __m256d rx = _mm256_set1_pd(f.right.x), ry = _mm256_set1_pd(f.right.y),
@@ -161,10 +164,12 @@ __attribute__((target("avx2"))) void transform_vertices_avx2(
             _mm256_add_pd(_mm256_mul_pd(dx, ux), _mm256_mul_pd(dy, uy)), _mm256_mul_pd(dz, uz));
         const __m256d zv = _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(dx, fx), _mm256_mul_pd(dy, fy)), _mm256_mul_pd(dz, fz));
-        const __m256d hx = _mm256_add_pd(_mm256_mul_pd(xv, kx), _mm256_mul_pd(hw, zv));
+        // Perspective: (xv·kx + half_w·zv, −yv·ky + half_h·zv, zv); orthographic: (xv·kx + half_w,
+        // −yv·ky + half_h, 1).
+        const __m256d w = ortho ? one : zv;
+        const __m256d hx = _mm256_add_pd(_mm256_mul_pd(xv, kx), ortho ? hw : _mm256_mul_pd(hw, zv));
         const __m256d hy = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(yv, _mm256_set1_pd(-0.0)), ky),
-                                         _mm256_mul_pd(hh, zv));
-        const __m256d w = zv;
+                                         ortho ? hh : _mm256_mul_pd(hh, zv));
         // Not finite: |v| < inf fails (NaN compares false).
         const __m256d finite = _mm256_and_pd(
             _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(hx, abs_mask), inf, _CMP_LT_OQ),
@@ -186,7 +191,8 @@ __attribute__((target("avx2"))) void transform_vertices_avx2(
         const __m256d sy = _mm256_min_pd(_mm256_max_pd(_mm256_div_pd(hy, w), ymin), ymax);
         const __m128i ix = _mm256_cvtpd_epi32(_mm256_mul_pd(sx, sub));
         const __m128i iy = _mm256_cvtpd_epi32(_mm256_mul_pd(sy, sub));
-        const __m256d iw = _mm256_div_pd(one, w);
+        const __m256d iw =
+            ortho ? _mm256_sub_pd(two, _mm256_div_pd(zv, range)) : _mm256_div_pd(one, w);
         alignas(32) double ahx[4], ahy[4], aw[4], aiw[4];
         alignas(16) std::int32_t aix[4], aiy[4];
         _mm256_store_pd(ahx, hx);
@@ -208,12 +214,15 @@ __attribute__((target("avx2"))) void transform_vertices_avx2(
         }
     }
     for (; i < end; ++i) {
-        Hom h = cs.to_hom(pos[i], f);
+        const glm::dvec3 d = glm::dvec3(pos[i]) - f.eye;
+        const Hom h = ortho ? Hom{glm::dot(d, f.right) * cs.kx + cs.half_w,
+                                  -glm::dot(d, f.up) * cs.ky + cs.half_h, 1.0}
+                            : cs.to_hom(pos[i], f);
         std::uint8_t c = cs.outcode(h);
         hom[i] = h;
         code[i] = c;
         snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
-        inv_w[i] = 1.0 / h.w;
+        inv_w[i] = ortho ? 2.0 - glm::dot(d, f.forward) / ortho_range : 1.0 / h.w;
     }
 }
 
@@ -873,6 +882,13 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     double* const inv_w = ws.inv_w.data();
     parallel_run(threads, [&](int t) {
         std::size_t begin = nv * t / threads, end = nv * (t + 1) / threads;
+#ifdef CLSHADE_VERTEX_AVX2
+        if (vertex_avx2()) {
+            transform_vertices_avx2(scene.positions.data(), begin, end, cs, f, hom, code, snapped,
+                                    inv_w, ortho != nullptr, ortho ? ortho->range : 0.0);
+            return;
+        }
+#endif
         if (ortho) {
             for (std::size_t i = begin; i < end; ++i) {
                 const glm::dvec3 d = glm::dvec3(scene.positions[i]) - f.eye;
@@ -886,13 +902,6 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
             }
             return;
         }
-#ifdef CLSHADE_VERTEX_AVX2
-        if (vertex_avx2()) {
-            transform_vertices_avx2(scene.positions.data(), begin, end, cs, f, hom, code, snapped,
-                                    inv_w);
-            return;
-        }
-#endif
         for (std::size_t i = begin; i < end; ++i) {
             Hom h = cs.to_hom(scene.positions[i], f);
             std::uint8_t c = cs.outcode(h);

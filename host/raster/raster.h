@@ -91,8 +91,8 @@ std::vector<std::uint32_t> coverage_count(const Scene& scene, const RasterOption
 std::vector<std::uint32_t> coverage_count(const Scene& scene, const CameraFrame& frame,
                                           const RasterOptions& options = {});
 
-// Tests: whether a perspective frame's vertex pass may take its AVX2 form where the CPU has AVX2
-// (the default); returns the previous setting. Both forms give the same bits.
+// Tests: whether the vertex pass (perspective and orthographic) may take its AVX2 form where the
+// CPU has AVX2 (the default); returns the previous setting. Both forms give the same bits.
 bool use_avx2_vertex_pass(bool on);
 // Whether the vertex pass would take its AVX2 form now (the CPU has AVX2 and it is allowed).
 bool avx2_vertex_pass_active();
