@@ -4,11 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <memory>
 
 #include "host/raster/coverage.h"
 #include "host/raster/raster.h"
-#include "loaders/texture.h"
+#include "tests/support/meshes.h"
 
 namespace clshade {
 namespace {
@@ -22,41 +21,10 @@ Scene two_quads(float d) {
     s.camera.fov_y_deg = 40;
     s.camera.width = 64;
     s.camera.height = 48;
-    s.positions = {{-1, -1, 0},  {1, -1, 0},  {1, 1, 0},  {-1, 1, 0},
-                   {-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}};
-    s.texcoords = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-    auto tex = std::make_shared<Texture>();
-    tex->kind = TextureKind::Alpha;
-    TextureLevel l;
-    l.width = 64;
-    l.height = 1;
-    for (int x = 0; x < 64; ++x) {
-        const float a = x < 32 ? 0.0f : 1.0f;
-        l.rgba.insert(l.rgba.end(), {a, a, a, 1.0f});
-    }
-    tex->levels.push_back(l);
-    while (tex->levels.back().width > 1) tex->levels.push_back(next_mip_level(tex->levels.back()));
-    s.textures.push_back(tex);
-    Material plain, cut;
-    cut.name = "cut";
-    cut.d = d;
-    cut.map_d.path = "alpha";
-    cut.map_d.texture = 0;
-    s.materials = {plain, cut};
-    auto quad = [&](std::uint32_t a, std::uint32_t material, bool textured) {
-        for (const auto& c : {std::array<std::uint32_t, 3>{0, 1, 2}, {0, 2, 3}}) {
-            Triangle t{};
-            for (int k = 0; k < 3; ++k) {
-                t.vertex[k] = a + c[k];
-                t.normal[k] = Triangle::kNoNormal;
-                t.texcoord[k] = textured ? c[k] : Triangle::kNoTexcoord;
-            }
-            t.material = material;
-            s.triangles.push_back(t);
-        }
-    };
-    quad(0, 1, true);
-    quad(4, 0, false);
+    s.materials = {Material{}};
+    const std::uint32_t cut = meshes::add_half_cut_material(s, d);
+    meshes::add_quad(s, {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}}, cut, true);
+    meshes::add_quad(s, {{{-3, -3, -1}, {3, -3, -1}, {3, 3, -1}, {-3, 3, -1}}}, 0, false);
     return s;
 }
 

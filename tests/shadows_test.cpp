@@ -5,11 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <memory>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -19,7 +17,6 @@
 #include "host/raster/raster.h"
 #include "host/raster/shadow_maps.h"
 #include "loaders/scene_loader.h"
-#include "loaders/texture.h"
 #include "reference/reference.h"
 #include "tests/loaders_test_util.h"
 #include "tests/support/meshes.h"
@@ -110,6 +107,19 @@ Scene quad_at(float z, float half) {
     return s;
 }
 
+// A perspective depth view from the origin along −Z (right +X, up +Y), a 60° field across
+// `resolution` texels.
+DepthView view_along_minus_z(int resolution) {
+    DepthView v;
+    v.eye = glm::dvec3(0.0);
+    v.forward = {0, 0, -1};
+    v.right = {1, 0, 0};
+    v.up = {0, 1, 0};
+    v.resolution = resolution;
+    v.scale = 0.5 * resolution / std::tan(glm::radians(30.0));
+    return v;
+}
+
 TEST(DepthRaster, PerspectiveDepthIsThePlanesDepthAtEveryTexelCentre) {
     // A plane tilted about X through (0, 0, −3): its depth along −Z at the ray through texel
     // (i, j) is known in closed form.
@@ -118,13 +128,7 @@ TEST(DepthRaster, PerspectiveDepthIsThePlanesDepthAtEveryTexelCentre) {
     const float tilt = 0.4f;  // z = −3 + tilt·y
     meshes::add_grid(s, 9, 9, {-4, -4, -3 - 4 * tilt}, {8, 0, 0}, {0, 8, 8 * tilt});
     meshes::update_bounds(s);
-    DepthView v;
-    v.eye = glm::dvec3(0.0);
-    v.forward = {0, 0, -1};
-    v.right = {1, 0, 0};
-    v.up = {0, 1, 0};
-    v.resolution = 64;
-    v.scale = 32.0 / std::tan(glm::radians(30.0));
+    const DepthView v = view_along_minus_z(64);
     const std::vector<float> d = rasterize_depth(s, v);
     ASSERT_EQ(d.size(), 64u * 64u);
     for (int j = 0; j < 64; ++j)
@@ -151,13 +155,7 @@ TEST(DepthRaster, TinyTrianglesAcrossBandsGiveThePlanesDepthAtEveryTexelCentre) 
     const glm::vec3 du = 7.0f * (c * e1 + sn * e2), dv = 7.0f * (-sn * e1 + c * e2);
     meshes::add_grid(s, 170, 170, glm::vec3(0, 0, -3) - 0.5f * (du + dv), du, dv);
     meshes::update_bounds(s);
-    DepthView v;
-    v.eye = glm::dvec3(0.0);
-    v.forward = {0, 0, -1};
-    v.right = {1, 0, 0};
-    v.up = {0, 1, 0};
-    v.resolution = 96;
-    v.scale = 48.0 / std::tan(glm::radians(30.0));
+    const DepthView v = view_along_minus_z(96);
     for (int threads : {1, 2}) {
         RasterOptions o;
         o.threads = threads;
@@ -386,37 +384,8 @@ Scene cut_out_over_floor() {
     Scene s;
     meshes::ensure_default_material(s);
     meshes::add_grid(s, 8, 8, {-2, 0, -2}, {4, 0, 0}, {0, 0, 4});
-    auto tex = std::make_shared<Texture>();
-    tex->kind = TextureKind::Alpha;
-    TextureLevel l;
-    l.width = 64;
-    l.height = 1;
-    for (int x = 0; x < 64; ++x) {
-        const float a = x < 32 ? 0.0f : 1.0f;
-        l.rgba.insert(l.rgba.end(), {a, a, a, 1.0f});
-    }
-    tex->levels.push_back(l);
-    while (tex->levels.back().width > 1) tex->levels.push_back(next_mip_level(tex->levels.back()));
-    s.textures.push_back(tex);
-    Material cut;
-    cut.name = "cut";
-    cut.map_d.path = "alpha";
-    cut.map_d.texture = 0;
-    s.materials.push_back(cut);
-    const auto base = std::uint32_t(s.positions.size());
-    s.positions.insert(s.positions.end(), {{-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, {-1, 1, -1}});
-    const auto tbase = std::uint32_t(s.texcoords.size());
-    s.texcoords.insert(s.texcoords.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
-    for (const auto& c : {std::array<std::uint32_t, 3>{0, 1, 2}, {0, 2, 3}}) {
-        Triangle t{};
-        for (int k = 0; k < 3; ++k) {
-            t.vertex[k] = base + c[k];
-            t.normal[k] = Triangle::kNoNormal;
-            t.texcoord[k] = tbase + c[k];
-        }
-        t.material = std::uint32_t(s.materials.size() - 1);
-        s.triangles.push_back(t);
-    }
+    meshes::add_quad(s, {{{-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, {-1, 1, -1}}},
+                     meshes::add_half_cut_material(s), true);
     meshes::update_bounds(s);
     s.camera.position = {0.2f, 0.8f, 3.5f};  // below the quad: it sees the floor under it
     s.camera.look_at = {0, 0, 0};

@@ -114,12 +114,28 @@ struct ClipSpace {
     }
 };
 
-// The vertex pass (ClipSpace::to_hom, outcode, snap and 1/w of vertices [begin, end); `ortho`:
-// the orthographic pass, w = 1 and the key 2 − z/ortho_range), four vertices at a time in AVX's
-// 256-bit doubles where the CPU has AVX2. Every operation is the scalar code's, in its order
-// (multiplies and adds, no fused multiply-add: the target does not enable FMA), and cvtpd2dq rounds
-// by MXCSR as cvtsd2si does, so the results are the same bits; the tail of fewer than four goes
-// through the scalar code.
+// The vertex pass of vertices [begin, end): homogeneous pixel position, outcode, snapped position
+// and depth key (1/w; `ortho`: the orthographic pass, w = 1 and the key 2 − z/ortho_range).
+void transform_vertices(const glm::vec3* pos, std::size_t begin, std::size_t end,
+                        const ClipSpace& cs, const CameraFrame& f, Hom* hom, std::uint8_t* code,
+                        Snapped* snapped, double* inv_w, bool ortho, double ortho_range) {
+    for (std::size_t i = begin; i < end; ++i) {
+        const glm::dvec3 d = glm::dvec3(pos[i]) - f.eye;
+        const Hom h = ortho ? Hom{glm::dot(d, f.right) * cs.kx + cs.half_w,
+                                  -glm::dot(d, f.up) * cs.ky + cs.half_h, 1.0}
+                            : cs.to_hom(pos[i], f);
+        const std::uint8_t c = cs.outcode(h);
+        hom[i] = h;
+        code[i] = c;
+        snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
+        inv_w[i] = ortho ? 2.0 - glm::dot(d, f.forward) / ortho_range : 1.0 / h.w;
+    }
+}
+
+// The same four vertices at a time in AVX's 256-bit doubles, where the CPU has AVX2. Every
+// operation is the scalar code's, in its order (multiplies and adds, no fused multiply-add: the
+// target does not enable FMA), and cvtpd2dq rounds by MXCSR as cvtsd2si does, so the results are
+// the same bits; the tail of fewer than four goes through the scalar code.
 #if defined(__x86_64__) && defined(__GNUC__)
 #define CLSHADE_VERTEX_AVX2 1
 __attribute__((target("avx2"))) void transform_vertices_avx2(
@@ -213,17 +229,7 @@ __attribute__((target("avx2"))) void transform_vertices_avx2(
             inv_w[i + k] = aiw[k];
         }
     }
-    for (; i < end; ++i) {
-        const glm::dvec3 d = glm::dvec3(pos[i]) - f.eye;
-        const Hom h = ortho ? Hom{glm::dot(d, f.right) * cs.kx + cs.half_w,
-                                  -glm::dot(d, f.up) * cs.ky + cs.half_h, 1.0}
-                            : cs.to_hom(pos[i], f);
-        std::uint8_t c = cs.outcode(h);
-        hom[i] = h;
-        code[i] = c;
-        snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
-        inv_w[i] = ortho ? 2.0 - glm::dot(d, f.forward) / ortho_range : 1.0 / h.w;
-    }
+    transform_vertices(pos, i, end, cs, f, hom, code, snapped, inv_w, ortho, ortho_range);
 }
 
 #endif
@@ -882,34 +888,17 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
     double* const inv_w = ws.inv_w.data();
     parallel_run(threads, [&](int t) {
         std::size_t begin = nv * t / threads, end = nv * (t + 1) / threads;
+        const bool o = ortho != nullptr;
+        const double range = o ? ortho->range : 0.0;
 #ifdef CLSHADE_VERTEX_AVX2
         if (vertex_avx2()) {
             transform_vertices_avx2(scene.positions.data(), begin, end, cs, f, hom, code, snapped,
-                                    inv_w, ortho != nullptr, ortho ? ortho->range : 0.0);
+                                    inv_w, o, range);
             return;
         }
 #endif
-        if (ortho) {
-            for (std::size_t i = begin; i < end; ++i) {
-                const glm::dvec3 d = glm::dvec3(scene.positions[i]) - f.eye;
-                Hom h{glm::dot(d, f.right) * cs.kx + cs.half_w,
-                      -glm::dot(d, f.up) * cs.ky + cs.half_h, 1.0};
-                std::uint8_t c = cs.outcode(h);
-                hom[i] = h;
-                code[i] = c;
-                snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
-                inv_w[i] = 2.0 - glm::dot(d, f.forward) / ortho->range;  // the depth key q
-            }
-            return;
-        }
-        for (std::size_t i = begin; i < end; ++i) {
-            Hom h = cs.to_hom(scene.positions[i], f);
-            std::uint8_t c = cs.outcode(h);
-            hom[i] = h;
-            code[i] = c;
-            snapped[i] = c == 0 ? cs.snap(h) : Snapped{0, 0};
-            inv_w[i] = 1.0 / h.w;
-        }
+        transform_vertices(scene.positions.data(), begin, end, cs, f, hom, code, snapped, inv_w, o,
+                           range);
     });
     if (stats) stats->transform_ms = clock.ms();
     clock.restart();
@@ -960,7 +949,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                         std::max<std::int64_t>((miny - kHalfSub + kSub - 1) >> kSubpixelBits, 0);
                     const std::int64_t y1 =
                         std::min<std::int64_t>((maxy - kHalfSub) >> kSubpixelBits, H - 1);
-                    if ((x0 > x1) | (y0 > y1)) continue;
+                    if (x0 > x1 || y0 > y1) continue;
                     const std::int64_t area =
                         static_cast<std::int64_t>(sb.x - sa.x) * (sc.y - sa.y) -
                         static_cast<std::int64_t>(sb.y - sa.y) * (sc.x - sa.x);
@@ -998,7 +987,7 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                                         : depth_plane(hom[v0], hom[v1], hom[v2], iw, zp)))
                                 continue;
                         }
-                        if constexpr (std::is_same_v<std::decay_t<decltype(out)>, BandBinner>) {
+                        if constexpr (kDepth) {
                             if (out.quad(px, py, mask, zp, prim)) continue;
                         }
                         do {
@@ -1074,13 +1063,8 @@ std::vector<std::uint32_t> run_pipeline(const Scene& scene, const CameraFrame& f
                 std::fill(rows, rows + static_cast<std::ptrdiff_t>(y1 - y0 + 1) * W, kDepthEmpty);
                 for (const auto& per_thread : bands) {
                     const BandBin& bb = per_thread[band];
-                    if (depth_out->ortho) {
-                        for (const DepthFragment& fr : bb.fragments)
-                            rows[fr.pixel] = std::min(rows[fr.pixel], depth_out->of_key(fr.q));
-                    } else {  // of_key's 1/q without its branches
-                        for (const DepthFragment& fr : bb.fragments)
-                            rows[fr.pixel] = least_depth(rows[fr.pixel], fr.q, 1.0 / fr.q);
-                    }
+                    for (const DepthFragment& fr : bb.fragments)
+                        rows[fr.pixel] = std::min(rows[fr.pixel], depth_out->of_key(fr.q));
                     for (const TriSetup& t : bb.triangles)
                         raster_band_triangle(t, y0, y1, rows, W, *depth_out, cov);
                 }

@@ -1,10 +1,12 @@
 // clshade — test and benchmark scenes built in code. See meshes.h.
 #include "tests/support/meshes.h"
 #include "common/math.h"
+#include "loaders/texture.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <utility>
 
 #include <glm/gtc/quaternion.hpp>
@@ -259,6 +261,46 @@ Scene make_sphere_scene(int target_triangles, int width, int height) {
     add_uv_sphere(scene, target_triangles);
     frame_camera(scene, width, height);
     return scene;
+}
+
+void add_quad(Scene& scene, const std::array<glm::vec3, 4>& c, std::uint32_t material,
+              bool textured) {
+    const auto v0 = static_cast<std::uint32_t>(scene.positions.size());
+    const auto t0 = static_cast<std::uint32_t>(scene.texcoords.size());
+    scene.positions.insert(scene.positions.end(), c.begin(), c.end());
+    if (textured) scene.texcoords.insert(scene.texcoords.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+    for (const auto& k : {std::array<std::uint32_t, 3>{0, 1, 2}, {0, 2, 3}}) {
+        Triangle t{};
+        for (int i = 0; i < 3; ++i) {
+            t.vertex[i] = v0 + k[i];
+            t.normal[i] = Triangle::kNoNormal;
+            t.texcoord[i] = textured ? t0 + k[i] : Triangle::kNoTexcoord;
+        }
+        t.material = material;
+        scene.triangles.push_back(t);
+    }
+}
+
+std::uint32_t add_half_cut_material(Scene& scene, float d) {
+    auto tex = std::make_shared<Texture>();
+    tex->kind = TextureKind::Alpha;
+    TextureLevel l;
+    l.width = 64;
+    l.height = 1;
+    for (int x = 0; x < 64; ++x) {
+        const float a = x < 32 ? 0.0f : 1.0f;
+        l.rgba.insert(l.rgba.end(), {a, a, a, 1.0f});
+    }
+    tex->levels.push_back(l);
+    while (tex->levels.back().width > 1) tex->levels.push_back(next_mip_level(tex->levels.back()));
+    scene.textures.push_back(tex);
+    Material cut;
+    cut.name = "cut";
+    cut.d = d;
+    cut.map_d.path = "alpha";
+    cut.map_d.texture = static_cast<int>(scene.textures.size() - 1);
+    scene.materials.push_back(cut);
+    return static_cast<std::uint32_t>(scene.materials.size() - 1);
 }
 
 }  // namespace clshade::meshes

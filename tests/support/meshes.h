@@ -7,6 +7,7 @@
 // few percent of it, so benchmarks can ask for 10k / 100k / 1M triangles.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <random>
 
@@ -46,6 +47,16 @@ void add_grid_target(Scene& scene, int target_triangles,
 
 // Recomputes Scene::bounds from all positions.
 void update_bounds(Scene& scene);
+
+// A quad with corners c[0..3] (counter-clockwise seen from its front) as two triangles of
+// `material`, without vertex normals; `textured`: with texture coordinates (0, 0), (1, 0),
+// (1, 1), (0, 1) at the corners.
+void add_quad(Scene& scene, const std::array<glm::vec3, 4>& c, std::uint32_t material,
+              bool textured);
+// A material whose map_d (SPEC §3.6) cuts away the u < ½ half of what it covers: a 64 × 1 alpha
+// map, 0 left of its middle and 1 right of it, with its MIP levels, appended to scene.textures;
+// `d` the material's dissolve. Returns the material's index.
+std::uint32_t add_half_cut_material(Scene& scene, float d = 1.0f);
 
 // Points the camera at the centre of the scene's bounding sphere from direction `from_dir`
 // (camera offset, need not be unit), at the distance where the bounding sphere fills `fill` of
