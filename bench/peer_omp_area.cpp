@@ -29,7 +29,7 @@ struct Block {
     const float *Px, *Py, *Pz, *Nx, *Ny, *Nz;
     // the LTC frame (x, y; z = N) and the table entry of every pixel, made once a block
     float Tx[kBlock], Ty[kBlock], Tz[kBlock], Bx[kBlock], By[kBlock], Bz[kBlock];
-    float a[kBlock], b[kBlock], c[kBlock], d[kBlock], norm[kBlock], w[kBlock];
+    float a[kBlock], b[kBlock], c[kBlock], d[kBlock], norm[kBlock], w[kBlock], k[kBlock];
     float dr[kBlock], dg[kBlock], db[kBlock];  // Σ L_e · ∫ max(0, N·ω) dω
     float sr[kBlock], sg[kBlock], sb[kBlock];  // Σ L_e · ∫ S dω (LTC)
 };
@@ -127,7 +127,7 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
     const float* __restrict Bx = bk.Bx, * __restrict By = bk.By, * __restrict Bz = bk.Bz;
     const float* __restrict A = bk.a, * __restrict Bm = bk.b, * __restrict C = bk.c;
     const float* __restrict Dm = bk.d;
-    const float* __restrict Norm = bk.norm, * __restrict W = bk.w;
+    const float* __restrict Norm = bk.norm, * __restrict W = bk.w, * __restrict K = bk.k;
     float* __restrict dr = bk.dr, * __restrict dg = bk.dg, * __restrict db = bk.db;
     float* __restrict sr = bk.sr, * __restrict sg = bk.sg, * __restrict sb = bk.sb;
     const float* __restrict vx = L.vx, * __restrict vy = L.vy, * __restrict vz = L.vz;
@@ -189,7 +189,8 @@ void light_block(Block& bk, int n, const PeerAreaLight& L) {
         const float omega = s_solid + (s_crossed != 0.0f ? o_close : 0.0f);
         const float diffuse = seen != 0.0f ? fmaxf(0.5f * orient * diffuse_sum, 0.0f) : 0.0f;
         const float D = W[i] * (0.5f * cos_sum) * 0.31830989f + (1.0f - W[i]) * omega * 0.15915494f;
-        const float spec = seen != 0.0f ? Norm[i] * fmaxf(orient * D, 0.0f) : 0.0f;
+        // the LTC's integral plus N's own cosine (k · the diffuse integral)
+        const float spec = seen != 0.0f ? Norm[i] * fmaxf(orient * D, 0.0f) + K[i] * diffuse : 0.0f;
         dr[i] += Lr * diffuse;
         dg[i] += Lg * diffuse;
         db[i] += Lb * diffuse;
@@ -270,7 +271,7 @@ void prepare_block(Block& bk, int n, const float* Vx, const float* Vy, const flo
                    u * ((1.0f - v) * table[e10 + k] + v * table[e11 + k]);
         };
         bk.a[i] = lerp(0), bk.b[i] = lerp(1), bk.c[i] = lerp(2), bk.norm[i] = lerp(3);
-        bk.w[i] = lerp(4), bk.d[i] = lerp(5);
+        bk.w[i] = lerp(4), bk.d[i] = lerp(5), bk.k[i] = lerp(6);
         bk.dr[i] = bk.dg[i] = bk.db[i] = bk.sr[i] = bk.sg[i] = bk.sb[i] = 0.0f;
     }
 }

@@ -209,5 +209,28 @@ TEST(AreaLight, LtcWithATiltedHorizonStillGivesTheLobesIntegralUnderAHemisphereL
     EXPECT_NEAR(ltc_over_exact_under_a_hemisphere_light(5, 20), 1.0, 1e-3);
 }
 
+TEST(AreaLight, LtcReachesAWideLobeBeyondItsTiltedHorizonThroughNsOwnCosine) {
+    // Node (5, 20) again: the table's d tilts the distribution's horizon up on V's side, where it
+    // is 0, but the Blinn-Phong lobe of Ns ≈ 3.4 is not (S ≈ 0.07 at 20° above N's horizon
+    // toward V: (N·H)^Ns with N·H ≈ 0.47). N's own clamped cosine (the table's k, weighted by the
+    // diffuse integral) carries it: a small panel there gets LTC's specular within 20% of the
+    // exact quadrature's, where the tilted distribution alone gives nothing (a relative error
+    // of 1; docs/area_lights.md).
+    const double Ns = std::exp2(5 / 31.0 * std::log2(10001.0)) - 1.0;
+    const double u = 20 / 31.0, NoV = 1.0 - u * u;
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(std::cos(0.35), std::sin(0.35), 0.0));
+    const glm::dvec3 side = glm::normalize(glm::cross(-dir, glm::dvec3(0, 0, 1)));
+    AreaLight l = rectangle(dir, {0, 0, 0.15}, 0.15 * side, 1.0, "ltc");
+    SurfacePoint s = point_at_origin({0, 1, 0}, {std::sqrt(1.0 - NoV * NoV), NoV, 0.0});
+    s.Kd = glm::dvec3(0);
+    s.Ks = glm::dvec3(1);
+    s.Ns = Ns;
+    const double ltc = shade(s, l).r;
+    l.method = "exact";
+    const double exact = shade(s, l).r;
+    ASSERT_GT(exact, 0.0);
+    EXPECT_NEAR(ltc / exact, 1.0, 0.2);  // 1.05 with stop 28's table
+}
+
 }  // namespace
 }  // namespace clshade::reference

@@ -4,7 +4,7 @@
 //
 //   build/ltc_fit kernels/ltc_table.h docs/data/ltc_fit_quality.csv
 //
-// Built by CMake, not run by the tests (it takes about four minutes on two cores).
+// Built by CMake, not run by the tests (it takes about eight minutes on two cores).
 // docs/area_lights.md explains the fit; what follows is the exact procedure.
 //
 // The lobe. In the shading frame (N = +z, V = (sin θv, 0, cos θv)) the specular integrand of an
@@ -22,12 +22,21 @@
 // M⁻¹, to the distribution's. Only ω.z > 0 is ever integrated: f ≈ norm · scale · D there, with
 // scale = 1 / ∫_{ω.z > 0} D (1 where d = 0).
 //
+// N's own cosine. A tilted distribution is 0 beyond its own horizon, where a wide lobe (small
+// Ns) is still well above 0 (behind V, away from the mirror direction), so the fitted density is
+// the mixture (1 − k) · scale · D + k · max(0, ω.z)/π: the second part is N's clamped cosine,
+// untransformed, whose polygon integral is the diffuse term's (SPEC §3.4's Lambert closed form,
+// which kernel and reference compute anyway). k = κ · 4 · N·V · (1 − N·V) with κ one value a row
+// (kRowShares, for Ns ≤ kShareMaxNs; 0 for the narrower lobes), not a free value a cell: see
+// fit_table.
+//
 // The fit. For each cell, minimise the L1 distance ∫_{ω.z > 0} |f/norm − scale·D| dω (twice the
 // total-variation distance: every polygon's integral of f/norm and of scale·D differ by at most
-// half of it) over (ln a, b/a, ln c, w, d) by Nelder-Mead, warm-started from the neighbouring
-// cell (the previous θv, its peak turned by the change of θv; the first column from the previous
-// Ns), from its d and from d = 0, the better kept. The integral combines, by the balance
-// heuristic, a midpoint grid of 64 × 128 uniform in (1 − z_o, φ_o) of a reference LTC's original
+// half of it; D there stands for the mixture) over (ln a, b/a, ln c, w, d) by Nelder-Mead for
+// the row's k, warm-started from the neighbouring cell (the previous θv, its peak turned by the
+// change of θv; the first column from the previous Ns), from its d and from d = 0, the better
+// kept; a row's k is the share whose row has the least total L1. The integral combines, by the
+// balance heuristic, a midpoint grid of 64 × 128 uniform in (1 − z_o, φ_o) of a reference LTC's original
 // space mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o: the samples follow the lobe at any
 // Ns) and one of N's hemisphere (it covers what a tilted distribution leaves out); the reference
 // LTC is the previous round's fit (two rounds). `norm`, `scale` and the reported error use
@@ -35,7 +44,8 @@
 //
 // The table. Rows: x = log2(1 + Ns) uniform in [0, log2(1 + 10000)] (kNs rows, Ns = 0 … 10000);
 // columns: u = sqrt(1 − cos θv) uniform in [0, 1] (kNv columns). Entry:
-// (a, b, c, norm · scale, w, d).
+// (a, b, c, norm · scale · (1 − k), w, d, norm · k / π, 0): the specular integral over a polygon
+// is entry 3 × the LTC's integral + entry 6 × the diffuse integral ∫ max(0, N·ω) dω.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -75,6 +85,7 @@ struct Ltc {
     double a = 1, b = 0, c = 1;  // M⁻¹ = [[a,0,b],[0,c,0],[d,0,1]], det M⁻¹ = c (a − b d) > 0
     double d = 0;
     double w = 1;      // the clamped cosine's weight; 1 − w: the uniform hemisphere's
+    double k = 0;      // the untransformed clamped cosine's share (N's own, max(0, ω.z)/π)
     double scale = 1;  // 1 / ∫ D over ω.z > 0 (set by normalise)
     double det() const { return c * (a - b * d); }
     // D(ω): ω_o = M⁻¹ω, l = ‖ω_o‖, and for ω_o.z > 0
@@ -104,7 +115,7 @@ struct Ltc {
     }
 };
 
-constexpr int kParams = 5;  // ln a, b/a, ln c, w, d
+constexpr int kParams = 5;  // ln a, b/a, ln c, w, d (k is the row's, held fixed)
 using Params = std::array<double, kParams>;
 
 struct Samples {
@@ -174,12 +185,15 @@ Target target(const Samples& s, bool phong, double Ns, V3 V) {
     return t;
 }
 
+// The fitted density at ω (ω.z > 0): (1 − k) · scale · D(ω) + k · ω.z/π.
+double mixture(const Ltc& l, V3 v) { return (1 - l.k) * l.eval(v) + l.k * v.z / kPi; }
+
 double l1_error(Ltc l, const Samples& s, const Target& t) {
     normalise(l, s);
     double e = 0;
     const double inv = t.norm > 0 ? 1.0 / t.norm : 0.0;
     for (size_t k = 0; k < s.w.size(); ++k)
-        e += std::abs(t.f[k] * inv - l.eval(s.w[k])) * s.weight[k];
+        e += std::abs(t.f[k] * inv - mixture(l, s.w[k])) * s.weight[k];
     return e;
 }
 
@@ -276,6 +290,7 @@ Cell evaluate_cell(bool phong, double Ns, double cos_v, const Ltc& ltc) {
     return c;
 }
 
+// The cell's fit from `start`, with start.k (N's own cosine's share) held: k is the row's.
 Cell fit_cell(bool phong, double Ns, double cos_v, const Ltc& start) {
     const V3 V{std::sqrt(std::max(0.0, 1.0 - cos_v * cos_v)), 0.0, cos_v};
     Ltc ref = start;
@@ -289,54 +304,96 @@ Cell fit_cell(bool phong, double Ns, double cos_v, const Ltc& start) {
             if (!(std::abs(p[0]) < 9.2 && std::abs(p[2]) < 9.2 && std::abs(p[1]) < 1e3 &&
                   p[3] >= 0 && p[3] <= 1 && std::abs(p[4]) <= 10 && 1.0 - p[1] * p[4] >= 0.01))
                 return 1e9;
-            const double e = l1_error(from_params(p), s, t);
+            Ltc l = from_params(p);
+            l.k = start.k;
+            const double e = l1_error(l, s, t);
             return std::isfinite(e) ? e : 1e9;
         };
         const Params best = nelder_mead(fn, to_params(ref), round == 0 ? 0.2 : 0.05, 120);
-        if (fn(best) < fn(to_params(ref))) ref = from_params(best);
+        if (fn(best) < fn(to_params(ref))) {
+            ref = from_params(best);
+            ref.k = start.k;
+        }
     }
     return evaluate_cell(phong, Ns, cos_v, ref);
 }
 
+// N's cosine's share in the cell of view cosine N·V: κ · 4 · N·V · (1 − N·V), 0 at normal and
+// at grazing view (where it does not help the fit), κ at N·V = ½.
+double share(double kappa, double cos_v) { return kappa * 4.0 * cos_v * (1.0 - cos_v); }
+
+// One row (one Ns) along θv with N's cosine at share(κ, N·V): column 0 from `first`, every next
+// column warm-started from the previous one.
+std::vector<Cell> fit_row(bool phong, int i, double kappa, Ltc first) {
+    std::vector<Cell> row(kNv);
+    first.k = share(kappa, col_cos(0));
+    row[0] = fit_cell(phong, row_ns(i), col_cos(0), first);
+    for (int j = 1; j < kNv; ++j) {
+        // The previous column's fit, its peak (−b/a, 0, 1) turned by the change of θv: the lobe
+        // follows V's mirror image, and a start whose samples miss a narrow lobe cannot find it.
+        Ltc start_j = row[j - 1].ltc;
+        const double turn = std::acos(col_cos(j)) - std::acos(col_cos(j - 1));
+        const double peak = std::atan(start_j.b / start_j.a) + turn;
+        start_j.b = start_j.a * std::tan(std::min(peak, 1.5));
+        start_j.k = share(kappa, col_cos(j));
+        row[j] = fit_cell(phong, row_ns(i), col_cos(j), start_j);
+        // And from the same start with the horizon untilted (d = 0): where the lobe is a sliver
+        // at a grazing horizon, the tilted start can lead the search astray; the better stays.
+        if (start_j.d != 0.0) {
+            Ltc flat = start_j;
+            flat.d = 0.0;
+            const Cell other = fit_cell(phong, row_ns(i), col_cos(j), flat);
+            if (other.l1 < row[j].l1) row[j] = other;
+        }
+        // Lost (at grazing V and Ns in the thousands the lobe is a sliver at the horizon that
+        // the samples can miss): the previous column's fit, evaluated here.
+        if (!(row[j].l1 < 1.0)) {
+            Ltc previous = row[j - 1].ltc;
+            previous.k = start_j.k;
+            row[j] = evaluate_cell(phong, row_ns(i), col_cos(j), previous);
+        }
+    }
+    return row;
+}
+
+// N's cosine's share is share(κ, N·V), κ one value a row: a share that changes freely from cell
+// to cell makes the bilinear lookup mix unlike fits, which shows as contours across a sphere,
+// and a share already large at normal view moves the row's first fits into another minimum than
+// its oblique ones (a jump between neighbouring columns: a ring). Rows of Ns ≤ 12 try these κ and
+// keep the one whose row has the least total L1; narrower lobes take 0 (the share that fits them
+// best).
+constexpr double kRowShares[] = {0.0, 0.3, 0.6, 0.9};
+constexpr double kShareMaxNs = 12.0;
+
 std::vector<Cell> fit_table(bool phong) {
     std::vector<Cell> cells(kNs * kNv);
-    // The first column, row by row (each warm-starts the next), then every row along θv on its
-    // own thread.
+    // The first column at k = 0, row by row (each warm-starts the next), then every row along θv
+    // on its own thread, for each of its shares.
+    std::vector<Ltc> first(kNs);
     Ltc start;
     for (int i = 0; i < kNs; ++i) {
-        cells[i * kNv] = fit_cell(phong, row_ns(i), col_cos(0), start);
-        start = cells[i * kNv].ltc;
+        first[i] = start;
+        start = fit_cell(phong, row_ns(i), col_cos(0), start).ltc;
     }
     const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < threads; ++t)
         pool.emplace_back([&, t] {
-            for (int i = int(t); i < kNs; i += int(threads))
-                for (int j = 1; j < kNv; ++j) {
-                    // The previous column's fit, its peak (−b/a, 0, 1) turned by the change of
-                    // θv: the lobe follows V's mirror image, and a start whose samples miss a
-                    // narrow lobe cannot find it.
-                    Ltc start_j = cells[i * kNv + j - 1].ltc;
-                    const double turn = std::acos(col_cos(j)) - std::acos(col_cos(j - 1));
-                    const double peak = std::atan(start_j.b / start_j.a) + turn;
-                    start_j.b = start_j.a * std::tan(std::min(peak, 1.5));
-                    cells[i * kNv + j] = fit_cell(phong, row_ns(i), col_cos(j), start_j);
-                    // And from the same start with the horizon untilted (d = 0): where the lobe
-                    // is a sliver at a grazing horizon, the tilted start can lead the search
-                    // astray; the better of the two fits stays.
-                    if (start_j.d != 0.0) {
-                        Ltc flat = start_j;
-                        flat.d = 0.0;
-                        const Cell other = fit_cell(phong, row_ns(i), col_cos(j), flat);
-                        if (other.l1 < cells[i * kNv + j].l1) cells[i * kNv + j] = other;
+            for (int i = int(t); i < kNs; i += int(threads)) {
+                std::vector<Cell> best;
+                double best_sum = 0;
+                for (const double kappa : kRowShares) {
+                    if (kappa > 0 && row_ns(i) > kShareMaxNs) break;
+                    std::vector<Cell> row = fit_row(phong, i, kappa, first[i]);
+                    double sum = 0;
+                    for (const Cell& c : row) sum += c.l1;
+                    if (best.empty() || sum < best_sum) {
+                        best = std::move(row);
+                        best_sum = sum;
                     }
-                    // Lost (at grazing V and Ns in the thousands the lobe is a sliver at the
-                    // horizon that the samples can miss): the previous column's fit, evaluated
-                    // here.
-                    if (!(cells[i * kNv + j].l1 < 1.0))
-                        cells[i * kNv + j] =
-                            evaluate_cell(phong, row_ns(i), col_cos(j), cells[i * kNv + j - 1].ltc);
                 }
+                std::copy(best.begin(), best.end(), cells.begin() + i * kNv);
+            }
         });
     for (auto& th : pool) th.join();
     return cells;
@@ -348,8 +405,9 @@ void write_table(FILE* f, const char* name, const std::vector<Cell>& cells) {
         std::fprintf(f, "    /* Ns = %.6g */\n", row_ns(i));
         for (int j = 0; j < kNv; ++j) {
             const Cell& c = cells[i * kNv + j];
-            std::fprintf(f, "    %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, 0.0f, 0.0f,\n",
-                         c.ltc.a, c.ltc.b, c.ltc.c, c.norm * c.ltc.scale, c.ltc.w, c.ltc.d);
+            std::fprintf(f, "    %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, %#.9gf, 0.0f,\n",
+                         c.ltc.a, c.ltc.b, c.ltc.c, c.norm * c.ltc.scale * (1 - c.ltc.k), c.ltc.w,
+                         c.ltc.d, c.norm * c.ltc.k / kPi);
         }
     }
     std::fprintf(f, "};\n\n");
@@ -375,15 +433,19 @@ int main(int argc, char** argv) {
                  " *\n"
                  " * Row i: x = log2(1 + Ns) = i / (CLS_LTC_NS - 1) * log2(1 + CLS_LTC_NS_MAX); "
                  "column j:\n"
-                 " * u = sqrt(1 - N.V) = j / (CLS_LTC_NV - 1). Entry (a, b, c, norm, w, d, 0, 0):\n"
+                 " * u = sqrt(1 - N.V) = j / (CLS_LTC_NV - 1). Entry (a, b, c, norm, w, d, k, 0):\n"
                  " * M^-1 = [[a,0,b],[0,c,0],[d,0,1]] in the frame (x toward V's tangent part, "
                  "y = N x x,\n"
                  " * z = N); the distribution w * (clamped cosine) + (1 - w) * (uniform "
                  "hemisphere) through M;\n"
-                 " * norm = the lobe's hemisphere integral of S over the distribution's integral "
-                 "above N's\n"
-                 " * horizon. Looked up bilinearly in (x, u), clamped at the edges "
-                 "(docs/area_lights.md). */\n"
+                 " * norm = (1 - share) * the lobe's hemisphere integral of S over the "
+                 "distribution's integral\n"
+                 " * above N's horizon; k = share * that integral / pi, the weight of N's own "
+                 "clamped cosine:\n"
+                 " * the specular integral = norm * (the distribution's) + k * (the diffuse "
+                 "integral).\n"
+                 " * Looked up bilinearly in (x, u), clamped at the edges (docs/area_lights.md). "
+                 "*/\n"
                  "#ifndef CLS_LTC_TABLE_H\n#define CLS_LTC_TABLE_H\n\n/* clang-format off */\n"
                  "#ifdef __OPENCL_C_VERSION__\n#define CLS_LTC_CONST __constant\n#else\n"
                  "#define CLS_LTC_CONST static const\n#endif\n\n"
@@ -395,14 +457,15 @@ int main(int argc, char** argv) {
     std::fclose(f);
     FILE* q = std::fopen(argv[2], "w");
     if (!q) return 3;
-    std::fprintf(q, "model,row,col,Ns,cos_theta_v,a,b,c,w,d,norm,scale,l1\n");
+    std::fprintf(q, "model,row,col,Ns,cos_theta_v,a,b,c,w,d,k,norm,scale,l1\n");
     for (int m = 0; m < 2; ++m)
         for (int i = 0; i < kNs; ++i)
             for (int j = 0; j < kNv; ++j) {
                 const Cell& c = (m ? phong : blinn)[i * kNv + j];
-                std::fprintf(q, "%s,%d,%d,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n",
+                std::fprintf(q, "%s,%d,%d,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g\n",
                              m ? "phong" : "blinn-phong", i, j, row_ns(i), col_cos(j), c.ltc.a,
-                             c.ltc.b, c.ltc.c, c.ltc.w, c.ltc.d, c.norm, c.ltc.scale, c.l1);
+                             c.ltc.b, c.ltc.c, c.ltc.w, c.ltc.d, c.ltc.k, c.norm, c.ltc.scale,
+                             c.l1);
             }
     std::fclose(q);
     return 0;

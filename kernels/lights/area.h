@@ -162,10 +162,11 @@ CLS_AREA_INLINE AreaClip area_clip_start(void) {
 
 /* What every area light of a pixel shares: the shading frame (x toward V's part perpendicular to
  * N, y = N × x, z = N) and the LTC table's entry for (Ns, N·V): M⁻¹ = [[a,0,b],[0,c,0],[d,0,1]],
- * norm and w, bilinear in x = log2(1 + Ns) and u = sqrt(1 − N·V), clamped (kernels/ltc_table.h). */
+ * norm, w and k (the weight of N's own clamped cosine), bilinear in x = log2(1 + Ns) and
+ * u = sqrt(1 − N·V), clamped (kernels/ltc_table.h). */
 typedef struct {
     float3W x, y;
-    floatW a, b, c, norm, w, d;
+    floatW a, b, c, norm, w, d, k;
 } area_pixel_t;
 
 CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW Ns) {
@@ -196,7 +197,8 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
               0.0f, (float)(CLS_LTC_NS - 1));
     floatW fy = clamp(sqrt(fmax(1.0f - NoV, 0.0f)) * (float)(CLS_LTC_NV - 1), 0.0f,
                       (float)(CLS_LTC_NV - 1));
-    float lx[CLS_W], ly[CLS_W], oa[CLS_W], ob[CLS_W], oc[CLS_W], on[CLS_W], ow[CLS_W], od[CLS_W];
+    float lx[CLS_W], ly[CLS_W], oa[CLS_W], ob[CLS_W], oc[CLS_W], on[CLS_W], ow[CLS_W], od[CLS_W],
+        ok[CLS_W];
     vstoreW(fx, 0, lx);
     vstoreW(fy, 0, ly);
 #ifdef CLS_SPECULAR_PHONG
@@ -221,6 +223,8 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
                 tx * ((1.0f - ty) * p10[4] + ty * p10[12]);
         od[k] = (1.0f - tx) * ((1.0f - ty) * p00[5] + ty * p00[13]) +
                 tx * ((1.0f - ty) * p10[5] + ty * p10[13]);
+        ok[k] = (1.0f - tx) * ((1.0f - ty) * p00[6] + ty * p00[14]) +
+                tx * ((1.0f - ty) * p10[6] + ty * p10[14]);
     }
     px.a = vloadW(0, oa);
     px.b = vloadW(0, ob);
@@ -228,6 +232,7 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
     px.norm = vloadW(0, on);
     px.w = vloadW(0, ow);
     px.d = vloadW(0, od);
+    px.k = vloadW(0, ok);
     return px;
 }
 
@@ -340,7 +345,9 @@ CLS_AREA_INLINE AreaTerms area_terms(ClsAreaLight light, float3W P, float3W N, f
         floatW I = 0.5f * area_clip_close(&cs.cosine);
         floatW omega = cs.uniform + closing;
         floatW D = px.w * I * 0.3183098862f + (1.0f - px.w) * omega * 0.1591549431f;
-        t.specular = select((floatW)0.0f, px.norm * fmax(orient * D, 0.0f), seen);
+        /* plus N's own clamped cosine, untransformed: k · the diffuse integral */
+        t.specular = select((floatW)0.0f, fma(px.k, t.diffuse, px.norm * fmax(orient * D, 0.0f)),
+                            seen);
     } else {
         t.specular = select((floatW)0.0f, area_sampled(light, P, N, V, NoV, Ns), seen);
     }

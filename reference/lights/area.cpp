@@ -6,7 +6,8 @@
 //   diffuse   ∫ max(0, N·ω) dω = ½ Σ_e θ_e (N·γ_e) over the polygon clipped to N·ω > 0 (Lambert)
 //   "ltc"     ∫ S dω ≈ norm · ∫ D_o(ω_o) dω_o over M⁻¹(polygon clipped to N·ω > 0) clipped
 //             to z > 0, = norm · (w · I/π + (1 − w) · Ω/2π), I the clamped-cosine integral and
-//             Ω the solid angle of the twice-clipped, transformed polygon
+//             Ω the solid angle of the twice-clipped, transformed polygon; plus k · the diffuse
+//             integral above (N's own clamped cosine, untransformed)
 //   "sampled" ∫ S dω ≈ Σ_j (A/K) S(ω_j) |n·(X_j − P)| / ‖X_j − P‖³ at the stratum centres X_j
 //   "exact"   ∫ S dω by adaptive quadrature over the clipped polygon (validate's exact scene)
 #include <algorithm>
@@ -68,10 +69,10 @@ double solid_angle(const Poly& p) {
     return sum;
 }
 
-// The table entry (a, b, c, norm, w) for Ns and N·V: bilinear in x = log2(1 + Ns) and
+// The table entry (a, b, c, norm, w, d, k) for Ns and N·V: bilinear in x = log2(1 + Ns) and
 // u = sqrt(1 − N·V) over the grid's nodes, clamped to the grid (docs/area_lights.md).
 struct LtcEntry {
-    double a, b, c, norm, w, d;
+    double a, b, c, norm, w, d, k;
 };
 LtcEntry ltc_lookup(SpecularModel model, double Ns, double NoV) {
     const float* table = model == SpecularModel::Phong ? cls_ltc_phong : cls_ltc_blinn_phong;
@@ -82,13 +83,13 @@ LtcEntry ltc_lookup(SpecularModel model, double Ns, double NoV) {
                                  double(CLS_LTC_NV - 1));
     const int i0 = std::min(int(fx), CLS_LTC_NS - 2), j0 = std::min(int(fy), CLS_LTC_NV - 2);
     const double tx = fx - i0, ty = fy - j0;
-    double e[6];
-    for (int k = 0; k < 6; ++k) {
+    double e[7];
+    for (int k = 0; k < 7; ++k) {
         auto at = [&](int i, int j) { return double(table[(i * CLS_LTC_NV + j) * 8 + k]); };
         e[k] = (1 - tx) * ((1 - ty) * at(i0, j0) + ty * at(i0, j0 + 1)) +
                tx * ((1 - ty) * at(i0 + 1, j0) + ty * at(i0 + 1, j0 + 1));
     }
-    return {e[0], e[1], e[2], e[3], e[4], e[5]};
+    return {e[0], e[1], e[2], e[3], e[4], e[5], e[6]};
 }
 
 // The shading frame of the LTC: z = N, x = V's part perpendicular to N (normalised), y = z × x.
@@ -256,6 +257,8 @@ glm::dvec3 AreaLight::reference_contribution(const reference::SurfacePoint& s,
                                  (1 - e.w) * solid_angle(qc) / (2 * kPi);
                 specular = e.norm * std::max(0.0, orient * D);
             }
+            // and N's own clamped cosine, untransformed: the diffuse integral above
+            specular += e.k * diffuse;
         } else if (method == "sampled") {
             for (const Sample& p : stratified_points(*this)) {
                 const glm::dvec3 X = p.X - s.P;
