@@ -58,7 +58,8 @@ INSTANTIATE_TEST_SUITE_P(Examples, AreaExamples,
                          // lobes) leaves them, not yet the goals — measured here 0.050 / 0.53
                          // and 0.052 / 0.60 (docs/area_lights.md, "Measured on the example").
                          ::testing::Values(Example{"area_spheres.json", "ltc", 0.055, 0.6},
-                                           Example{"area_polygon_two_sided.json", "ltc", 0.06, 0.65},
+                                           Example{"area_polygon_two_sided.json", "ltc", 0.06,
+                                                   0.65},
                                            Example{"area_room.json", "ltc", 0.02, 0.10}),
                          [](const ::testing::TestParamInfo<Example>& param_info) {
                              std::string name = param_info.param.file;

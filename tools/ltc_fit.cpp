@@ -36,11 +36,11 @@
 // the row's k, warm-started from the neighbouring cell (the previous θv, its peak turned by the
 // change of θv; the first column from the previous Ns), from its d and from d = 0, the better
 // kept; a row's k is the share whose row has the least total L1. The integral combines, by the
-// balance heuristic, a midpoint grid of 64 × 128 uniform in (1 − z_o, φ_o) of a reference LTC's original
-// space mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o: the samples follow the lobe at any
-// Ns) and one of N's hemisphere (it covers what a tilted distribution leaves out); the reference
-// LTC is the previous round's fit (two rounds). `norm`, `scale` and the reported error use
-// 256 × 512 grids of the final fit.
+// balance heuristic, a midpoint grid of 64 × 128 uniform in (1 − z_o, φ_o) of a reference LTC's
+// original space mapped through its M (dω = |det M| / ‖M ω_o‖³ dω_o: the samples follow the lobe at
+// any Ns) and one of N's hemisphere (it covers what a tilted distribution leaves out); the
+// reference LTC is the previous round's fit (two rounds). `norm`, `scale` and the reported error
+// use 256 × 512 grids of the final fit.
 //
 // The table. Rows: x = log2(1 + Ns) uniform in [0, log2(1 + 10000)] (kNs rows, Ns = 0 … 10000);
 // columns: u = sqrt(1 − cos θv) uniform in [0, 1] (kNv columns). Entry:

@@ -346,8 +346,8 @@ CLS_AREA_INLINE AreaTerms area_terms(ClsAreaLight light, float3W P, float3W N, f
         floatW omega = cs.uniform + closing;
         floatW D = px.w * I * 0.3183098862f + (1.0f - px.w) * omega * 0.1591549431f;
         /* plus N's own clamped cosine, untransformed: k · the diffuse integral */
-        t.specular = select((floatW)0.0f, fma(px.k, t.diffuse, px.norm * fmax(orient * D, 0.0f)),
-                            seen);
+        t.specular =
+            select((floatW)0.0f, fma(px.k, t.diffuse, px.norm * fmax(orient * D, 0.0f)), seen);
     } else {
         t.specular = select((floatW)0.0f, area_sampled(light, P, N, V, NoV, Ns), seen);
     }
