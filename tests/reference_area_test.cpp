@@ -180,19 +180,31 @@ TEST(AreaLight, SampledConvergesToExact) {
     EXPECT_LT(previous, 1e-3);
 }
 
-// LTC's specular over the exact quadrature's under a light filling N's hemisphere, at the table
-// node (row, col): Ns = 2^x − 1, x = row/31 · log2(10001); N·V = 1 − (col/31)². No interpolation.
-double ltc_over_exact_under_a_hemisphere_light(int row, int col) {
-    const double Ns = std::exp2(row / 31.0 * std::log2(10001.0)) - 1.0;
+// A specular-only point (N = +y, V in the xy-plane) at the LTC table's node (row, col):
+// Ns = 2^x − 1, x = row/31 · log2(10001); N·V = 1 − (col/31)². No interpolation.
+SurfacePoint specular_point_at_node(int row, int col) {
     const double u = col / 31.0, NoV = 1.0 - u * u;
-    AreaLight l = rectangle({0, 1, 0}, {1e4, 0, 0}, {0, 0, 1e4}, 1.0, "ltc");
     SurfacePoint s = point_at_origin({0, 1, 0}, {std::sqrt(1.0 - NoV * NoV), NoV, 0.0});
     s.Kd = glm::dvec3(0);
     s.Ks = glm::dvec3(1);
-    s.Ns = Ns;
+    s.Ns = std::exp2(row / 31.0 * std::log2(10001.0)) - 1.0;
+    return s;
+}
+
+// The light's "ltc" specular at s over its exact quadrature's.
+double ltc_over_exact(AreaLight l, const SurfacePoint& s) {
+    l.method = "ltc";
     const double ltc = shade(s, l).r;
     l.method = "exact";
-    return ltc / shade(s, l).r;
+    const double exact = shade(s, l).r;
+    EXPECT_GT(exact, 0.0);
+    return ltc / exact;
+}
+
+// Under a light filling N's hemisphere, at the table node (row, col).
+double ltc_over_exact_under_a_hemisphere_light(int row, int col) {
+    return ltc_over_exact(rectangle({0, 1, 0}, {1e4, 0, 0}, {0, 0, 1e4}, 1.0),
+                          specular_point_at_node(row, col));
 }
 
 TEST(AreaLight, LtcMatchesTheTableNormUnderAHemisphereLight) {
@@ -216,20 +228,10 @@ TEST(AreaLight, LtcReachesAWideLobeBeyondItsTiltedHorizonThroughNsOwnCosine) {
     // diffuse integral) carries it: a small panel there gets LTC's specular within 20% of the
     // exact quadrature's, where the tilted distribution alone gives nothing (a relative error
     // of 1; docs/area_lights.md).
-    const double Ns = std::exp2(5 / 31.0 * std::log2(10001.0)) - 1.0;
-    const double u = 20 / 31.0, NoV = 1.0 - u * u;
     const glm::dvec3 dir = glm::normalize(glm::dvec3(std::cos(0.35), std::sin(0.35), 0.0));
     const glm::dvec3 side = glm::normalize(glm::cross(-dir, glm::dvec3(0, 0, 1)));
-    AreaLight l = rectangle(dir, {0, 0, 0.15}, 0.15 * side, 1.0, "ltc");
-    SurfacePoint s = point_at_origin({0, 1, 0}, {std::sqrt(1.0 - NoV * NoV), NoV, 0.0});
-    s.Kd = glm::dvec3(0);
-    s.Ks = glm::dvec3(1);
-    s.Ns = Ns;
-    const double ltc = shade(s, l).r;
-    l.method = "exact";
-    const double exact = shade(s, l).r;
-    ASSERT_GT(exact, 0.0);
-    EXPECT_NEAR(ltc / exact, 1.0, 0.2);  // 1.05 with stop 28's table
+    const AreaLight l = rectangle(dir, {0, 0, 0.15}, 0.15 * side, 1.0);
+    EXPECT_NEAR(ltc_over_exact(l, specular_point_at_node(5, 20)), 1.0, 0.2);  // 1.05 (stop 28)
 }
 
 }  // namespace

@@ -211,20 +211,22 @@ CLS_AREA_INLINE area_pixel_t area_pixel(float3W N, float3W V, floatW NoV, floatW
         float tx = lx[k] - (float)i0, ty = ly[k] - (float)j0;
         __constant const float* p00 = table + (i0 * CLS_LTC_NV + j0) * 8;
         __constant const float* p10 = p00 + CLS_LTC_NV * 8;
+        /* an entry is two float4s: (a, b, c, norm) and (w, d, k, 0); its column neighbour 8 on */
         float4 e00 = vload4(0, p00), e01 = vload4(2, p00);
         float4 e10 = vload4(0, p10), e11 = vload4(2, p10);
+        float4 f00 = vload4(1, p00), f01 = vload4(3, p00);
+        float4 f10 = vload4(1, p10), f11 = vload4(3, p10);
         float4 e =
             (1.0f - tx) * ((1.0f - ty) * e00 + ty * e01) + tx * ((1.0f - ty) * e10 + ty * e11);
+        float4 f =
+            (1.0f - tx) * ((1.0f - ty) * f00 + ty * f01) + tx * ((1.0f - ty) * f10 + ty * f11);
         oa[k] = e.x;
         ob[k] = e.y;
         oc[k] = e.z;
         on[k] = e.w;
-        ow[k] = (1.0f - tx) * ((1.0f - ty) * p00[4] + ty * p00[12]) +
-                tx * ((1.0f - ty) * p10[4] + ty * p10[12]);
-        od[k] = (1.0f - tx) * ((1.0f - ty) * p00[5] + ty * p00[13]) +
-                tx * ((1.0f - ty) * p10[5] + ty * p10[13]);
-        ok[k] = (1.0f - tx) * ((1.0f - ty) * p00[6] + ty * p00[14]) +
-                tx * ((1.0f - ty) * p10[6] + ty * p10[14]);
+        ow[k] = f.x;
+        od[k] = f.y;
+        ok[k] = f.z;
     }
     px.a = vloadW(0, oa);
     px.b = vloadW(0, ob);
